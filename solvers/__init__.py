@@ -1,0 +1,1 @@
+"""Built-in swbench solver plugins, registered through the ``swbench.solvers`` entry points."""
