@@ -127,7 +127,8 @@ def test_stoker_satisfies_rankine_hugoniot_and_is_continuous_in_the_fan(h_left, 
     mass_jump = s * (h_m - h_right) - h_m * u_m
     momentum = s * h_m * u_m - (h_m * u_m**2 + 0.5 * G * h_m**2 - 0.5 * G * h_right**2)
     scale = h_m * (u_m**2 + G * h_m)
-    assert abs(mass_jump) <= 1e-13 * h_m * abs(u_m) + 1e-300
+    # round-off scales with the terms before they cancel: s h_m (mass), g h_m^2 (momentum)
+    assert abs(mass_jump) <= 1e-13 * s * h_m
     assert abs(momentum) <= 1e-12 * scale
     # the left Riemann invariant u + 2c, carried through the rarefaction, and Stoker's sextic
     c_left, c_m, c_right = np.sqrt(G * np.array([h_left, h_m, h_right]))
