@@ -1,0 +1,57 @@
+"""Numerical fluxes of the flat-bottom shallow-water system, vectorised over interfaces.
+
+Each takes left and right depths and velocities (of ``h`` or, for the hydrostatic schemes,
+of the free surface ``H``) and returns the flux of mass and momentum
+``f(h, u) = (h u, h u^2 + g h^2 / 2)``.
+
+- HLL (Harten, Lax & van Leer 1983) with the wave-speed estimates of Davis (1988),
+  ``S_L = min(u_L - c_L, u_R - c_R)``, ``S_R = max(u_L + c_L, u_R + c_R)``, and the dry-bed speeds
+  ``u + 2c`` of the wet side (Toro 2001, *Shock-capturing methods for free-surface shallow
+  flows*, eq. 10.23); both sides dry give a zero flux.
+- Rusanov (local Lax–Friedrichs): ``(f_L + f_R)/2 - a/2 (U_R - U_L)``, ``a = max(|u| + c)``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def physical_flux(h, u, g):
+    hu = h * u
+    return hu, hu * u + 0.5 * g * h * h
+
+
+def hll(h_l, u_l, h_r, u_r, g):
+    c_l, c_r = np.sqrt(g * h_l), np.sqrt(g * h_r)
+    s_l = np.minimum(u_l - c_l, u_r - c_r)
+    s_r = np.maximum(u_l + c_l, u_r + c_r)
+    dry_l, dry_r = h_l <= 0, h_r <= 0
+    s_l = np.where(dry_l, u_r - 2.0 * c_r, s_l)
+    s_r = np.where(dry_r, u_l + 2.0 * c_l, s_r)
+    f1_l, f2_l = physical_flux(h_l, u_l, g)
+    f1_r, f2_r = physical_flux(h_r, u_r, g)
+    width = s_r - s_l
+    safe = np.where(width > 0, width, 1.0)
+    star1 = (s_r * f1_l - s_l * f1_r + s_l * s_r * (h_r - h_l)) / safe
+    star2 = (s_r * f2_l - s_l * f2_r + s_l * s_r * (h_r * u_r - h_l * u_l)) / safe
+    f1 = np.where(s_l >= 0, f1_l, np.where(s_r <= 0, f1_r, star1))
+    f2 = np.where(s_l >= 0, f2_l, np.where(s_r <= 0, f2_r, star2))
+    both_dry = dry_l & dry_r
+    return np.where(both_dry, 0.0, f1), np.where(both_dry, 0.0, f2)
+
+
+def rusanov(h_l, u_l, h_r, u_r, g):
+    speed = np.maximum(np.abs(u_l) + np.sqrt(g * h_l), np.abs(u_r) + np.sqrt(g * h_r))
+    f1_l, f2_l = physical_flux(h_l, u_l, g)
+    f1_r, f2_r = physical_flux(h_r, u_r, g)
+    f1 = 0.5 * (f1_l + f1_r) - 0.5 * speed * (h_r - h_l)
+    f2 = 0.5 * (f2_l + f2_r) - 0.5 * speed * (h_r * u_r - h_l * u_l)
+    return f1, f2
+
+
+FLUXES = {"hll": hll, "rusanov": rusanov}
+
+
+def velocity(h, q, dry=1e-12):
+    """``q / h`` where the depth exceeds ``dry``, 0 elsewhere (dry points carry no velocity)."""
+    return np.divide(q, h, out=np.zeros_like(q), where=h > dry)

@@ -1,0 +1,171 @@
+"""Test cases: frozen dataclasses holding the physical set-up, and the catalogue of named cases.
+
+A case gives its domain, topography, initial state, boundary conditions, end time and exact
+solution (from ``reference/``). Cases are data: ``with_overrides(case, {"h_out": "0.4"})`` gives
+a new, validated case.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from reference import bump, dambreak
+from swbench import GRAVITY, params
+from swbench.boundary import InflowDischarge, OutletHeight, Wall
+from swbench.errors import InputError
+
+_POSITIVE = {"exclusive_minimum": 0.0}
+
+
+@dataclass(frozen=True, kw_only=True)
+class Case:
+    """Common fields; subclasses define the physics."""
+
+    name: str = field(metadata={"fixed": True})
+    g: float = field(default=GRAVITY, metadata=_POSITIVE)
+    t_end: float = field(default=1.0, metadata=_POSITIVE)
+
+    #: stop when the flow is steady (the runner's residual test)
+    steady = False
+
+    @property
+    def domain(self):
+        raise NotImplementedError  # pragma: no cover - every subclass defines it
+
+    def topography(self, x):
+        return np.zeros_like(np.asarray(x, dtype=float))
+
+    @property
+    def closed(self):
+        """True when no mass crosses the boundaries (both are walls)."""
+        return self.left.closed and self.right.closed
+
+    def parameters(self):
+        """Every overridable parameter, for listings and provenance."""
+        return {k: v for k, v in params.as_dict(self).items() if k != "name"}
+
+
+@dataclass(frozen=True, kw_only=True)
+class LakeAtRest(Case):
+    """Water at rest over the Goutal–Maurel bump, closed by walls; nothing may move."""
+
+    free_surface: float = field(default=0.5, metadata=_POSITIVE)
+    t_end: float = field(default=100.0, metadata=_POSITIVE)
+
+    domain = bump.DOMAIN
+    left = right = Wall()
+
+    def topography(self, x):
+        return bump.topography(x)
+
+    def initial(self, x):
+        return bump.lake_at_rest(x, self.free_surface)
+
+    def exact(self, x, t):
+        return bump.lake_at_rest(x, self.free_surface)
+
+
+@dataclass(frozen=True, kw_only=True)
+class BumpFlow(Case):
+    """Goutal & Maurel (1997) flow over the bump from water at rest at the outlet height."""
+
+    q_in: float = field(metadata=_POSITIVE)
+    h_out: float = field(metadata=_POSITIVE)
+    t_end: float = field(default=600.0, metadata=_POSITIVE)
+
+    steady = True
+    domain = bump.DOMAIN
+
+    @property
+    def left(self):
+        return InflowDischarge(self.q_in)
+
+    @property
+    def right(self):
+        return OutletHeight(self.h_out)
+
+    def topography(self, x):
+        return bump.topography(x)
+
+    def initial(self, x):
+        return bump.lake_at_rest(x, self.h_out)
+
+    def exact(self, x, t):
+        return bump.steady_state(x, self.q_in, self.h_out, self.g)
+
+
+@dataclass(frozen=True, kw_only=True)
+class DamBreak(Case):
+    """Dam break on a flat bed closed by walls (waves stay inside until ``t_end``)."""
+
+    length: float = field(default=10.0, metadata=_POSITIVE)
+    x_dam: float = field(default=5.0, metadata=_POSITIVE)
+    h_left: float = field(default=0.005, metadata=_POSITIVE)
+    h_right: float = field(default=0.001, metadata={"minimum": 0.0})
+    t_end: float = field(default=6.0, metadata=_POSITIVE)
+
+    left = right = Wall()
+
+    def __post_init__(self):
+        if self.h_right > self.h_left:
+            raise InputError(f"h_right={self.h_right!r} must not exceed h_left={self.h_left!r}")
+        if self.x_dam >= self.length:
+            raise InputError(f"x_dam={self.x_dam!r} must lie inside the domain [0, {self.length!r}]")
+
+    @property
+    def domain(self):
+        return (0.0, self.length)
+
+    def initial(self, x):
+        x = np.asarray(x, dtype=float)
+        return np.where(x < self.x_dam, self.h_left, self.h_right), np.zeros_like(x)
+
+    def exact(self, x, t):
+        if t <= 0:
+            return self.initial(x)
+        if self.h_right == 0:
+            return dambreak.ritter(x, t, self.h_left, self.x_dam, self.g)
+        return dambreak.stoker(x, t, self.h_left, self.h_right, self.x_dam, self.g)
+
+
+CATALOGUE = {
+    case.name: case
+    for case in (
+        LakeAtRest(name="lake-at-rest", free_surface=0.5),
+        LakeAtRest(name="lake-at-rest-emerged", free_surface=0.1),
+        DamBreak(name="dam-break-wet", h_right=0.001),
+        DamBreak(name="dam-break-dry", h_right=0.0),
+        BumpFlow(name="bump-sf", q_in=4.42, h_out=2.0),
+        BumpFlow(name="bump-tf", q_in=1.53, h_out=0.66),
+        BumpFlow(name="bump-tfs", q_in=0.18, h_out=0.33),
+    )
+}
+
+
+def get_case(name):
+    try:
+        return CATALOGUE[name]
+    except KeyError:
+        raise InputError(f"unknown case {name!r}{params.suggest(name, CATALOGUE)}") from None
+
+
+def with_overrides(case, overrides):
+    """A new case with parameters from ``overrides`` (strings or values), validated."""
+    if not overrides:
+        return case
+    fields = {f.name for f in dataclasses.fields(case) if not f.metadata.get("fixed")}
+    unknown = [k for k in overrides if k not in fields]
+    if unknown:
+        raise InputError(
+            f"unknown case parameter {unknown[0]!r} for {case.name}{params.suggest(unknown[0], sorted(fields))}"
+        )
+    hints = {f.name: f for f in dataclasses.fields(case)}
+    changes = {}
+    for key, raw in overrides.items():
+        value = params.convert(raw, type(getattr(case, key)), f"case parameter {key}")
+        params.check_field(hints[key], value, f"case parameter {key}")
+        changes[key] = value
+    return dataclasses.replace(case, **changes)

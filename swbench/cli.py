@@ -1,0 +1,203 @@
+"""The command line: ``swbench list | run | report | gate``. The only module that prints.
+
+Exit codes: 0 success, 1 a run or a gate failed, 2 bad input (one line on stderr, no traceback
+unless ``--debug``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from swbench import __version__
+from swbench.errors import GateFailure, InputError, SwbenchError
+
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, not argparse's usage block
+        raise InputError(f"{self.prog}: {message}")
+
+
+def _key_values(items, what):
+    solver, case = {}, {}
+    for item in items or []:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise InputError(f"{what} {item!r} is not KEY=VALUE")
+        if key.startswith("case."):
+            case[key[len("case."):]] = value
+        else:
+            solver[key] = value
+    return solver, case
+
+
+def _positive_int(text):
+    try:
+        value = int(text)
+    except ValueError:
+        raise InputError(f"--n must be a positive integer, got {text!r}") from None
+    if value <= 0:
+        raise InputError(f"--n must be a positive integer, got {text!r}")
+    return value
+
+
+def _settings(args):
+    from swbench import params
+    from swbench.runner import RunSettings
+
+    values = {}
+    for name in ("cfl", "integrator", "t_end", "max_steps", "max_wall"):
+        value = getattr(args, name, None)
+        if value is not None:
+            values[name] = value
+    return params.build(RunSettings, values, "run")
+
+
+def _parser():
+    parser = _Parser(prog="swbench", allow_abbrev=False, description="SPH vs finite-volume shallow-water benchmark harness")
+    parser.add_argument("--version", action="version", version=f"swbench {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show tracebacks")
+    sub = parser.add_subparsers(dest="command", parser_class=_Parser)
+    for_sub = {"allow_abbrev": False}
+
+    sub.add_parser("list", help="list solvers and cases", **for_sub)
+
+    run = sub.add_parser("run", help="run one solver on one case, or a matrix", **for_sub)
+    run.add_argument("--case")
+    run.add_argument("--solver")
+    run.add_argument("--n", type=str, help="number of cells / particles")
+    run.add_argument("--param", action="append", metavar="KEY=VALUE",
+                     help="solver parameter, or case.KEY=VALUE for a case parameter")
+    run.add_argument("--cfl", type=str)
+    run.add_argument("--integrator", choices=("euler", "ssp-rk2"))
+    run.add_argument("--t-end", type=str)
+    run.add_argument("--max-steps", type=str)
+    run.add_argument("--max-wall", type=str, help="wall-clock limit per run in seconds")
+    run.add_argument("--out", help="netCDF file (one run) or folder (matrix; default reports/)")
+    run.add_argument("--matrix", nargs="?", const="paper", metavar="NAME|FILE.toml",
+                     help="run a matrix: a shipped name (paper, quick) or a TOML file")
+    run.add_argument("--jobs", type=str, help="processes for the matrix (default: cores)")
+    run.add_argument("--executor", choices=("local", "dask"), default="local")
+    run.add_argument("--scheduler", help="Dask scheduler address (default: a LocalCluster)")
+    run.add_argument("--fresh", action="store_true", help="ignore the run cache")
+    run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--gate", nargs="?", const="", metavar="RULES.toml",
+                     help="gate the matrix results (default rules: reference/gates.toml)")
+
+    report = sub.add_parser("report", help="tables and figures from a results file", **for_sub)
+    report.add_argument("results")
+    report.add_argument("--out", help="folder (default: the results file's folder)")
+
+    gate = sub.add_parser("gate", help="check results against accuracy rules", **for_sub)
+    gate.add_argument("results")
+    gate.add_argument("--rules", help="rules TOML (default: reference/gates.toml)")
+    gate.add_argument("--baseline", help="baseline results file for regression rules")
+    gate.add_argument("--junit", help="write JUnit XML here")
+    return parser
+
+
+def _cmd_list(args, out):
+    from swbench import cases, params, registry
+
+    out.write("Solvers:\n")
+    for name, cls in sorted(registry.solvers().items()):
+        wb = "well-balanced" if cls.well_balanced else "not well-balanced"
+        out.write(f"  {name:<22} {cls.family:<4} {wb:<18} {params.describe(cls.Params)}\n")
+    for name, reason in sorted(registry.unavailable.items()):
+        out.write(f"  {name:<22} unavailable: {reason}\n")
+    out.write("Cases:\n")
+    for name, case in cases.CATALOGUE.items():
+        settings = " ".join(f"{k}={v}" for k, v in case.parameters().items())
+        out.write(f"  {name:<22} {'steady' if case.steady else 'transient':<9} {settings}\n")
+    return EXIT_OK
+
+
+def _cmd_run_one(args, out):
+    from swbench import cases, registry, results, runner
+
+    missing = [flag for flag, value in (("--case", args.case), ("--solver", args.solver), ("--n", args.n)) if value is None]
+    if missing:
+        raise InputError(f"run needs {', '.join(missing)} (or --matrix)")
+    n = _positive_int(args.n)
+    solver_params, case_params = _key_values(args.param, "--param")
+    case = cases.with_overrides(cases.get_case(args.case), case_params)
+    solver = registry.make_solver(args.solver, solver_params)
+    settings = _settings(args)
+    result = runner.run(case, solver, n, settings)
+    out.write(
+        f"{solver.name} on {case.name}, n={n}: status {result.status} ({result.stop_reason})"
+        f"{': ' + result.message if result.message else ''}\n"
+        f"  steps {result.steps}, t = {result.t:.6g} s, wall time {result.wall_time:.3g} s\n"
+    )
+    for var, norms in result.errors().items():
+        out.write(f"  {var}: " + "  ".join(f"{k} {v:.4e}" for k, v in norms.items()) + "\n")
+    if args.out:
+        results.write_netcdf(results.run_dataset(result, case, solver, n), args.out)
+        out.write(f"  written {args.out}\n")
+    return EXIT_OK if result.status == runner.OK else EXIT_FAILED
+
+
+def _cmd_run(args, out, err):
+    if args.matrix is None:
+        return _cmd_run_one(args, out)
+    from swbench import matrix
+
+    return matrix.run_from_cli(args, out, err)
+
+
+def _cmd_report(args, out):
+    from swbench import reports
+
+    written = reports.report_from_file(args.results, args.out)
+    for path in written:
+        out.write(f"written {path}\n")
+    return EXIT_OK
+
+
+def _cmd_gate(args, out):
+    from swbench import gates
+
+    verdicts = gates.gate_file(args.results, args.rules, args.baseline)
+    out.write(gates.verdict_table(verdicts))
+    if args.junit:
+        gates.write_junit(verdicts, args.junit)
+    failed = [v for v in verdicts if not v.passed]
+    if failed:
+        raise GateFailure(f"{len(failed)} of {len(verdicts)} rules failed: " + ", ".join(v.rule.name for v in failed))
+    return EXIT_OK
+
+
+def main(argv=None, out=None, err=None):
+    out = out or sys.stdout
+    err = err or sys.stderr
+    argv = list(sys.argv[1:] if argv is None else argv)
+    debug = "--debug" in argv
+    try:
+        args = _parser().parse_args(argv)
+        if args.command == "list":
+            return _cmd_list(args, out)
+        if args.command == "run":
+            return _cmd_run(args, out, err)
+        if args.command == "report":
+            return _cmd_report(args, out)
+        if args.command == "gate":
+            return _cmd_gate(args, out)
+        _parser().print_help(out)
+        return EXIT_BAD_INPUT
+    except GateFailure as exc:
+        err.write(f"swbench: {exc}\n")
+        return EXIT_FAILED
+    except SwbenchError as exc:
+        if debug:
+            raise
+        err.write(f"swbench: error: {exc}\n")
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        err.write("swbench: interrupted\n")
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

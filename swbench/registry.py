@@ -1,0 +1,86 @@
+"""Solver plugins: the protocol, discovery through the ``swbench.solvers`` entry points, lookup.
+
+A solver plugin is a class (named by an entry point of the group ``swbench.solvers``) with
+
+- class attributes ``name`` (kebab-case), ``family`` (``"fv"`` or ``"sph"``), ``well_balanced``
+  (claimed; the tests check it) and ``Params``, a frozen dataclass of parameters with defaults;
+- ``__init__(self, params)`` taking a ``Params`` instance;
+- ``ghost_layers``: ghost points needed on each side (stencil or kernel support);
+- ``bind(grid, g) -> operator`` where the operator has ``max_dt(h, q, z)`` (its stability bound,
+  which the runner scales by the CFL number) and ``rhs(h, q, z) -> (dh/dt, dq/dt)`` on arrays that
+  carry the ghost layers, returning interior values only;
+- optionally ``layout(x_min, x_max, n) -> (x, w)``, its own interior points and volumes.
+
+Discovery follows xarray's backend plugins: entry points are read once and cached, merged with
+solvers registered in-process by ``register``; a duplicate name warns and the first one wins.
+"""
+
+from __future__ import annotations
+
+import functools
+import warnings
+from importlib.metadata import entry_points
+
+from swbench import params
+from swbench.errors import InputError
+
+GROUP = "swbench.solvers"
+_REQUIRED = ("name", "family", "well_balanced", "Params", "bind")
+_registered = {}
+#: entry points that failed to load: name -> reason (listed by ``swbench list``)
+unavailable = {}
+
+
+def _check_plugin(cls, origin):
+    missing = [attr for attr in _REQUIRED if not hasattr(cls, attr)]
+    if missing:
+        raise InputError(f"solver plugin {origin} lacks {', '.join(missing)}")
+    return cls
+
+
+@functools.lru_cache(maxsize=None)
+def _discovered():
+    found = {}
+    for ep in entry_points(group=GROUP):
+        try:
+            cls = _check_plugin(ep.load(), ep.value)
+        except Exception as exc:  # a broken plugin must not break the harness
+            unavailable[ep.name] = f"{type(exc).__name__}: {exc}".splitlines()[0]
+            continue
+        if cls.name in found:
+            warnings.warn(f"solver {cls.name!r} registered twice; keeping {found[cls.name].__module__}")
+            continue
+        found[cls.name] = cls
+    return found
+
+
+def register(cls):
+    """Register a solver class in this process (for plugins that are not installed)."""
+    _check_plugin(cls, repr(cls))
+    if cls.name in solvers() and solvers()[cls.name] is not cls:
+        warnings.warn(f"solver {cls.name!r} registered twice; the newer one replaces it")
+    _registered[cls.name] = cls
+    return cls
+
+
+def unregister(name):
+    _registered.pop(name, None)
+
+
+def solvers():
+    """Name -> solver class, entry points first, then in-process registrations."""
+    return {**_discovered(), **_registered}
+
+
+def get_solver_class(name):
+    known = solvers()
+    if name not in known:
+        raise InputError(f"unknown solver {name!r}{params.suggest(name, sorted(known))}")
+    return known[name]
+
+
+def make_solver(name, overrides=None):
+    """A solver instance with parameters from ``overrides`` (strings or values), validated."""
+    cls = get_solver_class(name)
+    instance = params.build(cls.Params, overrides or {}, f"solver {name}")
+    return cls(instance)

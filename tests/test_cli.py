@@ -1,0 +1,122 @@
+"""The command line through a real subprocess: summaries, netCDF output, bad input, plugins."""
+
+import subprocess
+import sys
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from swbench import cli, registry
+
+
+def swbench(*args, cwd=None):
+    return subprocess.run(
+        [sys.executable, "-m", "swbench.cli", *args], capture_output=True, text=True, cwd=cwd, timeout=600
+    )
+
+
+def test_list_names_solvers_and_cases():
+    done = swbench("list")
+    assert done.returncode == 0
+    assert "hydrostatic-upwind" in done.stdout and "well-balanced" in done.stdout
+    for case in ("lake-at-rest", "dam-break-dry", "bump-tfs"):
+        assert case in done.stdout
+
+
+def test_run_writes_the_documented_netcdf(tmp_path):
+    out = tmp_path / "run.nc"
+    done = swbench("run", "--case", "bump-tf", "--solver", "hydrostatic-upwind", "--n", "50", "--out", str(out))
+    assert done.returncode == 0, done.stderr
+    assert "status ok" in done.stdout and "Linf" in done.stdout
+    with xr.open_dataset(out) as ds:
+        assert set(ds.data_vars) == {"h", "q", "z", "h_exact", "q_exact"}
+        assert ds.sizes["x"] == 50
+        for key in ("solver", "case", "n", "status", "steps", "t_final", "wall_time",
+                    "solver_flux", "case_q_in", "case_h_out"):
+            assert key in ds.attrs
+        assert ds.attrs["case_q_in"] == 1.53
+        assert np.all(ds.q_exact.values == 1.53)
+
+
+def test_param_overrides_reach_solver_and_case(tmp_path):
+    out = tmp_path / "run.nc"
+    done = swbench("run", "--case", "dam-break-wet", "--solver", "hydrostatic-upwind", "--n", "40",
+                   "--param", "flux=rusanov", "--param", "case.h_left=0.01", "--t-end", "1", "--out", str(out))
+    assert done.returncode == 0, done.stderr
+    with xr.open_dataset(out) as ds:
+        assert ds.attrs["solver_flux"] == "rusanov" and ds.attrs["case_h_left"] == 0.01
+        assert ds.attrs["t_final"] == 1.0
+
+
+@pytest.mark.parametrize(
+    "args, named",
+    [
+        (["--case", "bump-tff", "--solver", "hydrostatic-upwind", "--n", "10"], "bump-tff"),
+        (["--case", "bump-tf", "--solver", "sph-wbb", "--n", "10"], "sph-wbb"),
+        (["--case", "bump-tf", "--solver", "hydrostatic-upwind", "--n", "0"], "'0'"),
+        (["--case", "bump-tf", "--solver", "hydrostatic-upwind", "--n", "abc"], "'abc'"),
+        (["--case", "bump-tf", "--solver", "hydrostatic-upwind", "--n", "10", "--param", "fluxx=hll"], "fluxx"),
+        (["--case", "bump-tf", "--solver", "hydrostatic-upwind", "--n", "10", "--param", "flux=roe"], "roe"),
+        (["--case", "bump-tf", "--solver", "hydrostatic-upwind", "--n", "10", "--param", "case.q_in=-1"], "-1"),
+        (["--case", "bump-tf", "--solver", "hydrostatic-upwind", "--n", "10", "--cfl", "-1"], "-1"),
+        (["--case", "bump-tf", "--solver", "hydrostatic-upwind", "--n", "10", "--param", "novalue"], "novalue"),
+    ],
+)
+def test_bad_input_exits_2_with_one_line_naming_the_value(args, named):
+    done = swbench("run", *args)
+    assert done.returncode == 2
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and named in lines[0] and "Traceback" not in done.stderr
+
+
+def test_unknown_name_lists_what_is_valid():
+    done = swbench("run", "--case", "nope", "--solver", "hydrostatic-upwind", "--n", "10")
+    assert "known: lake-at-rest" in done.stderr and "bump-tfs" in done.stderr
+
+
+# --- a solver plugin defined here, registered with the registry's documented call -----------
+@dataclass(frozen=True)
+class FrozenParams:
+    speed: float = 0.0
+
+
+class FrozenSolver:
+    """Nothing moves: the trivial operator, well balanced by construction."""
+
+    name = "test-frozen"
+    family = "fv"
+    well_balanced = True
+    Params = FrozenParams
+    ghost_layers = 1
+
+    def __init__(self, params):
+        self.params = params
+
+    def bind(self, grid, g):
+        return self
+
+    def max_dt(self, h, q, z):
+        return 0.1
+
+    def rhs(self, h, q, z):
+        inner = slice(1, h.size - 1)
+        return np.zeros_like(h[inner]), np.zeros_like(q[inner])
+
+
+def test_a_registered_plugin_runs_through_swbench_run_unchanged(tmp_path, capsys):
+    registry.register(FrozenSolver)
+    try:
+        out = tmp_path / "plugin.nc"
+        code = cli.main(["run", "--case", "lake-at-rest", "--solver", "test-frozen", "--n", "20",
+                         "--max-steps", "5", "--param", "speed=2", "--out", str(out)])
+        assert code == 0
+        assert "test-frozen on lake-at-rest" in capsys.readouterr().out
+        with xr.open_dataset(out) as ds:
+            assert ds.attrs["steps"] == 5 and ds.attrs["solver_speed"] == 2.0
+            assert np.max(np.abs(ds.q.values)) == 0.0
+        code = cli.main(["list"])
+        assert "test-frozen" in capsys.readouterr().out
+    finally:
+        registry.unregister("test-frozen")
