@@ -1,0 +1,63 @@
+"""SPH kernels in 1D: value ``W(r, h)`` and derivative ``dW/dr``, vectorised, chosen by name.
+
+With ``q = |r| / h`` and support ``|r| < 2h``:
+
+- cubic spline (Monaghan 1992, *Annu. Rev. Astron. Astrophys.* 30, 543, eq. 2.6 in 1D):
+  ``W = (4 - 6 q^2 + 3 q^3) / (6h)`` on ``[0, 1)``, ``(2 - q)^3 / (6h)`` on ``[1, 2)``;
+- Wendland C2 (Wendland 1995, *Adv. Comput. Math.* 4, 389), 1D normalisation:
+  ``W = 3 (2 - q)^4 (1 + 2q) / (64 h)`` on ``[0, 2]``, so ``dW/dq = -30 q (2 - q)^3 / (64 h)``.
+
+Both integrate to one and are even, so ``dW/dr`` is odd: ``W'(-r) = -W'(r)``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+SUPPORT = 2.0  # in units of h
+
+
+def _q(r, h):
+    return np.abs(np.asarray(r, dtype=float)) / h
+
+
+def cubic_spline(r, h):
+    q = _q(r, h)
+    inner = (4.0 - 6.0 * q**2 + 3.0 * q**3) / (6.0 * h)
+    outer = (2.0 - q) ** 3 / (6.0 * h)
+    return np.where(q < 1.0, inner, np.where(q < 2.0, outer, 0.0))
+
+
+def cubic_spline_derivative(r, h):
+    r = np.asarray(r, dtype=float)
+    q = _q(r, h)
+    inner = (-12.0 * q + 9.0 * q**2) / (6.0 * h)
+    outer = -((2.0 - q) ** 2) / (2.0 * h)
+    dwdq = np.where(q < 1.0, inner, np.where(q < 2.0, outer, 0.0))
+    return np.sign(r) * dwdq / h
+
+
+def wendland(r, h):
+    q = _q(r, h)
+    return np.where(q < 2.0, 3.0 * (2.0 - q) ** 4 * (1.0 + 2.0 * q) / (64.0 * h), 0.0)
+
+
+def wendland_derivative(r, h):
+    r = np.asarray(r, dtype=float)
+    q = _q(r, h)
+    dwdq = np.where(q < 2.0, -30.0 * q * (2.0 - q) ** 3 / (64.0 * h), 0.0)
+    return np.sign(r) * dwdq / h
+
+
+KERNELS = {
+    "cubic-spline": (cubic_spline, cubic_spline_derivative),
+    "wendland": (wendland, wendland_derivative),
+}
+
+
+def kernel(name):
+    """``(W, dW/dr)`` of the kernel called ``name``."""
+    try:
+        return KERNELS[name]
+    except KeyError:
+        raise ValueError(f"unknown kernel {name!r}; known: {', '.join(KERNELS)}") from None

@@ -1,0 +1,285 @@
+"""The SPH family for the shallow-water equations: one pair-sum core, three variants.
+
+Particles sit at the case's points with volumes ``w_i`` (uniform; ``jitter`` perturbs the
+positions and takes Voronoi volumes). Ghost particles mirrored across each boundary fill the
+whole kernel support; the runner gives them values from the boundary conditions. Particles do
+not move, so the neighbour pairs and kernel derivatives ``W'_ij = dW/dr (x_i - x_j, h)`` are
+computed once, in ``bind``. Each unordered pair ``(a, b)``, ``x_a < x_b``, is stored once: a pair
+value ``v_ab`` that is symmetric (a flux between ``a`` on the left and ``b`` on the right, an
+upwinded average) adds ``w_b v_ab W'_ab`` to ``a`` and ``w_a v_ab W'_ba = -w_a v_ab W'_ab`` to
+``b``, so interior–interior contributions cancel in ``sum_i w_i (...)``: the discrete
+conservation identity holds by construction.
+
+Hybrid flux divergence (Vila 1999; the seed talk): ``d_x F ~ sum_j 2 w_j F_ij W'_ij`` with
+``F_ij = F(Phi_left, Phi_right)`` any conservative FV flux. On a uniform grid with the cubic
+spline and ``h = dx`` only the nearest neighbours interact, with ``2 w_j W'_ij = +-1/dx``: the sum
+is the FV flux difference. For a linear ``F`` the sum gives ``B_i F'`` with
+``B_i = sum_j w_j (x_j - x_i) W'_ij``; ``B_i != 1`` (Wendland at ``h = dx``: ``B = 0.9375``) scales
+every wave speed. Renormalisation divides particle ``i``'s sums by ``B_i``: consistent again,
+but ``B_i`` varies on non-uniform particles and the pair contributions no longer cancel.
+
+Variants:
+
+- ``sph-naive``: the hybrid sum on ``Phi = (h, q)``, source ``-g h_i sum_j w_j (Z_j - Z_i) W'_ij``;
+- ``sph-renormalised``: the same divided by ``B_i``;
+- ``sph-wb``: the well-balanced conservative scheme of the seed, on ``V = (H, Hu)`` with the water
+  fraction ``X = h / H`` and the source (averages: ``Htilde_i = H_i``, ``Xtilde_i = X_i``,
+  ``H_ij, X_ij`` upwinded by the sign of ``(Hu)_ij``)
+
+      S_i = (g/2) sum_j 2 w_j (X_ij H_ij - 2 Xbar_i H_i) H_ij (1 - X_ij) W'_ij
+            + g sum_j 2 w_j H_i^2 Xbar_i (1 - X_i) W'_ij .
+
+Derivation of ``Xbar_i`` (ours). Put ``H_j = H`` and ``u = 0`` for every particle: ``(Hu)_ij = 0``
+and the consistent flux gives ``(Hu^2 + g H^2/2)_ij = g H^2 / 2``, ``H_ij = H``. With
+``A = sum_j w_j X_ij^2 W'_ij``, ``B = sum_j w_j (X_ij - 1) W'_ij``, ``C = sum_j w_j W'_ij`` (so that
+``sum_j w_j X_ij W'_ij = B + C``) the momentum update is
+
+    q_i' = g H^2 [ -(B + C) + (B + C) - A - 2 Xbar_i C + 2 Xbar_i (B + C) + 2 Xbar_i (1 - X_i) C ]
+         = g H^2 [ -A + 2 Xbar_i (B + (1 - X_i) C) ],
+
+which vanishes for every ``Z`` and any particle set iff ``Xbar_i = A / (2 (B + (1 - X_i) C))``.
+It is consistent with ``X``: ``A ~ d_x X^2 / 2``, ``B ~ d_x X / 2``, ``C ~ 0``. Where the denominator
+is zero (then ``A = B = C = 0`` on a symmetric support) ``Xbar_i = X_i``. ``renormalise`` divides
+both momentum terms by ``B_i``, which keeps that balance.
+
+Stability bound (derivation). Write the update of a monotone flux in incremental form: the
+pair ``(i, j)`` contributes ``dt 2 w_j |W'_ij| c_ij (Phi_j - Phi_i)`` with ``0 <= c_ij <= s``, the
+largest wave speed, and for the left and right neighbours at one distance the two
+coefficients add to at most ``s`` (as for the two faces of an FV cell). The update is a convex
+combination when ``dt s sum_j w_j |W'_ij| <= 1``, so ``max_dt = 1 / (s max_i sum_j w_j |W'_ij|)``
+(divided by ``B_i`` when renormalised). With the cubic spline at ``h = dx`` it is ``dx / s``, the FV
+bound. Speeds are ``|u| + sqrt(g h)`` (naive) or ``|u| + sqrt(g H)`` (well-balanced, fluxes on V).
+
+Defaults: the Wendland kernel with ``h_over_dx = 1``, for which ``B = 0.9375``: naive SPH then
+shows the seed's inconsistency (wave speeds 3 % slow, the dam-break error stops converging),
+renormalisation removes it, and the well-balanced scheme keeps the lake at rest whatever ``B``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from solvers.fluxes import FLUXES, velocity
+from solvers.kernels import SUPPORT, kernel
+
+GRAVITY = 9.81
+_KERNEL = {"choices": ("wendland", "cubic-spline")}
+_FLUX = {"choices": ("hll", "rusanov")}
+_TIE = 64 * np.finfo(float).eps
+
+
+@dataclass(frozen=True)
+class SPHParams:
+    kernel: str = field(default="wendland", metadata=_KERNEL)
+    h_over_dx: float = field(default=1.0, metadata={"exclusive_minimum": 0.5, "maximum": 4.0})
+    flux: str = field(default="hll", metadata=_FLUX)
+    jitter: float = field(default=0.0, metadata={"minimum": 0.0, "maximum": 0.8})
+    seed: int = field(default=0, metadata={"minimum": 0})
+
+
+@dataclass(frozen=True)
+class SPHWellBalancedParams(SPHParams):
+    renormalise: bool = False
+
+
+def jittered_layout(x_min, x_max, n, jitter, seed):
+    """Cell centres moved by up to ``jitter * dx / 2``, with Voronoi volumes."""
+    dx = (x_max - x_min) / n
+    x = x_min + (np.arange(n) + 0.5) * dx
+    if jitter > 0:
+        x = x + jitter * dx * (np.random.default_rng(seed).random(n) - 0.5)
+    mid = 0.5 * (x[1:] + x[:-1])
+    edges = np.concatenate([[x_min], mid, [x_max]])
+    return x, np.diff(edges)
+
+
+class PairGeometry:
+    """Neighbour pairs of a particle set, their kernel derivatives and the static sums."""
+
+    def __init__(self, grid, params):
+        self.n_all = grid.x.size
+        self.inner = grid.interior
+        radius = SUPPORT * params.h_over_dx * grid.dx
+        w_kernel, dw_kernel = kernel(params.kernel)
+        x, w = grid.x, grid.w
+        left, right = [], []
+        for offset in range(1, grid.ng + 1):
+            a = np.arange(self.n_all - offset)
+            b = a + offset
+            touches_interior = ((a >= grid.ng) & (a < self.n_all - grid.ng)) | (
+                (b >= grid.ng) & (b < self.n_all - grid.ng)
+            )
+            near = (x[b] - x[a] < radius) & touches_interior
+            left.append(a[near])
+            right.append(b[near])
+        self.a = np.concatenate(left)
+        self.b = np.concatenate(right)
+        h_kernel = params.h_over_dx * grid.dx
+        self.dw = dw_kernel(x[self.a] - x[self.b], h_kernel)  # W'_ab; W'_ba = -W'_ab
+        self.w_a, self.w_b = w[self.a], w[self.b]
+        self_term = w[self.inner] * w_kernel(0.0, h_kernel)  # j = i belongs to sum_j w_j W_ij
+        pairs = self.pair_sum(np.ones_like(self.dw), of=w_kernel(x[self.a] - x[self.b], h_kernel))
+        self.kernel_sum = pairs + self_term
+        self.B = self.pair_sum(x[self.b] - x[self.a], symmetric=False)  # sum_j w_j (x_j - x_i) W'_ij
+        self.C = self.pair_sum(np.ones_like(self.dw))  # sum_j w_j W'_ij
+        self.abs_sum = self._accumulate(self.w_b * np.abs(self.dw), self.w_a * np.abs(self.dw))
+
+    def _accumulate(self, to_a, to_b):
+        total = np.bincount(self.a, to_a, self.n_all) + np.bincount(self.b, to_b, self.n_all)
+        return total[self.inner]
+
+    def pair_sum(self, value, symmetric=True, of=None):
+        """``sum_j w_j v_ij K_ij`` at interior particles for a pair value ``v`` given once per pair.
+
+        ``K`` is ``W'`` (odd) unless ``of`` gives an even pair quantity such as ``W`` itself.
+        ``symmetric``: ``v_ab = v_ba`` (a flux or an average); otherwise ``v`` is odd
+        (``v_ba = -v_ab``, as ``x_j - x_i``).
+        """
+        factor = self.dw if of is None else of
+        sign_b = -1.0 if (of is None) == symmetric else 1.0
+        return self._accumulate(self.w_b * value * factor, sign_b * self.w_a * value * factor)
+
+
+def _upwind(flux, tie, left, right):
+    """Upwind pair value by the sign of the mass flux; the centred mean where it is a tie."""
+    return np.where(flux > tie, left, np.where(flux < -tie, right, 0.5 * (left + right)))
+
+
+class _SPHOperator:
+    def __init__(self, grid, params, g):
+        self.params = params
+        self.geometry = PairGeometry(grid, params)
+        self.flux = FLUXES[params.flux]
+        self.g = g
+        self.renormalise = False
+
+    def _scale(self):
+        return 1.0 / self.geometry.B if self.renormalise else 1.0
+
+    def _stable_dt(self, speed):
+        s = float(np.max(speed))
+        rate = np.max(self.geometry.abs_sum * (np.abs(self._scale()) if self.renormalise else 1.0))
+        return 1.0 / (s * rate) if s > 0 else np.inf
+
+
+class NaiveOperator(_SPHOperator):
+    def rhs(self, h, q, z):
+        geo, inner = self.geometry, self.geometry.inner
+        u = velocity(h, q)
+        f_mass, f_mom = self.flux(h[geo.a], u[geo.a], h[geo.b], u[geo.b], self.g)
+        dz = self.geometry.pair_sum(z[geo.b] - z[geo.a], symmetric=False)
+        dh = -2.0 * geo.pair_sum(f_mass)
+        dq = -2.0 * geo.pair_sum(f_mom) - self.g * h[inner] * dz
+        scale = self._scale()
+        return dh * scale, dq * scale
+
+    def max_dt(self, h, q, z):
+        return self._stable_dt(np.abs(velocity(h, q)) + np.sqrt(self.g * h))
+
+
+class RenormalisedOperator(NaiveOperator):
+    def __init__(self, grid, params, g):
+        super().__init__(grid, params, g)
+        self.renormalise = True
+
+
+class WellBalancedOperator(_SPHOperator):
+    def __init__(self, grid, params, g):
+        super().__init__(grid, params, g)
+        self.renormalise = params.renormalise
+
+    def _pairs(self, h, q, z):
+        geo = self.geometry
+        big_h = h + z
+        fraction = np.divide(h, big_h, out=np.zeros_like(h), where=big_h > 0)
+        u = velocity(h, q)
+        f_mass, f_mom = self.flux(big_h[geo.a], u[geo.a], big_h[geo.b], u[geo.b], self.g)
+        # A mass flux at round-off level (a surface flat to the last bit still gives HLL
+        # fluxes of ~eps c H) has no direction. Upwinding by the sign of the rounding error
+        # can make X_ij = X_i for every pair of a particle (all its pairs "from" it), and
+        # then no Xbar_i balances the lake on non-uniform particles (A = X_i^2 C, B + (1 -
+        # X_i) C = 0). Such ties take the centred average, the mean of both upwind choices.
+        tie = _TIE * np.max(big_h * np.sqrt(self.g * big_h))
+        x_pair = _upwind(f_mass, tie, fraction[geo.a], fraction[geo.b])
+        h_pair = _upwind(f_mass, tie, big_h[geo.a], big_h[geo.b])
+        return big_h, fraction, f_mass, f_mom, x_pair, h_pair
+
+    def _x_bar(self, x_pair, x_i):
+        """The average Xbar_i that keeps the lake at rest (module docstring)."""
+        geo = self.geometry
+        A = geo.pair_sum(x_pair * x_pair)
+        B = geo.pair_sum(x_pair - 1.0)
+        denominator = 2.0 * (B + (1.0 - x_i) * geo.C)
+        safe = np.where(denominator != 0, denominator, 1.0)
+        return np.where(denominator != 0, A / safe, x_i)
+
+    def x_bar(self, h, q, z):
+        _, fraction, _, _, x_pair, _ = self._pairs(h, q, z)
+        return self._x_bar(x_pair, fraction[self.geometry.inner])
+
+    def rhs(self, h, q, z):
+        geo, inner, g = self.geometry, self.geometry.inner, self.g
+        big_h, fraction, f_mass, f_mom, x_pair, h_pair = self._pairs(h, q, z)
+        x_i, h_i = fraction[inner], big_h[inner]
+        x_bar = self._x_bar(x_pair, x_i)
+        dry_pair = 1.0 - x_pair
+        source = (
+            g * geo.pair_sum(x_pair * h_pair * h_pair * dry_pair)
+            - 2.0 * g * x_bar * h_i * geo.pair_sum(h_pair * dry_pair)
+            + 2.0 * g * h_i * h_i * x_bar * (1.0 - x_i) * geo.C
+        )
+        dh = -2.0 * geo.pair_sum(x_pair * f_mass)
+        dq = -2.0 * geo.pair_sum(x_pair * f_mom) + source
+        scale = self._scale()
+        return dh * scale, dq * scale
+
+    def max_dt(self, h, q, z):
+        return self._stable_dt(np.abs(velocity(h, q)) + np.sqrt(self.g * (h + z)))
+
+
+class _SPHSolver:
+    family = "sph"
+    Params = SPHParams
+    operator = NaiveOperator
+
+    def __init__(self, params=None):
+        self.params = params or self.Params()
+
+    @property
+    def ghost_layers(self):
+        # the support 2h, in particle spacings, shrinks by at most (1 - jitter) between
+        # jittered neighbours; one more layer covers the mirrored jitter at the boundary
+        return int(math.ceil(SUPPORT * self.params.h_over_dx / (1.0 - self.params.jitter))) + 1
+
+    def layout(self, x_min, x_max, n):
+        return jittered_layout(x_min, x_max, n, self.params.jitter, self.params.seed)
+
+    def bind(self, grid, g=GRAVITY):
+        return self.operator(grid, self.params, g)
+
+
+class SPHNaive(_SPHSolver):
+    """Hybrid SPH on (h, q) with the plain SPH source term: inconsistent where B != 1, not well balanced."""
+
+    name = "sph-naive"
+    well_balanced = False
+
+
+class SPHRenormalised(_SPHSolver):
+    """Hybrid SPH on (h, q) with every sum divided by B_i: consistent, not well balanced."""
+
+    name = "sph-renormalised"
+    well_balanced = False
+    operator = RenormalisedOperator
+
+
+class SPHWellBalanced(_SPHSolver):
+    """The seed's conservative well-balanced hybrid SPH scheme on (H, Hu) with X = h / H."""
+
+    name = "sph-wb"
+    well_balanced = True
+    Params = SPHWellBalancedParams
+    operator = WellBalancedOperator

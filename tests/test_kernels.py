@@ -1,0 +1,88 @@
+"""SPH kernels and the discrete sums they give on a uniform grid."""
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from solvers import fluxes, sph
+from solvers.kernels import KERNELS
+from swbench.grid import uniform_points, with_ghosts
+
+
+@pytest.mark.parametrize("name", sorted(KERNELS))
+@pytest.mark.parametrize("h", [0.1, 1.0, 3.0])
+def test_continuous_normalisation(name, h):
+    w, dw = KERNELS[name]
+    breaks = [-h, 0.0, h]
+    integral, _ = quad(lambda r: float(w(r, h)), -2 * h, 2 * h, points=breaks, epsabs=1e-14, epsrel=1e-14)
+    assert integral == pytest.approx(1.0, abs=1e-10)
+    slope, _ = quad(lambda r: float(dw(r, h)), -2 * h, 2 * h, points=breaks, epsabs=1e-14, epsrel=1e-14)
+    assert abs(slope) <= 1e-10
+    # dW/dr is the derivative of W (central difference, error O(eps^2) ~ 1e-10 relative)
+    r = np.linspace(-1.99 * h, 1.99 * h, 41)
+    eps = 1e-5 * h
+    numeric = (w(r + eps, h) - w(r - eps, h)) / (2 * eps)
+    assert np.allclose(dw(r, h), numeric, rtol=1e-6, atol=1e-8 / h**2)
+    assert np.array_equal(dw(-r, h), -dw(r, h))
+
+
+# Positions near x = 10 carry round-off eps * 10 ~ 2e-15, i.e. 2e-14 of a spacing dx = 0.1: sums
+# over neighbours agree with their exact values to about 1e-13.
+ROUND_OFF = 1e-13
+
+
+def _geometry(kernel, h_over_dx, n=100, jitter=0.0):
+    params = sph.SPHParams(kernel=kernel, h_over_dx=h_over_dx, jitter=jitter)
+    solver = sph.SPHNaive(params)
+    x, w = solver.layout(0.0, 10.0, n)
+    grid = with_ghosts(x, w, solver.ghost_layers, 0.0, 10.0)
+    return grid, sph.PairGeometry(grid, params)
+
+
+# sum_j w_j W_ij in the interior of a uniform grid (measured; the h = dx values are exact
+# fractions: cubic 1, Wendland 33/32):
+#   h/dx       1.0      1.3       1.5       2.0       3.0       4.0
+#   cubic      1        1.003466  1.004115  1.000000  1.000000  1.000000
+#   Wendland   1.03125  1.010318  1.006173  1.001953  1.000386  1.000122
+@pytest.mark.parametrize(
+    "kernel, h_over_dx, expected",
+    [("cubic-spline", 1.0, 1.0), ("wendland", 1.0, 33 / 32), ("wendland", 2.0, 1.001953125),
+     ("wendland", 4.0, 1.0001220703125)],
+)
+def test_discrete_kernel_sum(kernel, h_over_dx, expected):
+    _, geo = _geometry(kernel, h_over_dx)
+    assert np.allclose(geo.kernel_sum, expected, rtol=0, atol=ROUND_OFF)
+
+
+def test_discrete_kernel_sum_tends_to_one_as_h_over_dx_grows():
+    deviations = [abs(_geometry("wendland", r)[1].kernel_sum[50] - 1) for r in (1.0, 1.5, 2.0, 3.0, 4.0)]
+    assert all(a > b for a, b in zip(deviations, deviations[1:]))
+    assert deviations[-1] < 2e-4
+
+
+@pytest.mark.parametrize("kernel, expected", [("cubic-spline", 1.0), ("wendland", 0.9375)])
+def test_renormalisation_factor_matches_its_closed_form(kernel, expected):
+    # h = dx: only the nearest neighbours (q = 1) interact, B = 2 dx^2 |W'(dx)|
+    _, geo = _geometry(kernel, 1.0)
+    assert np.allclose(geo.B, expected, rtol=0, atol=ROUND_OFF)
+    assert np.allclose(geo.C, 0.0, atol=1e-12)
+
+
+@pytest.mark.parametrize("flux", ["hll", "rusanov"])
+def test_cubic_spline_at_h_equal_dx_is_the_finite_volume_scheme(flux):
+    """The seed's SPH <-> FV correspondence: the hybrid sum is the FV flux difference."""
+    grid, geo = _geometry("cubic-spline", 1.0, n=64)
+    rng = np.random.default_rng(7)
+    h = rng.uniform(0.1, 2.0, grid.x.size)
+    u = rng.uniform(-1.5, 1.5, grid.x.size)
+    g = 9.81
+    f = fluxes.FLUXES[flux]
+    f_mass, f_mom = f(h[geo.a], u[geo.a], h[geo.b], u[geo.b], g)
+    sph_mass, sph_mom = 2 * geo.pair_sum(f_mass), 2 * geo.pair_sum(f_mom)
+    face_mass, face_mom = f(h[:-1], u[:-1], h[1:], u[1:], g)
+    inner = grid.interior
+    start, stop = inner.start, inner.stop
+    fv_mass = (face_mass[start:stop] - face_mass[start - 1:stop - 1]) / grid.dx
+    fv_mom = (face_mom[start:stop] - face_mom[start - 1:stop - 1]) / grid.dx
+    assert np.allclose(sph_mass, fv_mass, rtol=0, atol=1e-13 * np.max(np.abs(fv_mass)))
+    assert np.allclose(sph_mom, fv_mom, rtol=0, atol=1e-13 * np.max(np.abs(fv_mom)))
