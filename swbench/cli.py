@@ -148,9 +148,9 @@ def _cmd_run(args, out, err):
 
 
 def _cmd_report(args, out):
-    from swbench import reports
+    from swbench import report
 
-    written = reports.report_from_file(args.results, args.out)
+    written = report.report_from_file(args.results, args.out)
     for path in written:
         out.write(f"written {path}\n")
     return EXIT_OK

@@ -82,6 +82,9 @@ def write_atomic(path, write):
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
         os.close(fd)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp's 0600 would make the reports private
     except OSError as exc:
         raise InputError(f"cannot write to {str(path.parent)!r}: {exc.strerror or exc}") from None
     try:
@@ -128,3 +131,132 @@ def _params(solver):
     from swbench.params import as_dict
 
     return as_dict(solver.params)
+
+
+def _orders(errors, resolutions):
+    """Observed orders along the last-but-two axis ``n``; NaN where errors are at round-off."""
+    from swbench.metrics import observed_orders
+
+    orders = np.full(errors.shape, np.nan)
+    for index in np.ndindex(errors.shape[:2] + errors.shape[3:]):
+        sel = index[:2] + (slice(None),) + index[2:]
+        series = errors[sel]
+        order = observed_orders(resolutions, series)
+        order[1:][np.maximum(series[1:], series[:-1]) < 1e-12] = np.nan
+        orders[sel] = order
+    return orders
+
+
+def matrix_dataset(records, spec):
+    """The matrix results (schema of DESIGN.md) from run records."""
+    import json
+
+    from swbench import registry
+
+    labels = [entry.label for entry in spec.solvers]
+    case_names = list(spec.cases)
+    resolutions = list(spec.resolutions)
+    shape = (len(labels), len(case_names), len(resolutions))
+    error = np.full(shape + (len(VARIABLES), len(NORMS)), np.nan)
+    unweighted = np.full(shape + (len(VARIABLES),), np.nan)
+    scalars = {k: np.full(shape, np.nan) for k in ("steps", "wall_time", "t_final", "mass_drift", "well_balance")}
+    status = np.full(shape, "missing", dtype=object)
+    message = np.full(shape, "", dtype=object)
+    for r in records:
+        i, j, k = labels.index(r["label"]), case_names.index(r["case"]), resolutions.index(r["n"])
+        for a, var in enumerate(VARIABLES):
+            for b, norm in enumerate(NORMS):
+                error[i, j, k, a, b] = r[f"error_{var}_{norm}"]
+            unweighted[i, j, k, a] = r[f"error_unweighted_{var}"]
+        for key in scalars:
+            scalars[key][i, j, k] = r[key]
+        status[i, j, k] = r["status"]
+        message[i, j, k] = r["message"]
+    dims3 = ("solver", "case", "n")
+    data = {
+        "error": (dims3 + ("variable", "norm"), error),
+        "error_unweighted_l2": (dims3 + ("variable",), unweighted),
+        "order": (dims3 + ("variable", "norm"), _orders(error, resolutions)),
+        **{key: (dims3, value) for key, value in scalars.items()},
+        "status": (dims3, status.astype(str)),
+        "message": (dims3, message.astype(str)),
+    }
+    ds = xr.Dataset(
+        data,
+        coords={
+            "solver": ("solver", labels, {"long_name": "solver label"}),
+            "solver_name": ("solver", [e.name for e in spec.solvers], {"long_name": "registry name"}),
+            "family": ("solver", [registry.get_solver_class(e.name).family for e in spec.solvers]),
+            "well_balanced": ("solver", np.array([int(registry.get_solver_class(e.name).well_balanced) for e in spec.solvers]),
+                              {"long_name": "solver claims well-balance (1) or not (0)"}),
+            "case": ("case", case_names),
+            "n": ("n", np.array(resolutions), {"long_name": "number of cells or particles"}),
+            "variable": ("variable", list(VARIABLES), {"long_name": "h: depth (m), q: discharge (m2 s-1)"}),
+            "norm": ("norm", list(NORMS)),
+        },
+    )
+    for name, (units, long_name) in MATRIX_ATTRS.items():
+        if name in ds:
+            ds[name].attrs.update({"units": units, "long_name": long_name})
+    ds["error"].attrs["units_by_variable"] = json.dumps(ERROR_UNITS)
+    ds["message"].attrs["long_name"] = "why a run failed"
+    solver_params = {}
+    for entry in spec.solvers:
+        solver = registry.make_solver(entry.name, entry.params)
+        from swbench.params import as_dict
+
+        solver_params[entry.label] = {"name": entry.name, **as_dict(solver.params)}
+    ds.attrs.update(provenance())
+    ds.attrs.update({
+        "title": "swbench matrix results",
+        "matrix_source": spec.source,
+        "matrix_spec": spec.text,
+        "solver_parameters": json.dumps(solver_params, sort_keys=True, default=str),
+        "case_parameters": json.dumps({c: _case_params(c) for c in case_names}, sort_keys=True),
+        "norms": "L1 = sum dx|e|, L2 = sqrt(sum dx e^2), Linf = max|e| (SWASHES); error_unweighted_l2 = sqrt(sum e^2)",
+    })
+    return ds
+
+
+def _case_params(name):
+    from swbench import cases
+
+    return cases.get_case(name).parameters()
+
+
+def profiles_dataset(records, profiles):
+    """Final states of every run on dims (solver, case, n, point), NaN-padded beyond n."""
+    labels = list(dict.fromkeys(r["label"] for r in records))
+    case_names = list(dict.fromkeys(r["case"] for r in records))
+    resolutions = sorted({r["n"] for r in records})
+    width = max(resolutions)
+    names = ("x", "h", "q", "z", "h_exact", "q_exact")
+    arrays = {k: np.full((len(labels), len(case_names), len(resolutions), width), np.nan) for k in names}
+    for r, prof in zip(records, profiles):
+        i, j, k = labels.index(r["label"]), case_names.index(r["case"]), resolutions.index(r["n"])
+        for name in names:
+            arrays[name][i, j, k, : prof[name].size] = prof[name]
+    attrs = {
+        "x": ("m", "particle or cell position"), "h": ("m", "water depth"), "q": ("m2 s-1", "discharge"),
+        "z": ("m", "bed elevation"), "h_exact": ("m", "exact water depth"), "q_exact": ("m2 s-1", "exact discharge"),
+    }
+    dims = ("solver", "case", "n", "point")
+    ds = xr.Dataset(
+        {k: (dims, v, {"units": attrs[k][0], "long_name": attrs[k][1]}) for k, v in arrays.items()},
+        coords={"solver": labels, "case": case_names, "n": np.array(resolutions)},
+    )
+    ds.attrs.update(provenance())
+    ds.attrs["layout"] = "select with ds.sel(solver=..., case=..., n=...).dropna('point')"
+    return ds
+
+
+def read_dataset(path):
+    """Open a results file fully into memory, or raise an InputError naming it."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(f"results file {str(path)!r} does not exist")
+    try:
+        with xr.open_dataset(path) as ds:
+            return ds.load()
+    except Exception as exc:
+        raise InputError(f"cannot read results file {str(path)!r}: {type(exc).__name__}: {exc}".splitlines()[0]) from None

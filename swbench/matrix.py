@@ -1,0 +1,376 @@
+"""The matrix: a TOML spec expands to runs, the runs execute (serially, in a process pool or on
+Dask), and their records become one results Dataset.
+
+Spec format::
+
+    [matrix]
+    cases = ["lake-at-rest", "bump-sf"]
+    resolutions = [100, 200, 400, 800]
+    [[matrix.solver]]
+    name = "sph-wb"                  # registry name
+    label = "sph-wb-cubic"           # optional, defaults to name; used in tables
+    params = { kernel = "cubic-spline", h_over_dx = 1.0 }
+    [matrix.run]                     # optional runner settings
+    cfl = 0.5
+
+Each finished run is cached under ``<out>/.cache/<key>.npz`` with a key derived from the solver,
+its full parameters, the case and its parameters, n, the runner settings and the swbench version
+(as automan names a run's folder by its parameters), so an interrupted matrix, rerun, computes
+only what is missing.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import os
+import re
+import sys
+import tomllib
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from importlib.resources import files
+from pathlib import Path
+
+import numpy as np
+
+import swbench
+from swbench import cases, metrics, params, registry, runner
+from swbench.errors import InputError, SpecError
+
+SHIPPED = ("paper", "quick", "peers")
+_LABEL = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._+-]*$")
+_SPEC_KEYS = {"cases", "resolutions", "solver", "run"}
+_SOLVER_KEYS = {"name", "label", "params"}
+
+
+@dataclass(frozen=True)
+class SolverEntry:
+    name: str
+    label: str
+    params: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class MatrixSpec:
+    cases: tuple
+    resolutions: tuple
+    solvers: tuple
+    run: dict
+    text: str
+    source: str
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    label: str
+    solver: str
+    solver_params: dict
+    case: str
+    n: int
+    settings: dict
+
+    def key(self):
+        """Deterministic cache key of everything that changes the run's result."""
+        solver = registry.make_solver(self.solver, self.solver_params)
+        payload = {
+            "solver": self.solver,
+            "params": params.as_dict(solver.params),
+            "case": self.case,
+            "case_params": cases.get_case(self.case).parameters(),
+            "n": self.n,
+            "settings": params.as_dict(params.build(runner.RunSettings, self.settings, "run")),
+            "version": swbench.__version__,
+        }
+        text = json.dumps(payload, sort_keys=True, default=str)
+        return hashlib.sha256(text.encode()).hexdigest()[:24]
+
+
+def spec_path(name_or_path):
+    """A shipped matrix by name, or a TOML file."""
+    if name_or_path in SHIPPED:
+        return files("swbench").joinpath("matrices", f"{name_or_path}.toml")
+    path = Path(name_or_path)
+    if not path.is_file():
+        raise SpecError(f"matrix {name_or_path!r} is neither a shipped matrix ({', '.join(SHIPPED)}) nor a file")
+    return path
+
+
+def _require(condition, source, message):
+    if not condition:
+        raise SpecError(f"{source}: {message}")
+
+
+def parse_spec(text, source="<matrix>"):
+    """A validated MatrixSpec from TOML text; every problem is one SpecError line."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SpecError(f"{source}: invalid TOML: {exc}") from None
+    _require(isinstance(data.get("matrix"), dict), source, "needs a [matrix] table")
+    top = data["matrix"]
+    for key in sorted(set(top) - _SPEC_KEYS):
+        raise SpecError(f"{source}: unknown key matrix.{key}{params.suggest(key, sorted(_SPEC_KEYS))}")
+    case_names = top.get("cases")
+    _require(isinstance(case_names, list) and case_names and all(isinstance(c, str) for c in case_names),
+             source, "matrix.cases must be a non-empty list of case names")
+    for name in case_names:
+        try:
+            cases.get_case(name)
+        except InputError as exc:
+            raise SpecError(f"{source}: {exc}") from None
+    resolutions = top.get("resolutions")
+    _require(isinstance(resolutions, list) and resolutions
+             and all(isinstance(n, int) and not isinstance(n, bool) and n > 0 for n in resolutions),
+             source, f"matrix.resolutions must be a non-empty list of positive integers, got {resolutions!r}")
+    entries = top.get("solver")
+    _require(isinstance(entries, list) and entries and all(isinstance(e, dict) for e in entries),
+             source, "needs at least one [[matrix.solver]] table")
+    solvers, labels = [], set()
+    for k, entry in enumerate(entries):
+        for key in sorted(set(entry) - _SOLVER_KEYS):
+            raise SpecError(f"{source}: unknown key {key!r} in solver {k + 1}{params.suggest(key, sorted(_SOLVER_KEYS))}")
+        name = entry.get("name")
+        _require(isinstance(name, str), source, f"solver {k + 1} needs a name")
+        label = entry.get("label", name)
+        _require(isinstance(label, str) and _LABEL.fullmatch(label) is not None, source,
+                 f"solver label {label!r} must be letters, digits, '.', '_', '+' or '-' (no path)")
+        _require(label not in labels, source, f"solver label {label!r} appears twice")
+        labels.add(label)
+        solver_params = entry.get("params", {})
+        _require(isinstance(solver_params, dict), source, f"params of solver {label!r} must be a table")
+        try:
+            registry.make_solver(name, solver_params)
+        except InputError as exc:
+            raise SpecError(f"{source}: {exc}") from None
+        solvers.append(SolverEntry(name, label, dict(solver_params)))
+    run_settings = top.get("run", {})
+    _require(isinstance(run_settings, dict), source, "matrix.run must be a table")
+    try:
+        params.build(runner.RunSettings, run_settings, "matrix.run")
+    except InputError as exc:
+        raise SpecError(f"{source}: {exc}") from None
+    return MatrixSpec(tuple(case_names), tuple(sorted(set(resolutions))), tuple(solvers),
+                      dict(run_settings), text, source)
+
+
+def load_spec(name_or_path):
+    path = spec_path(name_or_path)
+    try:
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SpecError(f"cannot read matrix {str(name_or_path)!r}: {exc}") from None
+    return parse_spec(text, str(name_or_path))
+
+
+def expand(spec):
+    """Every (solver, case, n) of the spec, largest n first (for load balance)."""
+    runs = [
+        RunSpec(entry.label, entry.name, entry.params, case, n, spec.run)
+        for n in sorted(spec.resolutions, reverse=True)
+        for entry in spec.solvers
+        for case in spec.cases
+    ]
+    return runs
+
+
+# --- one run ------------------------------------------------------------------------------
+def execute_run(run_spec):
+    """Run one matrix entry and reduce it to a record of plain numbers and arrays (picklable)."""
+    solver = registry.make_solver(run_spec.solver, run_spec.solver_params)
+    case = cases.get_case(run_spec.case)
+    settings = params.build(runner.RunSettings, run_spec.settings, "matrix.run")
+    result = runner.run(case, solver, run_spec.n, settings)
+    record = {
+        "label": run_spec.label, "case": run_spec.case, "n": run_spec.n,
+        "status": result.status, "message": result.message, "stop_reason": result.stop_reason,
+        "steps": result.steps, "wall_time": result.wall_time, "t_final": result.t,
+        "mass_drift": metrics.relative_mass_drift(result.mass_initial, result.mass_final)
+        if case.closed else float("nan"),
+        "well_balance": metrics.well_balance_residual(result.q)
+        if isinstance(case, cases.LakeAtRest) else float("nan"),
+    }
+    finite = np.all(np.isfinite(result.h)) and np.all(np.isfinite(result.q))
+    for var, norms in result.errors().items():
+        for norm, value in norms.items():
+            record[f"error_{var}_{norm}"] = value if finite else float("nan")
+    record["error_unweighted_h"] = metrics.unweighted_l2(result.h - result.h_exact) if finite else float("nan")
+    record["error_unweighted_q"] = metrics.unweighted_l2(result.q - result.q_exact) if finite else float("nan")
+    profile = {k: getattr(result, k) for k in ("x", "h", "q", "z", "h_exact", "q_exact")}
+    return record, profile
+
+
+def _cache_file(cache_dir, run_spec):
+    return Path(cache_dir) / f"{run_spec.key()}.npz"
+
+
+def load_cached(cache_dir, run_spec):
+    """The cached record of a run, or None when missing or unreadable (then it is recomputed)."""
+    path = _cache_file(cache_dir, run_spec)
+    if not path.is_file():
+        return None
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            record = json.loads(str(data["record"]))
+            profile = {k: np.array(data[k]) for k in ("x", "h", "q", "z", "h_exact", "q_exact")}
+    except Exception:  # a torn or foreign file: recompute
+        return None
+    if record.get("label") != run_spec.label:
+        record["label"] = run_spec.label  # same physics under another label
+    return record, profile
+
+
+def store_cached(cache_dir, run_spec, record, profile):
+    from swbench.results import write_atomic
+
+    def write(tmp):
+        with open(tmp, "wb") as handle:
+            np.savez(handle, record=np.array(json.dumps(record)), **profile)
+
+    write_atomic(_cache_file(cache_dir, run_spec), write)
+
+
+# --- executors ------------------------------------------------------------------------------
+def _serial(todo, on_done):
+    for run_spec in todo:
+        on_done(run_spec, execute_run(run_spec))
+
+
+def _pool(todo, on_done, jobs):
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        futures = {pool.submit(execute_run, r): r for r in todo}
+        for future in as_completed(futures):
+            on_done(futures[future], future.result())
+
+
+def _dask(todo, on_done, jobs, scheduler):
+    try:
+        from dask.distributed import Client, LocalCluster, as_completed as dask_completed
+    except ImportError:
+        raise InputError("--executor dask needs dask[distributed]: pip install 'swbench[dask]'") from None
+    cluster = None
+    if scheduler:
+        client = Client(scheduler)
+    else:
+        cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True, dashboard_address=None)
+        client = Client(cluster)
+    try:
+        futures = {client.submit(execute_run, r, pure=False): r for r in todo}
+        by_key = {f.key: r for f, r in futures.items()}
+        for future in dask_completed(list(futures)):
+            on_done(by_key[future.key], future.result())
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def execute(spec, out_dir, jobs=1, executor="local", scheduler=None, fresh=False, progress=None):
+    """Run every entry of ``spec`` not already cached; returns (records, profiles, computed)."""
+    runs = expand(spec)
+    cache_dir = Path(out_dir) / ".cache"
+    done = {}
+    todo = []
+    for run_spec in runs:
+        cached = None if fresh else load_cached(cache_dir, run_spec)
+        if cached is None:
+            todo.append(run_spec)
+        else:
+            done[(run_spec.label, run_spec.case, run_spec.n)] = cached
+    total, finished = len(runs), len(done)
+
+    def on_done(run_spec, outcome):
+        nonlocal finished
+        record, profile = outcome
+        store_cached(cache_dir, run_spec, record, profile)
+        done[(run_spec.label, run_spec.case, run_spec.n)] = (record, profile)
+        finished += 1
+        if progress:
+            progress(finished, total, f"{run_spec.label} {run_spec.case} n={run_spec.n}: {record['status']}")
+
+    if progress:
+        progress(finished, total, "cached" if finished else "starting")
+    if todo:
+        if executor == "dask":
+            _dask(todo, on_done, jobs, scheduler)
+        elif jobs > 1 and len(todo) > 1:
+            _pool(todo, on_done, jobs)
+        else:
+            _serial(todo, on_done)
+    ordered = [done[(r.label, r.case, r.n)] for r in runs]
+    return [rec for rec, _ in ordered], [prof for _, prof in ordered], len(todo)
+
+
+# --- command line -------------------------------------------------------------------------
+def _progress_printer(err, enabled):
+    if not enabled:
+        return None
+
+    def show(k, total, label):
+        width = 30
+        filled = int(width * k / total) if total else width
+        err.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {k}/{total} {label[:60]:<60}")
+        if k == total:
+            err.write("\n")
+        err.flush()
+
+    return show
+
+
+def _jobs(text):
+    if text is None:
+        return os.cpu_count() or 1
+    try:
+        value = int(text)
+    except ValueError:
+        raise InputError(f"--jobs must be a positive integer, got {text!r}") from None
+    if value <= 0:
+        raise InputError(f"--jobs must be a positive integer, got {text!r}")
+    return value
+
+
+def run_from_cli(args, out, err):
+    """``swbench run --matrix``: run, write results, tables and figures, optionally gate."""
+    from swbench import report, results
+
+    spec = load_spec(args.matrix)
+    jobs = _jobs(args.jobs)
+    out_dir = Path(args.out or "reports")
+    if out_dir.exists() and not out_dir.is_dir():
+        raise InputError(f"--out {str(out_dir)!r} exists and is not a folder")
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        probe = out_dir / ".swbench-write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as exc:
+        raise InputError(f"cannot write to output folder {str(out_dir)!r}: {exc.strerror or exc}") from None
+    show = _progress_printer(err, not args.quiet and hasattr(err, "isatty") and err.isatty())
+    records, profiles, computed = execute(spec, out_dir, jobs, args.executor, args.scheduler, args.fresh, show)
+    dataset = results.matrix_dataset(records, spec)
+    profile_set = results.profiles_dataset(records, profiles)
+    written = report.write_all(dataset, profile_set, out_dir)
+    failed = [r for r in records if r["status"] != runner.OK]
+    out.write(f"{len(records)} runs ({computed} computed, {len(records) - computed} from cache), "
+              f"{len(failed)} failed; results in {out_dir}\n")
+    for r in failed:
+        out.write(f"  failed: {r['label']} on {r['case']} n={r['n']}: {r['status']} {r['message']}\n")
+    for path in written:
+        out.write(f"  written {path}\n")
+    code = 1 if failed else 0
+    if args.gate is not None:
+        from swbench import gates
+
+        rules = args.gate or None
+        verdicts = gates.gate_dataset(dataset, gates.load_rules(rules), None)
+        out.write(gates.verdict_table(verdicts))
+        if any(not v.passed for v in verdicts):
+            names = ", ".join(v.rule.name for v in verdicts if not v.passed)
+            err.write(f"swbench: gate failed: {names}\n")
+            code = 1
+    return code
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit("use: swbench run --matrix")

@@ -1,0 +1,155 @@
+"""Figures from the results and profiles Datasets (matplotlib, Agg backend).
+
+Each function draws one figure onto a new matplotlib Figure and returns it; saving is the
+report's job. Failed runs are drawn dashed and marked in the legend.
+"""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+BUMPS = (("bump-tf", "TF: transcritical"), ("bump-tfs", "TFS: transcritical with shock"), ("bump-sf", "SF: subcritical"))
+
+
+def _n_for(ds, preferred=200):
+    values = list(ds.n.values)
+    return preferred if preferred in values else values[-1]
+
+
+def _profile(profiles, solver, case, n):
+    sel = profiles.sel(solver=solver, case=case, n=n)
+    keep = np.isfinite(sel.x.values)
+    return {k: sel[k].values[keep] for k in ("x", "h", "q", "z", "h_exact", "q_exact")}
+
+
+def _label(results, solver, case, n):
+    status = str(results.status.sel(solver=solver, case=case, n=n).values)
+    return str(solver) if status == "ok" else f"{solver} ({status})"
+
+
+def _style(results, solver, case, n):
+    return "--" if str(results.status.sel(solver=solver, case=case, n=n).values) != "ok" else "-"
+
+
+def bump_profiles(results, profiles):
+    """Free surface and bed of the three bump flows, every solver against the exact solution."""
+    n = _n_for(profiles)
+    cases = [c for c in BUMPS if c[0] in profiles.case.values]
+    if not cases:
+        return None
+    fig, axes = plt.subplots(len(cases), 1, figsize=(8, 3.2 * len(cases)), squeeze=False)
+    for ax, (case, title) in zip(axes[:, 0], cases):
+        first = _profile(profiles, profiles.solver.values[0], case, n)
+        ax.fill_between(first["x"], 0, first["z"], color="0.75", label="bed")
+        ax.plot(first["x"], first["h_exact"] + first["z"], "k-", lw=2.5, label="exact")
+        for solver in profiles.solver.values:
+            p = _profile(profiles, solver, case, n)
+            ax.plot(p["x"], p["h"] + p["z"], _style(results, solver, case, n), lw=1.2,
+                    label=_label(results, solver, case, n))
+        ax.set_title(f"{title}, n = {n}")
+        ax.set_ylabel("free surface h + Z (m)")
+        ax.legend(fontsize=7, loc="best")
+    axes[-1, 0].set_xlabel("x (m)")
+    fig.tight_layout()
+    return fig
+
+
+def lake_at_rest_velocity(results, profiles):
+    """|u| at the end of the lake-at-rest runs, log scale: well-balanced schemes sit at round-off."""
+    n = _n_for(profiles)
+    cases = [c for c in ("lake-at-rest", "lake-at-rest-emerged") if c in profiles.case.values]
+    if not cases:
+        return None
+    fig, axes = plt.subplots(1, len(cases), figsize=(6 * len(cases), 4), squeeze=False)
+    for ax, case in zip(axes[0], cases):
+        for solver in profiles.solver.values:
+            p = _profile(profiles, solver, case, n)
+            u = np.divide(np.abs(p["q"]), p["h"], out=np.zeros_like(p["h"]), where=p["h"] > 1e-12)
+            wb = bool(results.well_balanced.sel(solver=solver).item())
+            ax.semilogy(p["x"], np.maximum(u, 1e-18), _style(results, solver, case, n),
+                        label=f"{_label(results, solver, case, n)} ({'well-balanced' if wb else 'not well-balanced'})")
+        ax.set_title(f"{case}, n = {n}: velocity after t = {float(results.t_final.sel(case=case, n=n).max()):.3g} s")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("|u| (m/s), floor 1e-18")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def dam_break(results, profiles):
+    """Depth of the dam breaks against Stoker and Ritter."""
+    n = _n_for(profiles)
+    cases = [c for c in ("dam-break-wet", "dam-break-dry") if c in profiles.case.values]
+    if not cases:
+        return None
+    fig, axes = plt.subplots(1, len(cases), figsize=(6 * len(cases), 4), squeeze=False)
+    for ax, case in zip(axes[0], cases):
+        first = _profile(profiles, profiles.solver.values[0], case, n)
+        ax.plot(first["x"], first["h_exact"], "k-", lw=2.5, label="exact (Stoker)" if case.endswith("wet") else "exact (Ritter)")
+        for solver in profiles.solver.values:
+            p = _profile(profiles, solver, case, n)
+            ax.plot(p["x"], p["h"], _style(results, solver, case, n), lw=1.2, label=_label(results, solver, case, n))
+        ax.set_title(f"{case}, n = {n}")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("h (m)")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def convergence(results, variable="h", norm="L1"):
+    """Error against n, log-log, with first- and second-order slopes for reference."""
+    cases = [c for c in ("bump-sf", "bump-tf", "bump-tfs", "dam-break-wet", "dam-break-dry") if c in results.case.values]
+    if not cases:
+        return None
+    fig, axes = plt.subplots(1, len(cases), figsize=(4 * len(cases), 3.8), squeeze=False)
+    n = results.n.values.astype(float)
+    for ax, case in zip(axes[0], cases):
+        for solver in results.solver.values:
+            e = results.error.sel(solver=solver, case=case, variable=variable, norm=norm).values
+            ax.loglog(n, e, "o-", ms=3, label=str(solver))
+        finite = results.error.sel(case=case, variable=variable, norm=norm).values
+        top = np.nanmax(finite) if np.any(np.isfinite(finite)) else 1.0
+        for order, style in ((1, "k:"), (2, "k--")):
+            ax.loglog(n, top * (n[0] / n) ** order, style, lw=0.8, label=f"order {order}")
+        ax.set_title(case)
+        ax.set_xlabel("n")
+        ax.set_ylabel(f"{norm} error of {variable}")
+        ax.legend(fontsize=6)
+    fig.tight_layout()
+    return fig
+
+
+def work_precision(results, variable="h", norm="L1"):
+    """Error against wall time per solver: the cost of accuracy."""
+    cases = [c for c in ("bump-sf", "bump-tf", "dam-break-wet") if c in results.case.values]
+    if not cases:
+        return None
+    fig, axes = plt.subplots(1, len(cases), figsize=(4.5 * len(cases), 3.8), squeeze=False)
+    for ax, case in zip(axes[0], cases):
+        for solver in results.solver.values:
+            sel = results.sel(solver=solver, case=case)
+            ax.loglog(sel.wall_time.values, sel.error.sel(variable=variable, norm=norm).values, "o-", ms=3, label=str(solver))
+        ax.set_title(case)
+        ax.set_xlabel("wall time (s)")
+        ax.set_ylabel(f"{norm} error of {variable}")
+        ax.legend(fontsize=6)
+    fig.tight_layout()
+    return fig
+
+
+FIGURES = {
+    "bump-profiles.png": lambda r, p: bump_profiles(r, p),
+    "lake-at-rest-velocity.png": lambda r, p: lake_at_rest_velocity(r, p),
+    "dam-break.png": lambda r, p: dam_break(r, p),
+    "convergence.png": lambda r, p: convergence(r),
+    "work-precision.png": lambda r, p: work_precision(r),
+}
+
+
+def close(fig):
+    plt.close(fig)

@@ -1,0 +1,55 @@
+"""Writes a matrix's outputs: results.nc, profiles.nc, the tables and the figures.
+
+Every file goes through ``results.write_atomic``: a reader never sees half a file.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from swbench import plots, results, tables
+
+RESULTS, PROFILES = "results.nc", "profiles.nc"
+
+
+def write_tables(ds, out_dir):
+    out_dir = Path(out_dir)
+    texts = {
+        "summary.md": tables.summary_markdown(ds),
+        "convergence.md": tables.convergence_markdown(ds),
+        "paper-table.md": tables.paper_markdown(ds),
+        "paper-table.tex": tables.paper_latex(ds),
+    }
+    return [results.write_text(out_dir / name, text) for name, text in texts.items()]
+
+
+def write_figures(ds, profiles, out_dir):
+    folder = Path(out_dir) / "figures"
+    written = []
+    for name, draw in plots.FIGURES.items():
+        fig = draw(ds, profiles)
+        if fig is None:
+            continue
+        try:
+            written.append(results.write_atomic(folder / name, lambda tmp: fig.savefig(tmp, format="png", dpi=110)))
+        finally:
+            plots.close(fig)
+    return written
+
+
+def write_all(ds, profiles, out_dir):
+    out_dir = Path(out_dir)
+    written = [results.write_netcdf(ds, out_dir / RESULTS), results.write_netcdf(profiles, out_dir / PROFILES)]
+    return written + write_tables(ds, out_dir) + write_figures(ds, profiles, out_dir)
+
+
+def report_from_file(results_path, out_dir=None):
+    """Tables and figures again from a results file (and the profiles beside it), no rerun."""
+    results_path = Path(results_path)
+    ds = results.read_dataset(results_path)
+    out_dir = Path(out_dir) if out_dir else results_path.parent
+    written = write_tables(ds, out_dir)
+    profiles_path = results_path.parent / PROFILES
+    if profiles_path.is_file():
+        written += write_figures(ds, results.read_dataset(profiles_path), out_dir)
+    return written

@@ -1,0 +1,175 @@
+"""Tables from the results Dataset, via pandas: summary, convergence, the seed's paper table.
+
+Functions here compute DataFrames and render them as Markdown or LaTeX text; writing the files
+is the report's job. Every table states its norm, variable and resolution.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from importlib.resources import files
+
+import numpy as np
+import pandas as pd
+
+PAPER_CASES = (("bump-tf", "TF"), ("bump-tfs", "TFS"), ("bump-sf", "SF"))
+PAPER_N = 200
+
+
+def _fmt(value):
+    if isinstance(value, str):
+        return value
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "–"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if abs(value) != 0 and (abs(value) < 1e-2 or abs(value) >= 1e4):
+        return f"{value:.2e}"
+    return f"{value:.3g}" if abs(value) < 10 else f"{value:.4g}"
+
+
+def markdown(frame):
+    """A pipe table of a DataFrame (index dropped), numbers formatted for reading."""
+    header = "| " + " | ".join(map(str, frame.columns)) + " |"
+    rule = "|" + "|".join("---" for _ in frame.columns) + "|"
+    rows = ["| " + " | ".join(_fmt(v) for v in row) + " |" for row in frame.itertuples(index=False)]
+    return "\n".join([header, rule, *rows]) + "\n"
+
+
+def latex(frame, caption):
+    """A booktabs tabular of a DataFrame."""
+    def cell(value):
+        return _fmt(value).replace("_", r"\_").replace("–", "--")
+
+    lines = [
+        r"\begin{table}", r"\centering", rf"\caption{{{caption}}}",
+        r"\begin{tabular}{" + "l" * 1 + "r" * (len(frame.columns) - 1) + "}", r"\toprule",
+        " & ".join(cell(c) for c in frame.columns) + r" \\", r"\midrule",
+        *(" & ".join(cell(v) for v in row) + r" \\" for row in frame.itertuples(index=False)),
+        r"\bottomrule", r"\end{tabular}", r"\end{table}",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def summary_frame(ds):
+    rows = []
+    for solver in ds.solver.values:
+        for case in ds.case.values:
+            for n in ds.n.values:
+                sel = ds.sel(solver=solver, case=case, n=n)
+                err = sel["error"]
+                rows.append({
+                    "solver": str(solver), "case": str(case), "n": int(n), "status": str(sel.status.values),
+                    "steps": sel.steps.item(), "wall time (s)": sel.wall_time.item(), "t final (s)": sel.t_final.item(),
+                    "L1 h": err.sel(variable="h", norm="L1").item(), "Linf h": err.sel(variable="h", norm="Linf").item(),
+                    "L1 q": err.sel(variable="q", norm="L1").item(), "Linf q": err.sel(variable="q", norm="Linf").item(),
+                    "mass drift": sel.mass_drift.item(), "max abs q at rest": sel.well_balance.item(),
+                })
+    frame = pd.DataFrame(rows)
+    frame["steps"] = frame["steps"].astype("Int64")
+    return frame
+
+
+def summary_markdown(ds):
+    frame = summary_frame(ds)
+    failed = frame[frame.status != "ok"]
+    lines = [
+        "# Summary of every run",
+        "",
+        "Errors against the exact solution at the final time: L1 = sum dx |e_i| (dx-weighted), "
+        "Linf = max |e_i|; h in m, q in m^2/s. Mass drift: relative change of sum dx h on closed "
+        "domains (walls), – on open ones. max abs q at rest: the well-balance residual on the lake cases.",
+        "",
+        markdown(frame),
+    ]
+    if len(failed):
+        lines += ["", f"**{len(failed)} runs failed:**", ""]
+        lines += [f"- {r.solver} on {r.case}, n = {r.n}: {r.status}" for r in failed.itertuples()]
+    return "\n".join(lines) + "\n"
+
+
+CONVERGENCE_CASES = ("bump-sf", "bump-tf", "bump-tfs", "dam-break-wet", "dam-break-dry")
+
+
+def convergence_frame(ds, case, solver, norm="L1"):
+    sel = ds.sel(case=case, solver=solver)
+    frame = pd.DataFrame({"n": sel.n.values.astype(int)})
+    for var in ("h", "q"):
+        frame[f"{norm} {var}"] = sel.error.sel(variable=var, norm=norm).values
+        frame[f"order {var}"] = sel.order.sel(variable=var, norm=norm).values
+    frame["status"] = [str(s) for s in sel.status.values]
+    return frame
+
+
+def convergence_markdown(ds, norms=("L1", "L2")):
+    lines = [
+        "# Convergence",
+        "",
+        "Observed order between successive resolutions: log(E_a / E_b) / log(n_b / n_a). "
+        "L1 = sum dx |e_i|, L2 = sqrt(sum dx e_i^2) (dx-weighted); h in m, q in m^2/s.",
+    ]
+    for case in [c for c in CONVERGENCE_CASES if c in ds.case.values]:
+        for norm in norms:
+            lines += ["", f"## {case}: {norm} errors of h and q", ""]
+            for solver in ds.solver.values:
+                lines += [f"**{solver}**", "", markdown(convergence_frame(ds, case, str(solver), norm))]
+    return "\n".join(lines) + "\n"
+
+
+def published_entries():
+    text = files("reference").joinpath("published.toml").read_text()
+    table = tomllib.loads(text)
+    return table["source"], {(e["solver"], e["case"]): e for e in table["entry"]}
+
+
+def paper_frame(ds, n=PAPER_N):
+    """The seed's table: discharge L2 (unweighted) and Linf at n, published values beside ours.
+
+    One row per flow and solver; a solver gets the published column when its label is its
+    registry name and the seed reports that scheme.
+    """
+    _, published = published_entries()
+    have_n = n in ds.n.values
+    rows = []
+    for case, short in PAPER_CASES:
+        if case not in ds.case.values:
+            continue
+        for label in ds.solver.values:
+            name = str(ds.solver_name.sel(solver=label).values)
+            seed = published.get((name, case)) if str(label) == name else None
+            if have_n:
+                sel = ds.sel(solver=label, case=case, n=n)
+                l2 = sel.error_unweighted_l2.sel(variable="q").item()
+                linf = sel.error.sel(variable="q", norm="Linf").item()
+                status = str(sel.status.values)
+            else:
+                l2 = linf = float("nan")
+                status = "missing"
+            rows.append({
+                "case": short, "solver": str(label), "status": status,
+                "L2 seed": seed["L2"] if seed else float("nan"), "L2 ours": l2,
+                "L2 ratio": l2 / seed["L2"] if seed else float("nan"),
+                "Linf seed": seed["Linf"] if seed else float("nan"), "Linf ours": linf,
+                "Linf ratio": linf / seed["Linf"] if seed else float("nan"),
+            })
+    return pd.DataFrame(rows)
+
+
+def _paper_caption(ds, n):
+    source, _ = published_entries()
+    missing = "" if n in ds.n.values else f" (n = {n} is not in this matrix: no values of ours)"
+    return (
+        f"Discharge errors after the steady state (or 600 s) at n = {n}{missing}. L2 is the "
+        f"seed's unweighted norm sqrt(sum_i e_i^2), Linf = max_i |e_i|, in m^2/s. 'seed': "
+        f"published in \"{source['title']}\" ({source['kind']}); ratio = ours / seed."
+    )
+
+
+def paper_markdown(ds, n=PAPER_N):
+    frame = paper_frame(ds, n)
+    return "# The seed's table\n\n" + _paper_caption(ds, n) + "\n\n" + markdown(frame)
+
+
+def paper_latex(ds, n=PAPER_N):
+    return latex(paper_frame(ds, n), _paper_caption(ds, n).replace("_", r"\_").replace("^2", "$^2$"))
