@@ -38,6 +38,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from solvers import compiled
 from solvers.fluxes import FLUXES, velocity
 
 GRAVITY = 9.81
@@ -48,6 +49,7 @@ class HydrostaticUpwindParams:
     flux: str = field(default="hll", metadata={"choices": ("hll", "rusanov")})
     datum_offset: float = field(default=0.0, metadata={"minimum": 0.0})
     shoreline: str = field(default="as-written", metadata={"choices": ("as-written", "wet-side")})
+    backend: str = field(default=compiled.DEFAULT_BACKEND, metadata=compiled.BACKEND_FIELD)
 
 
 def interface_state(h, q, z, datum_offset):
@@ -85,6 +87,14 @@ class HydrostaticUpwindOperator:
             h_face[1:] * (x_face[1:] - inner_x) - h_face[:-1] * (x_face[:-1] - inner_x)
         )
         return -(mass[1:] - mass[:-1]) / self.w, (source - (mom[1:] - mom[:-1])) / self.w
+
+    def compiled(self):
+        """The numba kernel and its static data, or None for the numpy backend."""
+        if self.params.backend != "numba":
+            return None
+        p = self.params
+        args = (self.w, float(p.datum_offset), float(self.g), compiled.FLUX_CODES[p.flux], p.shoreline == "wet-side")
+        return compiled.hydrostatic_upwind_kernel, args
 
     def max_dt(self, h, q, z):
         big_h, _, u, f_mass, *_ = self._interfaces(h, q, z)

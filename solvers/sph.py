@@ -62,6 +62,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from solvers import compiled
 from solvers.fluxes import FLUXES, velocity
 from solvers.kernels import SUPPORT, kernel
 
@@ -78,6 +79,7 @@ class SPHParams:
     flux: str = field(default="hll", metadata=_FLUX)
     jitter: float = field(default=0.0, metadata={"minimum": 0.0, "maximum": 0.8})
     seed: int = field(default=0, metadata={"minimum": 0})
+    backend: str = field(default=compiled.DEFAULT_BACKEND, metadata=compiled.BACKEND_FIELD)
 
 
 @dataclass(frozen=True)
@@ -159,6 +161,20 @@ class _SPHOperator:
     def _scale(self):
         return 1.0 / self.geometry.B if self.renormalise else 1.0
 
+    variant = compiled.NAIVE
+
+    def compiled(self):
+        """The numba kernel and its static data, or None for the numpy backend."""
+        if self.params.backend != "numba":
+            return None
+        geo = self.geometry
+        args = (
+            geo.a.astype(np.int64), geo.b.astype(np.int64), geo.dw, geo.w_a, geo.w_b, geo.C, geo.B,
+            geo.abs_sum, int(geo.inner.start), int(geo.inner.stop), float(self.g),
+            compiled.FLUX_CODES[self.params.flux], self.variant, bool(self.renormalise), float(_TIE),
+        )
+        return compiled.sph_kernel, args
+
     def _stable_dt(self, speed):
         s = float(np.max(speed))
         rate = np.max(self.geometry.abs_sum * (np.abs(self._scale()) if self.renormalise else 1.0))
@@ -187,6 +203,8 @@ class RenormalisedOperator(NaiveOperator):
 
 
 class WellBalancedOperator(_SPHOperator):
+    variant = compiled.WELL_BALANCED
+
     def __init__(self, grid, params, g):
         super().__init__(grid, params, g)
         self.renormalise = params.renormalise

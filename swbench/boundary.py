@@ -30,10 +30,19 @@ def _slices(ng, side, n_total):
     return n_total - ng + k, n_total - ng - 1 - k, n_total - ng - 1
 
 
+WALL, TRANSMISSIVE, INFLOW_DISCHARGE, OUTLET_HEIGHT = 0, 1, 2, 3
+
+
 class BoundaryCondition:
-    """Base: ``fill(h, q, z, ng, side, g)`` writes the ghost layers of one side in place."""
+    """Base: ``fill(h, q, z, ng, side, g)`` writes the ghost layers of one side in place.
+
+    ``code`` and ``value`` describe the condition to the compiled time loop
+    (``swbench.stepping``), which repeats ``fill`` in compiled form.
+    """
 
     closed = False  # no mass crosses it
+    code = None
+    value = 0.0
 
     def fill(self, h, q, z, ng, side, g):  # pragma: no cover - interface
         raise TypeError(f"{type(self).__name__} does not fill ghost layers")
@@ -44,6 +53,7 @@ class Wall(BoundaryCondition):
     """Reflecting wall: mirror image with reversed discharge."""
 
     closed = True
+    code = WALL
 
     def fill(self, h, q, z, ng, side, g):
         ghost, mirror, _ = _slices(ng, side, h.size)
@@ -53,6 +63,8 @@ class Wall(BoundaryCondition):
 @dataclass(frozen=True)
 class Transmissive(BoundaryCondition):
     """Zero-gradient extrapolation of the boundary point."""
+
+    code = TRANSMISSIVE
 
     def fill(self, h, q, z, ng, side, g):
         ghost, _, edge = _slices(ng, side, h.size)
@@ -78,6 +90,11 @@ class InflowDischarge(BoundaryCondition):
     """Imposed discharge; height from the outgoing Riemann invariant (left side)."""
 
     discharge: float
+    code = INFLOW_DISCHARGE
+
+    @property
+    def value(self):
+        return self.discharge
 
     def fill(self, h, q, z, ng, side, g):
         ghost, _, edge = _slices(ng, side, h.size)
@@ -94,6 +111,11 @@ class OutletHeight(BoundaryCondition):
     """Imposed height while the outflow is subcritical, free outflow when supercritical."""
 
     height: float
+    code = OUTLET_HEIGHT
+
+    @property
+    def value(self):
+        return self.height
 
     def fill(self, h, q, z, ng, side, g):
         ghost, _, edge = _slices(ng, side, h.size)

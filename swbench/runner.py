@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from swbench import metrics
+from swbench import metrics, stepping
 from swbench.boundary import fill_ghosts
 from swbench.errors import SwbenchError
 from swbench.grid import uniform_points, with_ghosts
@@ -72,6 +72,120 @@ def _discretise(case, solver, n):
     return with_ghosts(np.asarray(x, float), np.asarray(w, float), int(solver.ghost_layers), x_min, x_max)
 
 
+class _Loop:
+    """State of one time loop: what both loops (numpy and compiled) record."""
+
+    def __init__(self, case, settings, started):
+        self.case, self.settings, self.started = case, settings, started
+        self.t_end = settings.t_end or case.t_end
+        self.check_steady = case.steady and settings.steady_stop
+        self.t, self.steps, self.status, self.reason, self.message = 0.0, 0, OK, "t_end", ""
+        self.history = []
+
+    def should_stop(self):
+        """The runner's own limits, checked before each step."""
+        settings = self.settings
+        if settings.max_steps and self.steps >= settings.max_steps:
+            self.reason = "max_steps"  # a requested stop, not a failure
+            return True
+        if settings.max_wall and time.perf_counter() - self.started > settings.max_wall:
+            self.status, self.reason = TIMEOUT, "wall"
+            self.message = f"wall-clock limit {settings.max_wall:g} s reached at step {self.steps}, t={self.t:.6g}"
+            return True
+        return False
+
+    def diverged(self, reason, message):
+        self.status, self.reason = DIVERGED, reason
+        self.message = f"{message} at step {self.steps}, t={self.t:.6g}"
+
+
+def _numpy_loop(loop, op, h, q, z, grid):
+    case, settings = loop.case, loop.settings
+    inner, ng, g = grid.interior, grid.ng, case.g
+
+    def advance(h, q, dt):
+        dh, dq = op.rhs(h, q, z)
+        h_new, q_new = h.copy(), q.copy()
+        h_new[inner] += dt * dh
+        q_new[inner] += dt * dq
+        return h_new, q_new, dq
+
+    while loop.t < loop.t_end and not loop.should_stop():
+        fill_ghosts(h, q, z, ng, case.left, case.right, g)
+        dt = settings.cfl * op.max_dt(h, q, z)
+        if not np.isfinite(dt) or dt <= 0:
+            loop.diverged("non-finite", f"time step {dt!r}")
+            break
+        dt = min(dt, loop.t_end - loop.t)
+        if settings.integrator == "euler":
+            h_new, q_new, dq = advance(h, q, dt)
+        else:
+            h1, q1, dq = advance(h, q, dt)
+            fill_ghosts(h1, q1, z, ng, case.left, case.right, g)
+            h2, q2, _ = advance(h1, q1, dt)
+            h_new, q_new = 0.5 * (h + h2), 0.5 * (q + q2)
+        loop.steps += 1
+        loop.t = loop.t + dt if loop.t_end - loop.t > dt else loop.t_end
+        h_inner = h_new[inner]
+        if not (np.all(np.isfinite(h_inner)) and np.all(np.isfinite(q_new[inner]))):
+            loop.diverged("non-finite", "non-finite state")
+            break
+        h, q = h_new, q_new
+        if np.min(h_inner) < 0:
+            loop.diverged("negative-depth", f"negative depth {np.min(h_inner):.3g}")
+            break
+        scale = np.max(np.abs(q[inner]))
+        residual = float(np.max(np.abs(dq)) / scale) if scale > 0 else float(np.max(np.abs(dq)))
+        if loop.steps % _HISTORY_EVERY == 0:
+            loop.history.append((loop.steps, loop.t, residual))
+        if loop.check_steady and residual < settings.steady_tol:
+            loop.reason = "steady"
+            loop.history.append((loop.steps, loop.t, residual))
+            break
+    return h, q
+
+
+def _compiled_loop(loop, kernel, args, h, q, z, grid):
+    """The same policy through ``stepping.advance``, in chunks that end on history steps."""
+    case, settings = loop.case, loop.settings
+    left, right = case.left, case.right
+    while loop.t < loop.t_end and not loop.should_stop():
+        chunk = _HISTORY_EVERY - loop.steps % _HISTORY_EVERY
+        if settings.max_steps:
+            chunk = min(chunk, settings.max_steps - loop.steps)
+        loop.t, done, code, residual = stepping.advance(
+            kernel, args, h, q, z, grid.ng, left.code, float(left.value), right.code, float(right.value),
+            case.g, settings.cfl, loop.t, loop.t_end, chunk, settings.steady_tol, loop.check_steady,
+            settings.integrator == "ssp-rk2",
+        )
+        loop.steps += done
+        if code == stepping.BAD_STEP:
+            loop.diverged("non-finite", "non-finite time step")
+            break
+        if code == stepping.NON_FINITE:
+            loop.diverged("non-finite", "non-finite state")
+            break
+        if code == stepping.NEGATIVE:
+            inner = h[grid.interior]
+            loop.diverged("negative-depth", f"negative depth {np.min(inner):.3g}")
+            break
+        if code == stepping.STEADY:
+            loop.reason = "steady"
+            loop.history.append((loop.steps, loop.t, residual))
+            break
+        if done and loop.steps % _HISTORY_EVERY == 0:
+            loop.history.append((loop.steps, loop.t, residual))
+    return h, q
+
+
+def _compiled_kernel(op, case):
+    """(kernel, args) when the operator has a compiled kernel and the loop can run compiled."""
+    compiled = getattr(op, "compiled", None)
+    if compiled is None or not stepping.AVAILABLE or case.left.code is None or case.right.code is None:
+        return None
+    return compiled()
+
+
 def run(case, solver, n, settings=RunSettings()):
     """Run ``solver`` on ``case`` with ``n`` points; never raises for a run that goes bad."""
     grid = _discretise(case, solver, n)
@@ -81,76 +195,28 @@ def run(case, solver, n, settings=RunSettings()):
     fill_ghosts(h, q, z, ng, case.left, case.right, g)
     w = grid.w[inner]
     mass_initial = metrics.mass(h[inner], w)
-    t_end = settings.t_end or case.t_end
-    check_steady = case.steady and settings.steady_stop
-    history = []
-    t, steps, status, reason, message = 0.0, 0, OK, "t_end", ""
     started = time.perf_counter()
-
-    def advance(h, q, dt, op):
-        dh, dq = op.rhs(h, q, z)
-        h_new, q_new = h.copy(), q.copy()
-        h_new[inner] += dt * dh
-        q_new[inner] += dt * dq
-        return h_new, q_new, dq
-
+    loop = _Loop(case, settings, started)
     try:
         op = solver.bind(grid, g)
-        while t < t_end:
-            if settings.max_steps and steps >= settings.max_steps:
-                reason = "max_steps"  # a requested stop, not a failure
-                break
-            if settings.max_wall and time.perf_counter() - started > settings.max_wall:
-                status, reason = TIMEOUT, "wall"
-                message = f"wall-clock limit {settings.max_wall:g} s reached at step {steps}, t={t:.6g}"
-                break
-            fill_ghosts(h, q, z, ng, case.left, case.right, g)
-            dt = settings.cfl * op.max_dt(h, q, z)
-            if not np.isfinite(dt) or dt <= 0:
-                status, reason = DIVERGED, "non-finite"
-                message = f"time step {dt!r} at step {steps}, t={t:.6g}"
-                break
-            dt = min(dt, t_end - t)
-            if settings.integrator == "euler":
-                h_new, q_new, dq = advance(h, q, dt, op)
-            else:
-                h1, q1, dq = advance(h, q, dt, op)
-                fill_ghosts(h1, q1, z, ng, case.left, case.right, g)
-                h2, q2, _ = advance(h1, q1, dt, op)
-                h_new, q_new = 0.5 * (h + h2), 0.5 * (q + q2)
-            steps += 1
-            t = t + dt if t_end - t > dt else t_end
-            h_inner = h_new[inner]
-            if not (np.all(np.isfinite(h_inner)) and np.all(np.isfinite(q_new[inner]))):
-                status, reason = DIVERGED, "non-finite"
-                message = f"non-finite state at step {steps}, t={t:.6g}"
-                break
-            if np.min(h_inner) < 0:
-                status, reason = DIVERGED, "negative-depth"
-                message = f"negative depth {np.min(h_inner):.3g} at step {steps}, t={t:.6g}"
-                h, q = h_new, q_new
-                break
-            h, q = h_new, q_new
-            scale = np.max(np.abs(q[inner]))
-            residual = float(np.max(np.abs(dq)) / scale) if scale > 0 else float(np.max(np.abs(dq)))
-            if steps % _HISTORY_EVERY == 0:
-                history.append((steps, t, residual))
-            if check_steady and residual < settings.steady_tol:
-                reason = "steady"
-                history.append((steps, t, residual))
-                break
+        fused = _compiled_kernel(op, case)
+        if fused is not None:
+            h, q = _compiled_loop(loop, fused[0], fused[1], h, q, z, grid)
+        else:
+            h, q = _numpy_loop(loop, op, h, q, z, grid)
     except SwbenchError:
         raise
     except Exception as exc:  # a plugin's failure is a result, not a crash
-        status, reason = ERROR, "exception"
-        message = f"{type(exc).__name__}: {exc}".splitlines()[0]
+        loop.status, loop.reason = ERROR, "exception"
+        loop.message = f"{type(exc).__name__}: {exc}".splitlines()[0]
     wall = time.perf_counter() - started
     x = grid.x[inner]
+    t = loop.t
     h_exact, q_exact = case.exact(x, t if t > 0 else 0.0)
     return RunResult(
         x=x, w=w, h=h[inner].copy(), q=q[inner].copy(), z=z[inner].copy(),
         h_exact=np.asarray(h_exact, float), q_exact=np.asarray(q_exact, float),
-        t=float(t), steps=steps, status=status, stop_reason=reason, message=message,
+        t=float(t), steps=loop.steps, status=loop.status, stop_reason=loop.reason, message=loop.message,
         wall_time=wall, mass_initial=mass_initial, mass_final=metrics.mass(h[inner], w),
-        residual_history=np.array(history, dtype=float).reshape(-1, 3),
+        residual_history=np.array(loop.history, dtype=float).reshape(-1, 3),
     )

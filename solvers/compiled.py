@@ -1,0 +1,256 @@
+"""Compiled (numba) spatial operators of the built-in solvers: the ``numba`` backend.
+
+Each operator is one kernel ``kernel(h, q, z, dh, dq, args) -> max_dt`` that writes the
+interior time derivatives into ``dh``, ``dq`` and returns the operator's stability bound at the
+same state (the runner scales it by the CFL number), so a forward-Euler step evaluates the
+fluxes once. ``args`` is a tuple of the operator's static data.
+
+The kernels repeat the arithmetic of the numpy reference backend (``solvers.fluxes``,
+``solvers.hydrostatic_upwind``, ``solvers.sph``) operation for operation, and the SPH pair sums
+accumulate the ``a`` and ``b`` sides separately in pair order, as ``numpy.bincount`` does, so
+the two backends give bit-identical results; ``tests/test_backends.py`` checks it on every case.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+try:
+    from numba import njit
+
+    AVAILABLE = True
+except ImportError:  # pragma: no cover - numba is a dependency; this keeps numpy-only installs working
+    AVAILABLE = False
+
+    def njit(*args, **kwargs):
+        def wrap(function):
+            return function
+
+        return wrap if not args or not callable(args[0]) else args[0]
+
+
+BACKENDS = ("numba", "numpy") if AVAILABLE else ("numpy",)
+DEFAULT_BACKEND = BACKENDS[0]
+#: dataclass field metadata of every built-in solver's ``backend`` parameter
+BACKEND_FIELD = {"choices": BACKENDS}
+
+HLL, RUSANOV = 0, 1
+FLUX_CODES = {"hll": HLL, "rusanov": RUSANOV}
+DRY = 1e-12  # as solvers.fluxes.velocity
+
+
+@njit(cache=True)
+def _velocity(h, q):
+    return q / h if h > DRY else 0.0
+
+
+@njit(cache=True)
+def _hll(h_l, u_l, h_r, u_r, g):
+    c_l = math.sqrt(g * h_l)
+    c_r = math.sqrt(g * h_r)
+    s_l = min(u_l - c_l, u_r - c_r)
+    s_r = max(u_l + c_l, u_r + c_r)
+    if h_l <= 0:
+        s_l = u_r - 2.0 * c_r
+    if h_r <= 0:
+        s_r = u_l + 2.0 * c_l
+    if h_l <= 0 and h_r <= 0:
+        return 0.0, 0.0
+    hu_l = h_l * u_l
+    hu_r = h_r * u_r
+    f1_l, f2_l = hu_l, hu_l * u_l + 0.5 * g * h_l * h_l
+    f1_r, f2_r = hu_r, hu_r * u_r + 0.5 * g * h_r * h_r
+    if s_l >= 0:
+        return f1_l, f2_l
+    if s_r <= 0:
+        return f1_r, f2_r
+    width = s_r - s_l
+    star1 = (s_r * f1_l - s_l * f1_r + s_l * s_r * (h_r - h_l)) / width
+    star2 = (s_r * f2_l - s_l * f2_r + s_l * s_r * (h_r * u_r - h_l * u_l)) / width
+    return star1, star2
+
+
+@njit(cache=True)
+def _rusanov(h_l, u_l, h_r, u_r, g):
+    speed = max(abs(u_l) + math.sqrt(g * h_l), abs(u_r) + math.sqrt(g * h_r))
+    hu_l = h_l * u_l
+    hu_r = h_r * u_r
+    f2_l = hu_l * u_l + 0.5 * g * h_l * h_l
+    f2_r = hu_r * u_r + 0.5 * g * h_r * h_r
+    f1 = 0.5 * (hu_l + hu_r) - 0.5 * speed * (h_r - h_l)
+    f2 = 0.5 * (f2_l + f2_r) - 0.5 * speed * (h_r * u_r - h_l * u_l)
+    return f1, f2
+
+
+@njit(cache=True)
+def _flux(code, h_l, u_l, h_r, u_r, g):
+    if code == HLL:
+        return _hll(h_l, u_l, h_r, u_r, g)
+    return _rusanov(h_l, u_l, h_r, u_r, g)
+
+
+# --- hydrostatic upwind FV (Berthon & Foucher 2012) ---------------------------------------
+@njit(cache=True)
+def hydrostatic_upwind_kernel(h, q, z, dh, dq, args):
+    w, datum_offset, g, flux_code, wet_side = args
+    n_all = h.size
+    big_h = np.empty(n_all)
+    fraction = np.empty(n_all)
+    u = np.empty(n_all)
+    speed = 0.0
+    for k in range(n_all):
+        big_h[k] = h[k] + z[k] + datum_offset
+        fraction[k] = h[k] / big_h[k] if big_h[k] > 0 else 0.0
+        u[k] = _velocity(h[k], q[k])
+        speed = max(speed, abs(u[k]) + math.sqrt(g * big_h[k]))
+    n_face = n_all - 1
+    f_mass = np.empty(n_face)
+    mass = np.empty(n_face)
+    mom = np.empty(n_face)
+    x_face = np.empty(n_face)
+    h_face = np.empty(n_face)
+    for k in range(n_face):
+        f1, f2 = _flux(flux_code, big_h[k], u[k], big_h[k + 1], u[k + 1], g)
+        if f1 > 0:
+            xf, hf = fraction[k], big_h[k]
+        else:
+            xf, hf = fraction[k + 1], big_h[k + 1]
+        if wet_side and xf == 0:
+            if fraction[k] > 0:
+                hf = big_h[k]
+            if fraction[k + 1] > 0:
+                hf = big_h[k + 1]
+        f_mass[k] = f1
+        mass[k] = xf * f1
+        mom[k] = xf * f2
+        x_face[k] = xf
+        h_face[k] = hf
+    dt = np.inf
+    w_min = np.inf
+    for i in range(dh.size):
+        w_min = min(w_min, w[i])
+    if speed > 0:
+        dt = w_min / speed
+    for i in range(dh.size):
+        j = i + 1
+        inner_h, inner_x = big_h[j], fraction[j]
+        dh[i] = -(mass[j] - mass[j - 1]) / w[i]
+        source = 0.5 * g * inner_h * (h_face[j] * (x_face[j] - inner_x) - h_face[j - 1] * (x_face[j - 1] - inner_x))
+        dq[i] = (source - (mom[j] - mom[j - 1])) / w[i]
+        outflow = max(0.0, f_mass[j]) - min(0.0, f_mass[j - 1])
+        if outflow > 0:
+            dt = min(dt, w[i] * inner_h / outflow)
+    return dt
+
+
+# --- SPH family -------------------------------------------------------------------------
+NAIVE, WELL_BALANCED = 0, 1
+
+
+@njit(cache=True)
+def _pair_total(acc_a, acc_b, start, stop):
+    out = np.empty(stop - start)
+    for i in range(start, stop):
+        out[i - start] = acc_a[i] + acc_b[i]
+    return out
+
+
+@njit(cache=True)
+def sph_kernel(h, q, z, dh, dq, args):
+    (a, b, dw, w_a, w_b, c_sum, b_factor, abs_sum, start, stop, g, flux_code, variant,
+     renormalise, tie_factor) = args
+    n_all = h.size
+    n_pairs = a.size
+    u = np.empty(n_all)
+    wave = np.empty(n_all)
+    big_h = np.empty(n_all)
+    fraction = np.empty(n_all)
+    speed = 0.0
+    tie = 0.0
+    for k in range(n_all):
+        u[k] = _velocity(h[k], q[k])
+        if variant == WELL_BALANCED:
+            big_h[k] = h[k] + z[k]
+            fraction[k] = h[k] / big_h[k] if big_h[k] > 0 else 0.0
+            wave[k] = big_h[k]
+            tie = max(tie, big_h[k] * math.sqrt(g * big_h[k]))
+        else:
+            wave[k] = h[k]
+        speed = max(speed, abs(u[k]) + math.sqrt(g * wave[k]))
+    tie = tie_factor * tie
+    # accumulators: for each pair sum, the a-side and b-side contributions
+    mass_a, mass_b = np.zeros(n_all), np.zeros(n_all)
+    mom_a, mom_b = np.zeros(n_all), np.zeros(n_all)
+    s1_a, s1_b = np.zeros(n_all), np.zeros(n_all)
+    s2_a, s2_b = np.zeros(n_all), np.zeros(n_all)
+    s3_a, s3_b = np.zeros(n_all), np.zeros(n_all)
+    s4_a, s4_b = np.zeros(n_all), np.zeros(n_all)
+    for p in range(n_pairs):
+        i, j = a[p], b[p]
+        f1, f2 = _flux(flux_code, wave[i], u[i], wave[j], u[j], g)
+        d = dw[p]
+        if variant == NAIVE:
+            mass_a[i] += w_b[p] * f1 * d
+            mass_b[j] += -1.0 * w_a[p] * f1 * d
+            mom_a[i] += w_b[p] * f2 * d
+            mom_b[j] += -1.0 * w_a[p] * f2 * d
+            dz = z[j] - z[i]
+            s1_a[i] += w_b[p] * dz * d
+            s1_b[j] += 1.0 * w_a[p] * dz * d
+        else:
+            if f1 > tie:
+                xp, hp = fraction[i], big_h[i]
+            elif f1 < -tie:
+                xp, hp = fraction[j], big_h[j]
+            else:
+                xp, hp = 0.5 * (fraction[i] + fraction[j]), 0.5 * (big_h[i] + big_h[j])
+            dry = 1.0 - xp
+            v = xp * xp
+            s1_a[i] += w_b[p] * v * d
+            s1_b[j] += -1.0 * w_a[p] * v * d
+            v = xp - 1.0
+            s2_a[i] += w_b[p] * v * d
+            s2_b[j] += -1.0 * w_a[p] * v * d
+            v = xp * hp * hp * dry
+            s3_a[i] += w_b[p] * v * d
+            s3_b[j] += -1.0 * w_a[p] * v * d
+            v = hp * dry
+            s4_a[i] += w_b[p] * v * d
+            s4_b[j] += -1.0 * w_a[p] * v * d
+            v = xp * f1
+            mass_a[i] += w_b[p] * v * d
+            mass_b[j] += -1.0 * w_a[p] * v * d
+            v = xp * f2
+            mom_a[i] += w_b[p] * v * d
+            mom_b[j] += -1.0 * w_a[p] * v * d
+    mass = _pair_total(mass_a, mass_b, start, stop)
+    mom = _pair_total(mom_a, mom_b, start, stop)
+    if variant == NAIVE:
+        dz_sum = _pair_total(s1_a, s1_b, start, stop)
+        for i in range(stop - start):
+            dh[i] = -2.0 * mass[i]
+            dq[i] = -2.0 * mom[i] - g * h[start + i] * dz_sum[i]
+    else:
+        A = _pair_total(s1_a, s1_b, start, stop)
+        B = _pair_total(s2_a, s2_b, start, stop)
+        P1 = _pair_total(s3_a, s3_b, start, stop)
+        P2 = _pair_total(s4_a, s4_b, start, stop)
+        for i in range(stop - start):
+            x_i, h_i = fraction[start + i], big_h[start + i]
+            denominator = 2.0 * (B[i] + (1.0 - x_i) * c_sum[i])
+            x_bar = A[i] / denominator if denominator != 0 else x_i
+            source = g * P1[i] - 2.0 * g * x_bar * h_i * P2[i] + 2.0 * g * h_i * h_i * x_bar * (1.0 - x_i) * c_sum[i]
+            dh[i] = -2.0 * mass[i]
+            dq[i] = -2.0 * mom[i] + source
+    rate = 0.0
+    for i in range(stop - start):
+        if renormalise:
+            scale = 1.0 / b_factor[i]
+            dh[i] = dh[i] * scale
+            dq[i] = dq[i] * scale
+            rate = max(rate, abs_sum[i] * abs(scale))
+        else:
+            rate = max(rate, abs_sum[i])
+    return 1.0 / (speed * rate) if speed > 0 else np.inf

@@ -1,0 +1,131 @@
+"""The runner's time loop in compiled form, for operators that offer a compiled kernel.
+
+``advance`` repeats ``swbench.runner``'s policy step for step (ghost filling from the boundary
+conditions, ``dt = cfl * max_dt`` clipped to ``t_end``, forward Euler or SSP-RK2, the blow-up
+and steady-state tests) for up to ``max_steps`` steps and returns, so the runner keeps the
+wall-clock limit and the residual history. The ghost filling repeats ``swbench.boundary``'s
+``fill`` methods; ``inflow_height`` is the very same function, compiled.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from swbench import boundary
+
+try:
+    from numba import njit
+
+    AVAILABLE = True
+except ImportError:  # pragma: no cover
+    AVAILABLE = False
+
+RUNNING, STEADY, BAD_STEP, NON_FINITE, NEGATIVE = 0, 1, 2, 3, 4
+
+if AVAILABLE:
+    _inflow_height = njit(cache=True)(boundary.inflow_height)
+
+    @njit(cache=True)
+    def _fill_side(h, q, z, ng, code, value, left, g):
+        n_all = h.size
+        edge = ng if left else n_all - ng - 1
+        for k in range(ng):
+            ghost = ng - 1 - k if left else n_all - ng + k
+            mirror = ng + k if left else n_all - ng - 1 - k
+            if code == boundary.WALL:
+                h[ghost], q[ghost], z[ghost] = h[mirror], -q[mirror], z[mirror]
+            elif code == boundary.TRANSMISSIVE:
+                h[ghost], q[ghost], z[ghost] = h[edge], q[edge], z[edge]
+        if code == boundary.INFLOW_DISCHARGE:
+            h_in = h[edge]
+            u_in = q[edge] / h_in if h_in > 0 else 0.0
+            sign = 1.0 if left else -1.0
+            h_ghost = _inflow_height(sign * value, h_in, sign * u_in, g) if h_in > 0 else h_in
+            for k in range(ng):
+                ghost = ng - 1 - k if left else n_all - ng + k
+                h[ghost], q[ghost], z[ghost] = h_ghost, value, z[edge]
+        elif code == boundary.OUTLET_HEIGHT:
+            h_in, q_in = h[edge], q[edge]
+            h_ghost, q_ghost = h_in, q_in
+            if h_in > 0:
+                u_in, c_in = q_in / h_in, math.sqrt(g * h_in)
+                if abs(u_in) < c_in:
+                    sign = 1.0 if not left else -1.0
+                    u_ghost = u_in + sign * 2.0 * (c_in - math.sqrt(g * value))
+                    h_ghost, q_ghost = value, value * u_ghost
+            for k in range(ng):
+                ghost = ng - 1 - k if left else n_all - ng + k
+                h[ghost], q[ghost], z[ghost] = h_ghost, q_ghost, z[edge]
+
+    @njit(cache=True)
+    def _fill(h, q, z, ng, left_code, left_value, right_code, right_value, g):
+        if ng:
+            _fill_side(h, q, z, ng, left_code, left_value, True, g)
+            _fill_side(h, q, z, ng, right_code, right_value, False, g)
+
+    @njit(cache=True)
+    def advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right_value, g,
+                cfl, t, t_end, max_steps, steady_tol, check_steady, rk2):
+        """Up to ``max_steps`` steps in place; returns (t, steps, status, residual)."""
+        n_all = h.size
+        n = n_all - 2 * ng
+        dh = np.empty(n)
+        dq = np.empty(n)
+        dh2 = np.empty(n)
+        dq2 = np.empty(n)
+        h1 = np.empty(n_all)
+        q1 = np.empty(n_all)
+        steps = 0
+        status = RUNNING
+        residual = np.nan
+        while steps < max_steps and t < t_end:
+            _fill(h, q, z, ng, left_code, left_value, right_code, right_value, g)
+            dt = cfl * kernel(h, q, z, dh, dq, args)
+            if not (math.isfinite(dt) and dt > 0):
+                status = BAD_STEP
+                break
+            dt = min(dt, t_end - t)
+            if rk2:
+                h1[:] = h
+                q1[:] = q
+                for i in range(n):
+                    h1[ng + i] += dt * dh[i]
+                    q1[ng + i] += dt * dq[i]
+                _fill(h1, q1, z, ng, left_code, left_value, right_code, right_value, g)
+                kernel(h1, q1, z, dh2, dq2, args)
+                for i in range(n):
+                    h1[ng + i] += dt * dh2[i]
+                    q1[ng + i] += dt * dq2[i]
+                for k in range(n_all):
+                    h[k] = 0.5 * (h[k] + h1[k])
+                    q[k] = 0.5 * (q[k] + q1[k])
+            else:
+                for i in range(n):
+                    h[ng + i] += dt * dh[i]
+                    q[ng + i] += dt * dq[i]
+            steps += 1
+            t = t + dt if t_end - t > dt else t_end
+            finite = True
+            lowest = np.inf
+            scale = 0.0
+            for i in range(ng, ng + n):
+                if not (math.isfinite(h[i]) and math.isfinite(q[i])):
+                    finite = False
+                lowest = min(lowest, h[i])
+                scale = max(scale, abs(q[i]))
+            if not finite:
+                status = NON_FINITE
+                break
+            if lowest < 0:
+                status = NEGATIVE
+                break
+            largest = 0.0
+            for i in range(n):
+                largest = max(largest, abs(dq[i]))
+            residual = largest / scale if scale > 0 else largest
+            if check_steady and residual < steady_tol:
+                status = STEADY
+                break
+        return t, steps, status, residual
