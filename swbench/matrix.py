@@ -39,7 +39,7 @@ import swbench
 from swbench import cases, metrics, params, registry, runner
 from swbench.errors import InputError, SpecError
 
-SHIPPED = ("paper", "quick", "peers")
+SHIPPED = ("paper", "quick")
 _LABEL = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._+-]*$")
 _SPEC_KEYS = {"cases", "resolutions", "solver", "run"}
 _SOLVER_KEYS = {"name", "label", "params"}
@@ -303,6 +303,14 @@ def execute(spec, out_dir, jobs=1, executor="local", scheduler=None, fresh=False
 
 
 # --- command line -------------------------------------------------------------------------
+def remove_stale_temporaries(out_dir):
+    """Delete temporary files a killed earlier run left (``write_atomic`` names them ``.*.tmp``)."""
+    for folder in (out_dir, out_dir / ".cache", out_dir / "figures"):
+        if folder.is_dir():
+            for stale in folder.glob(".*.tmp"):
+                stale.unlink(missing_ok=True)
+
+
 def _progress_printer(err, enabled):
     if not enabled:
         return None
@@ -346,6 +354,7 @@ def run_from_cli(args, out, err):
         probe.unlink()
     except OSError as exc:
         raise InputError(f"cannot write to output folder {str(out_dir)!r}: {exc.strerror or exc}") from None
+    remove_stale_temporaries(out_dir)
     show = _progress_printer(err, not args.quiet and hasattr(err, "isatty") and err.isatty())
     records, profiles, computed = execute(spec, out_dir, jobs, args.executor, args.scheduler, args.fresh, show)
     dataset = results.matrix_dataset(records, spec)

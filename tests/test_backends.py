@@ -1,0 +1,40 @@
+"""The numba backend repeats the numpy reference arithmetic: results are bit-identical."""
+
+import numpy as np
+import pytest
+from conftest import run_case
+
+from solvers import compiled
+from swbench import cases, registry
+
+pytestmark = pytest.mark.skipif(not compiled.AVAILABLE, reason="numba is not installed")
+
+SOLVERS = {
+    "hydrostatic-upwind": [{}, {"flux": "rusanov", "shoreline": "wet-side"}, {"datum_offset": 0.01}],
+    "sph-naive": [{}, {"kernel": "cubic-spline", "h_over_dx": 1.7, "flux": "rusanov"}],
+    "sph-renormalised": [{"jitter": 0.4, "h_over_dx": 1.3}],
+    "sph-wb": [{}, {"jitter": 0.4, "h_over_dx": 1.3, "renormalise": True}],
+}
+CASES = list(cases.CATALOGUE)
+
+
+@pytest.mark.parametrize("case", CASES)
+@pytest.mark.parametrize("name", sorted(SOLVERS))
+@pytest.mark.parametrize("integrator", ["euler", "ssp-rk2"])
+def test_numba_and_numpy_backends_are_bit_identical(name, case, integrator):
+    for params in SOLVERS[name]:
+        runs = [
+            run_case(registry.make_solver(name, {**params, "backend": backend}), case, 60,
+                     max_steps=400, integrator=integrator)
+            for backend in ("numpy", "numba")
+        ]
+        reference, fast = runs
+        assert (reference.status, reference.steps, reference.stop_reason) == (fast.status, fast.steps, fast.stop_reason)
+        assert reference.t == fast.t
+        assert np.array_equal(reference.h, fast.h) and np.array_equal(reference.q, fast.q), params
+        assert np.array_equal(reference.residual_history, fast.residual_history, equal_nan=True)
+
+
+def test_backend_parameter_is_validated():
+    with pytest.raises(ValueError, match="backend"):
+        registry.make_solver("sph-wb", {"backend": "cuda"})

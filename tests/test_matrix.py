@@ -1,0 +1,164 @@
+"""`swbench run --matrix`: outputs, executors, resume after a kill, and report regeneration."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from swbench import cli, matrix, report, tables
+
+ROOT = Path(__file__).resolve().parents[1]
+
+TINY = """
+[matrix]
+cases = ["lake-at-rest", "dam-break-wet", "bump-tf"]
+resolutions = [40, 80]
+[[matrix.solver]]
+name = "hydrostatic-upwind"
+[[matrix.solver]]
+name = "sph-wb"
+[[matrix.solver]]
+name = "sph-wb"
+label = "sph-wb-cubic"
+params = { kernel = "cubic-spline" }
+[matrix.run]
+max_steps = 2000
+"""
+
+
+def swbench(*args, **kwargs):
+    return subprocess.run([sys.executable, "-m", "swbench.cli", *args], capture_output=True, text=True,
+                          timeout=900, **kwargs)
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    out = tmp_path_factory.mktemp("quick")
+    done = swbench("run", "--matrix", "quick", "--out", str(out), "--quiet")
+    assert done.returncode == 0, done.stdout + done.stderr
+    return out
+
+
+def test_quick_matrix_writes_every_output(quick):
+    for name in ("results.nc", "profiles.nc", "summary.md", "convergence.md", "paper-table.md", "paper-table.tex"):
+        assert (quick / name).is_file(), name
+    for name in matrix_figures():
+        assert (quick / "figures" / name).stat().st_size > 10_000
+    assert not list(quick.glob(".*.tmp"))
+
+
+def matrix_figures():
+    from swbench import plots
+
+    return list(plots.FIGURES)
+
+
+def test_results_file_has_the_schema_with_units(quick):
+    spec = matrix.load_spec("quick")
+    with xr.open_dataset(quick / "results.nc") as ds:
+        assert ds.error.dims == ("solver", "case", "n", "variable", "norm")
+        assert list(ds.norm.values) == ["L1", "L2", "Linf"] and list(ds.variable.values) == ["h", "q"]
+        assert list(ds.solver.values) == [e.label for e in spec.solvers]
+        assert list(ds.case.values) == list(spec.cases) and list(ds.n.values) == list(spec.resolutions)
+        for name in ("error", "order", "steps", "wall_time", "t_final", "mass_drift", "status", "well_balance"):
+            assert name in ds and "long_name" in ds[name].attrs and "units" in ds[name].attrs
+        assert ds.wall_time.attrs["units"] == "s"
+        for key in ("swbench_version", "git_commit", "numpy_version", "scipy_version", "xarray_version",
+                    "platform", "created_utc", "matrix_spec", "solver_parameters"):
+            assert key in ds.attrs
+        assert np.all(ds.status.values == "ok")
+    with xr.open_dataset(quick / "profiles.nc") as prof:
+        sel = prof.sel(solver="sph-wb", case="bump-tfs", n=200).dropna("point")
+        assert sel.sizes["point"] == 200 and float(sel.q_exact[0]) == 0.18
+
+
+def test_tables_name_every_solver_and_case_and_the_published_numbers(quick):
+    spec = matrix.load_spec("quick")
+    summary = (quick / "summary.md").read_text()
+    convergence = (quick / "convergence.md").read_text()
+    for entry in spec.solvers:
+        assert entry.label in summary and entry.label in convergence
+    for case in spec.cases:
+        assert case in summary
+    paper = (quick / "paper-table.md").read_text()
+    _, published = tables.published_entries()
+    for entry in published.values():
+        assert tables._fmt(entry["L2"]) in paper and tables._fmt(entry["Linf"]) in paper
+    assert "unweighted" in paper and "n = 200" in paper
+    assert r"\toprule" in (quick / "paper-table.tex").read_text()
+
+
+def _run_tiny(tmp_path, *extra):
+    tmp_path.mkdir(parents=True, exist_ok=True)
+    spec = tmp_path / "tiny.toml"
+    spec.write_text(TINY)
+    out = tmp_path / "out"
+    code = cli.main(["run", "--matrix", str(spec), "--out", str(out), "--quiet", "--fresh", *extra])
+    assert code == 0
+    with xr.open_dataset(out / "results.nc") as ds:
+        return ds.load()
+
+
+def test_executors_give_identical_errors(tmp_path):
+    serial = _run_tiny(tmp_path / "serial", "--jobs", "1")
+    pool = _run_tiny(tmp_path / "pool", "--jobs", "2")
+    dask = _run_tiny(tmp_path / "dask", "--jobs", "2", "--executor", "dask")
+    for other in (pool, dask):
+        assert np.array_equal(serial.error.values, other.error.values, equal_nan=True)
+        assert np.array_equal(serial.steps.values, other.steps.values)
+
+
+def test_a_rerun_computes_nothing_and_fresh_recomputes(tmp_path, capsys):
+    _run_tiny(tmp_path, "--jobs", "1")
+    spec = tmp_path / "tiny.toml"
+    code = cli.main(["run", "--matrix", str(spec), "--out", str(tmp_path / "out"), "--quiet"])
+    assert code == 0 and "(0 computed, 18 from cache)" in capsys.readouterr().out
+
+
+SLOW = """
+[matrix]
+cases = ["bump-tf", "bump-sf"]
+resolutions = [100, 150, 200]
+[[matrix.solver]]
+name = "hydrostatic-upwind"
+params = { backend = "numpy" }
+"""
+
+
+def test_killed_matrix_resumes_with_only_the_missing_runs(tmp_path):
+    spec = tmp_path / "slow.toml"
+    spec.write_text(SLOW)
+    out = tmp_path / "out"
+    cache = out / ".cache"
+    process = subprocess.Popen([sys.executable, "-m", "swbench.cli", "run", "--matrix", str(spec), "--out",
+                                str(out), "--jobs", "1", "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    deadline = time.time() + 600
+    while time.time() < deadline and len(list(cache.glob("*.npz"))) < 2:
+        time.sleep(0.05)
+    process.send_signal(signal.SIGKILL)
+    process.wait()
+    finished = len(list(cache.glob("*.npz")))
+    assert 2 <= finished < 6
+    assert not (out / "results.nc").exists()  # never a partial results file
+    done = swbench("run", "--matrix", str(spec), "--out", str(out), "--jobs", "1", "--quiet")
+    assert done.returncode == 0, done.stderr
+    assert f"({6 - finished} computed, {finished} from cache)" in done.stdout
+    assert not [p for p in out.rglob("*.tmp")]
+    with xr.open_dataset(out / "results.nc") as ds:
+        assert np.all(ds.status.values == "ok")
+
+
+def test_report_reproduces_the_committed_tables(tmp_path):
+    committed = ROOT / "reports"
+    if not (committed / "results.nc").is_file():
+        pytest.skip("no committed reports/results.nc in this checkout")
+    written = report.report_from_file(committed / "results.nc", tmp_path)
+    for path in written:
+        if path.suffix in (".md", ".tex"):
+            assert path.read_text() == (committed / path.name).read_text(), path.name
