@@ -47,9 +47,7 @@ def _velocity(h, q):
 
 
 @njit(cache=True)
-def _hll(h_l, u_l, h_r, u_r, g):
-    c_l = math.sqrt(g * h_l)
-    c_r = math.sqrt(g * h_r)
+def _hll(h_l, u_l, c_l, h_r, u_r, c_r, g):
     s_l = min(u_l - c_l, u_r - c_r)
     s_r = max(u_l + c_l, u_r + c_r)
     if h_l <= 0:
@@ -73,8 +71,8 @@ def _hll(h_l, u_l, h_r, u_r, g):
 
 
 @njit(cache=True)
-def _rusanov(h_l, u_l, h_r, u_r, g):
-    speed = max(abs(u_l) + math.sqrt(g * h_l), abs(u_r) + math.sqrt(g * h_r))
+def _rusanov(h_l, u_l, c_l, h_r, u_r, c_r, g):
+    speed = max(abs(u_l) + c_l, abs(u_r) + c_r)
     hu_l = h_l * u_l
     hu_r = h_r * u_r
     f2_l = hu_l * u_l + 0.5 * g * h_l * h_l
@@ -85,10 +83,11 @@ def _rusanov(h_l, u_l, h_r, u_r, g):
 
 
 @njit(cache=True)
-def _flux(code, h_l, u_l, h_r, u_r, g):
+def _flux(code, h_l, u_l, c_l, h_r, u_r, c_r, g):
+    """Flux between two states with their celerities ``c = sqrt(g h)`` computed once per point."""
     if code == HLL:
-        return _hll(h_l, u_l, h_r, u_r, g)
-    return _rusanov(h_l, u_l, h_r, u_r, g)
+        return _hll(h_l, u_l, c_l, h_r, u_r, c_r, g)
+    return _rusanov(h_l, u_l, c_l, h_r, u_r, c_r, g)
 
 
 # --- hydrostatic upwind FV (Berthon & Foucher 2012) ---------------------------------------
@@ -99,12 +98,14 @@ def hydrostatic_upwind_kernel(h, q, z, dh, dq, args):
     big_h = np.empty(n_all)
     fraction = np.empty(n_all)
     u = np.empty(n_all)
+    c = np.empty(n_all)
     speed = 0.0
     for k in range(n_all):
         big_h[k] = h[k] + z[k] + datum_offset
         fraction[k] = h[k] / big_h[k] if big_h[k] > 0 else 0.0
         u[k] = _velocity(h[k], q[k])
-        speed = max(speed, abs(u[k]) + math.sqrt(g * big_h[k]))
+        c[k] = math.sqrt(g * big_h[k])
+        speed = max(speed, abs(u[k]) + c[k])
     n_face = n_all - 1
     f_mass = np.empty(n_face)
     mass = np.empty(n_face)
@@ -112,7 +113,7 @@ def hydrostatic_upwind_kernel(h, q, z, dh, dq, args):
     x_face = np.empty(n_face)
     h_face = np.empty(n_face)
     for k in range(n_face):
-        f1, f2 = _flux(flux_code, big_h[k], u[k], big_h[k + 1], u[k + 1], g)
+        f1, f2 = _flux(flux_code, big_h[k], u[k], c[k], big_h[k + 1], u[k + 1], c[k + 1], g)
         if f1 > 0:
             xf, hf = fraction[k], big_h[k]
         else:
@@ -165,6 +166,7 @@ def sph_kernel(h, q, z, dh, dq, args):
     n_pairs = a.size
     u = np.empty(n_all)
     wave = np.empty(n_all)
+    c = np.empty(n_all)
     big_h = np.empty(n_all)
     fraction = np.empty(n_all)
     speed = 0.0
@@ -178,7 +180,8 @@ def sph_kernel(h, q, z, dh, dq, args):
             tie = max(tie, big_h[k] * math.sqrt(g * big_h[k]))
         else:
             wave[k] = h[k]
-        speed = max(speed, abs(u[k]) + math.sqrt(g * wave[k]))
+        c[k] = math.sqrt(g * wave[k])
+        speed = max(speed, abs(u[k]) + c[k])
     tie = tie_factor * tie
     # accumulators: for each pair sum, the a-side and b-side contributions
     mass_a, mass_b = np.zeros(n_all), np.zeros(n_all)
@@ -189,7 +192,7 @@ def sph_kernel(h, q, z, dh, dq, args):
     s4_a, s4_b = np.zeros(n_all), np.zeros(n_all)
     for p in range(n_pairs):
         i, j = a[p], b[p]
-        f1, f2 = _flux(flux_code, wave[i], u[i], wave[j], u[j], g)
+        f1, f2 = _flux(flux_code, wave[i], u[i], c[i], wave[j], u[j], c[j], g)
         d = dw[p]
         if variant == NAIVE:
             mass_a[i] += w_b[p] * f1 * d

@@ -65,7 +65,10 @@ if AVAILABLE:
             _fill_side(h, q, z, ng, left_code, left_value, True, g)
             _fill_side(h, q, z, ng, right_code, right_value, False, g)
 
-    @njit(cache=True)
+    # Not cached: numba's cache of a function that takes another compiled function as an
+    # argument is fragile across processes ("underlying object has vanished", numba issue
+    # #9348); the kernels themselves are cached, and this loop compiles in about a second.
+    @njit(cache=False)
     def advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right_value, g,
                 cfl, t, t_end, max_steps, steady_tol, check_steady, rk2):
         """Up to ``max_steps`` steps in place; returns (t, steps, status, residual)."""

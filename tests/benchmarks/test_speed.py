@@ -1,0 +1,77 @@
+"""Speed benchmarks (pytest-benchmark). CI runs them once with --benchmark-disable so they keep
+working; measure for real with
+
+    python -m pytest tests/benchmarks --benchmark-enable --benchmark-columns=median,iqr,rounds
+
+Throughput: cell-updates/s = n * steps / median; SPH pair evaluations/s = pairs * steps / median
+(``extra_info`` of each benchmark holds n, steps and pairs).
+"""
+
+import numpy as np
+import pytest
+
+from swbench import cases, matrix, registry, runner, stepping
+from swbench.boundary import fill_ghosts
+from swbench.runner import _discretise
+
+SOLVERS = ("hydrostatic-upwind", "sph-naive", "sph-renormalised", "sph-wb")
+STEPS = 10
+
+
+def _bound(name, n, backend):
+    case = cases.get_case("bump-sf")
+    solver = registry.make_solver(name, {"backend": backend})
+    grid = _discretise(case, solver, n)
+    op = solver.bind(grid, case.g)
+    z = case.topography(grid.x)
+    h, q = (np.asarray(a, float).copy() for a in case.initial(grid.x))
+    q[:] = 1.0  # a moving state, so every flux branch is exercised
+    fill_ghosts(h, q, z, grid.ng, case.left, case.right, case.g)
+    return case, grid, op, h, q, z
+
+
+@pytest.mark.parametrize("n", [1_000, 10_000, 100_000])
+@pytest.mark.parametrize("name", SOLVERS)
+def test_compiled_steps(benchmark, name, n):
+    case, grid, op, h, q, z = _bound(name, n, "numba")
+    kernel, args = op.compiled()
+    left, right = case.left, case.right
+
+    def ten_steps():
+        state_h, state_q = h.copy(), q.copy()
+        stepping.advance(kernel, args, state_h, state_q, z, grid.ng, left.code, float(left.value), right.code,
+                         float(right.value), case.g, 0.5, 0.0, 1e9, STEPS, 1e-8, False, False)
+
+    ten_steps()  # compile outside the measurement
+    benchmark.extra_info.update(n=n, steps=STEPS, pairs=int(getattr(getattr(op, "geometry", None), "a", np.empty(0)).size))
+    benchmark(ten_steps)
+
+
+@pytest.mark.parametrize("name", SOLVERS)
+def test_numpy_reference_steps(benchmark, name):
+    n = 10_000
+    case, grid, op, h, q, z = _bound(name, n, "numpy")
+    benchmark.extra_info.update(n=n, steps=1)
+    benchmark(lambda: (op.max_dt(h, q, z), op.rhs(h, q, z)))
+
+
+@pytest.mark.parametrize("name", SOLVERS)
+def test_steady_bump_sf_n400(benchmark, name):
+    solver = registry.make_solver(name)
+    case = cases.get_case("bump-sf")
+    runner.run(case, solver, 20, runner.RunSettings(max_steps=2))  # compile
+    result = benchmark.pedantic(runner.run, args=(case, solver, 400), rounds=3, iterations=1)
+    benchmark.extra_info.update(steps=result.steps, stop=result.stop_reason)
+    assert result.status == "ok"
+
+
+def test_quick_matrix(benchmark, tmp_path):
+    spec = matrix.load_spec("quick")
+    counter = iter(range(1000))
+
+    def run_quick():
+        records, _, computed = matrix.execute(spec, tmp_path / f"run{next(counter)}", jobs=1)
+        return records
+
+    records = benchmark.pedantic(run_quick, rounds=1, iterations=1)
+    assert all(r["status"] == "ok" for r in records)

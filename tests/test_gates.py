@@ -1,0 +1,220 @@
+"""`swbench gate`: each kind of rule fails when it should, and a broken solver turns exactly the
+rules red that should catch it."""
+
+import fnmatch
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from solvers.hydrostatic_upwind import HydrostaticUpwind, HydrostaticUpwindOperator
+from swbench import cli, gates, registry
+
+ROOT = Path(__file__).resolve().parents[1]
+COMMITTED = ROOT / "reports" / "results.nc"
+RULES = ROOT / "reference" / "gates.toml"
+
+needs_committed = pytest.mark.skipif(not COMMITTED.is_file(), reason="no committed reports/results.nc")
+
+
+def swbench(*args):
+    return subprocess.run([sys.executable, "-m", "swbench.cli", *args], capture_output=True, text=True, timeout=600)
+
+
+def failing(verdicts):
+    return {v.rule.name for v in verdicts if not v.passed}
+
+
+@pytest.fixture
+def committed():
+    with xr.open_dataset(COMMITTED) as ds:
+        return ds.load()
+
+
+@needs_committed
+def test_committed_results_pass_every_rule_and_the_cli_says_so(tmp_path):
+    junit = tmp_path / "gates.xml"
+    done = swbench("gate", str(COMMITTED), "--baseline", str(COMMITTED), "--junit", str(junit))
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "every-run-ok" in done.stdout and "**FAIL**" not in done.stdout
+    text = junit.read_text()
+    assert 'failures="0"' in text and text.count("<testcase") == len(gates.load_rules())
+
+
+def _altered(ds, tmp_path, change):
+    ds = ds.copy(deep=True)
+    change(ds)
+    path = tmp_path / "altered.nc"
+    ds.to_netcdf(path)
+    return path
+
+
+def _set(ds, name, where, value):
+    ds[name].loc[where] = value
+
+
+ALTERATIONS = {
+    "error-times-10": (
+        lambda ds: _set(ds, "error", dict(solver="sph-wb", case="bump-sf", n=200, variable="q", norm="L1"),
+                        10 * ds.error.sel(solver="sph-wb", case="bump-sf", n=200, variable="q", norm="L1")),
+        {"sph-wb-bump-sf-error"},
+    ),
+    "status-diverged": (
+        lambda ds: _set(ds, "status", dict(solver="sph-naive", case="dam-break-dry", n=400), "diverged"),
+        {"every-run-ok"},
+    ),
+    "order-too-low": (
+        lambda ds: _set(ds, "error", dict(solver="hydrostatic-upwind", case="bump-sf", n=800, variable="h", norm="L1"),
+                        ds.error.sel(solver="hydrostatic-upwind", case="bump-sf", n=100, variable="h", norm="L1")),
+        {"first-order-fv-smooth-flows"},
+    ),
+    "published-ratio": (
+        lambda ds: _set(ds, "error_unweighted_l2", dict(solver="sph-wb", case="bump-tf", n=200, variable="q"),
+                        2 * ds.error_unweighted_l2.sel(solver="sph-wb", case="bump-tf", n=200, variable="q")),
+        {"sph-wb-matches-the-seed"},
+    ),
+    "below-published": (
+        lambda ds: _set(ds, "error", dict(solver="hydrostatic-upwind", case="bump-tfs", n=200, variable="q", norm="Linf"),
+                        0.5 * ds.error.sel(solver="hydrostatic-upwind", case="bump-tfs", n=200, variable="q", norm="Linf")),
+        {"hydrostatic-upwind-not-too-good"},
+    ),
+    "well-balance": (
+        lambda ds: _set(ds, "well_balance", dict(solver="sph-wb", case="lake-at-rest", n=100), 1e-6),
+        {"well-balanced-lake-at-rest"},
+    ),
+    "mass-drift": (
+        lambda ds: _set(ds, "mass_drift", dict(solver="sph-renormalised", case="dam-break-wet", n=800), 1e-9),
+        {"mass-conserved-on-closed-domains"},
+    ),
+}
+
+
+@needs_committed
+@pytest.mark.parametrize("name", sorted(ALTERATIONS))
+def test_each_kind_of_rule_fails_when_it_should(name, committed, tmp_path):
+    change, expected = ALTERATIONS[name]
+    path = _altered(committed, tmp_path, change)
+    assert failing(gates.gate_file(path)) == expected
+    done = swbench("gate", str(path))
+    assert done.returncode == 1
+    for rule in expected:
+        assert rule in done.stderr and "**FAIL**" in done.stdout
+
+
+@needs_committed
+def test_regression_rule_catches_growth_against_the_baseline(committed, tmp_path):
+    where = dict(solver="sph-naive", case="bump-tfs", n=400, variable="h", norm="L2")
+    path = _altered(committed, tmp_path, lambda ds: _set(ds, "error", where, 1.1 * ds.error.sel(**where)))
+    assert failing(gates.gate_file(path, baseline_path=COMMITTED)) == {"no-regression"}
+    verdict = {v.rule.name: v for v in gates.gate_file(path)}["no-regression"]
+    assert verdict.skipped and verdict.passed  # without a baseline it says so, it does not pass silently
+    assert "skipped" in gates.verdict_table([verdict])
+
+
+@needs_committed
+def test_a_rule_matching_nothing_exits_2_naming_it(tmp_path):
+    rules = tmp_path / "rules.toml"
+    rules.write_text('[[rule]]\nname = "ghost-rule"\nsolver = "no-such-solver"\nmax = 1.0\nwhy = "x"\n')
+    done = swbench("gate", str(COMMITTED), "--rules", str(rules))
+    assert done.returncode == 2 and "ghost-rule" in done.stderr and len(done.stderr.strip().splitlines()) == 1
+
+
+@needs_committed
+@pytest.mark.parametrize(
+    "text, named",
+    [
+        ('[[rule]]\nsolver = "*"\nmaxx = 1.0\n', "maxx"),
+        ('[[rule]]\nsolver = "*"\nmax = 1.0\nmin_order = 1\n', "exactly one bound"),
+        ('[[rule]]\nsolver = "*"\nmax = "big"\n', "'big'"),
+        ("[[rule]\nsolver =", "line 1"),
+        ('[[rule]]\nsolver = "*"\nquantity = "speed"\nmax = 1\n', "speed"),
+    ],
+)
+def test_bad_rules_files_exit_2_with_one_line(text, named, tmp_path):
+    rules = tmp_path / "rules.toml"
+    rules.write_text(text)
+    done = swbench("gate", str(COMMITTED), "--rules", str(rules))
+    assert done.returncode == 2 and named in done.stderr and "Traceback" not in done.stderr
+
+
+def test_unreadable_results_exit_2(tmp_path):
+    bad = tmp_path / "bad.nc"
+    bad.write_text("not netcdf")
+    for path in (bad, tmp_path / "missing.nc"):
+        done = swbench("gate", str(path))
+        assert done.returncode == 2 and str(path.name) in done.stderr
+
+
+# --- a deliberately broken solver ---------------------------------------------------------
+class HalfSourceOperator(HydrostaticUpwindOperator):
+    """The hydrostatic upwind scheme with the source term's factor g/2 dropped to g/4."""
+
+    compiled = None  # the numba kernel would be the correct scheme
+
+    def rhs(self, h, q, z):
+        big_h, fraction, _, f_mass, f_mom, x_face, h_face = self._interfaces(h, q, z)
+        mass, mom = x_face * f_mass, x_face * f_mom
+        inner_h, inner_x = big_h[1:-1], fraction[1:-1]
+        source = 0.25 * self.g * inner_h * (h_face[1:] * (x_face[1:] - inner_x) - h_face[:-1] * (x_face[:-1] - inner_x))
+        return -(mass[1:] - mass[:-1]) / self.w, (source - (mom[1:] - mom[:-1])) / self.w
+
+
+class BrokenHydrostaticUpwind(HydrostaticUpwind):
+    def bind(self, grid, g=9.81):
+        return HalfSourceOperator(grid, self.params, g)
+
+
+BROKEN_MATRIX = """
+[matrix]
+cases = ["lake-at-rest", "lake-at-rest-emerged", "dam-break-wet", "dam-break-dry", "bump-sf", "bump-tf", "bump-tfs"]
+resolutions = [100, 200]
+[[matrix.solver]]
+name = "hydrostatic-upwind"
+[[matrix.solver]]
+name = "sph-wb"
+"""
+
+
+def test_a_broken_source_term_turns_exactly_the_right_rules_red(tmp_path, capsys):
+    spec = tmp_path / "broken.toml"
+    spec.write_text(BROKEN_MATRIX)
+    present = {"hydrostatic-upwind", "sph-wb"}
+    # the shipped rules, less those about solvers this matrix does not hold
+    table = tomllib.loads(RULES.read_text())
+    kept = [r for r in table["rule"]
+            if any(fnmatch.fnmatchcase(label, r.get("solver", "*")) for label in present)
+            and r.get("well_balanced", True)]  # both solvers present claim well-balance
+    rules = tmp_path / "rules.toml"
+    rules.write_text("\n".join(
+        "[[rule]]\n" + "\n".join(f"{k} = {_toml(v)}" for k, v in r.items()) for r in kept))
+    registry.register(BrokenHydrostaticUpwind)
+    try:
+        code = cli.main(["run", "--matrix", str(spec), "--out", str(tmp_path / "out"), "--jobs", "1", "--quiet"])
+    finally:
+        registry.unregister(BrokenHydrostaticUpwind.name)
+    assert code == 0
+    verdicts = gates.gate_file(tmp_path / "out" / "results.nc", rules)
+    # Lake at rest and the bump flows need the source; the flat dam breaks, mass and the
+    # well-balanced SPH scheme do not. With half the source the discharge error of the bump
+    # flows is *smaller* than the seed's (ratios ~0.1-0.6) while the depth is wrong by ~1 m:
+    # the lower ratio bound and the depth rule catch what the seed's q-only table would not.
+    assert failing(verdicts) == {
+        "well-balanced-lake-at-rest",
+        "lake-free-surface-unchanged",
+        "hydrostatic-upwind-not-too-good",
+        "first-order-fv-smooth-flows",
+        "fv-bump-height-error",
+    }
+    capsys.readouterr()
+
+
+def _toml(value):
+    if isinstance(value, str):
+        return '"' + value.replace('"', '\\"') + '"'
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return repr(value)
