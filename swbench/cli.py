@@ -195,8 +195,16 @@ def main(argv=None, out=None, err=None):
         err.write(f"swbench: error: {exc}\n")
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        err.write("swbench: interrupted\n")
+        err.write("swbench: interrupted; finished runs are cached, rerun to resume\n")
         return 130
+    except BrokenPipeError:  # output piped into head & co.
+        return EXIT_OK
+    except Exception as exc:  # a bug of ours: still one line, the traceback on request
+        if debug:
+            raise
+        first = f"{type(exc).__name__}: {exc}".splitlines()[0]
+        err.write(f"swbench: internal error: {first} (rerun with --debug for the traceback)\n")
+        return EXIT_FAILED
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -10,7 +10,8 @@ Spec format::
     name = "sph-wb"                  # registry name
     label = "sph-wb-cubic"           # optional, defaults to name; used in tables
     params = { kernel = "cubic-spline", h_over_dx = 1.0 }
-    [matrix.run]                     # optional runner settings
+    run = { cfl = 0.4 }              # optional runner settings for this solver only
+    [matrix.run]                     # optional runner settings for every solver
     cfl = 0.5
 
 Each finished run is cached under ``<out>/.cache/<key>.npz`` with a key derived from the solver,
@@ -42,7 +43,7 @@ from swbench.errors import InputError, SpecError
 SHIPPED = ("paper", "quick")
 _LABEL = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._+-]*$")
 _SPEC_KEYS = {"cases", "resolutions", "solver", "run"}
-_SOLVER_KEYS = {"name", "label", "params"}
+_SOLVER_KEYS = {"name", "label", "params", "run"}
 
 
 @dataclass(frozen=True)
@@ -50,6 +51,7 @@ class SolverEntry:
     name: str
     label: str
     params: dict = field(default_factory=dict)
+    run: dict = field(default_factory=dict)  # runner settings for this solver, over [matrix.run]
 
 
 @dataclass(frozen=True)
@@ -144,13 +146,17 @@ def parse_spec(text, source="<matrix>"):
             registry.make_solver(name, solver_params)
         except InputError as exc:
             raise SpecError(f"{source}: {exc}") from None
-        solvers.append(SolverEntry(name, label, dict(solver_params)))
+        solver_run = entry.get("run", {})
+        _require(isinstance(solver_run, dict), source, f"run of solver {label!r} must be a table")
+        solvers.append(SolverEntry(name, label, dict(solver_params), dict(solver_run)))
     run_settings = top.get("run", {})
     _require(isinstance(run_settings, dict), source, "matrix.run must be a table")
-    try:
-        params.build(runner.RunSettings, run_settings, "matrix.run")
-    except InputError as exc:
-        raise SpecError(f"{source}: {exc}") from None
+    for entry in [None, *solvers]:
+        settings = {**run_settings, **(entry.run if entry else {})}
+        try:
+            params.build(runner.RunSettings, settings, "matrix.run" if entry is None else f"run of {entry.label}")
+        except InputError as exc:
+            raise SpecError(f"{source}: {exc}") from None
     return MatrixSpec(tuple(case_names), tuple(sorted(set(resolutions))), tuple(solvers),
                       dict(run_settings), text, source)
 
@@ -167,7 +173,7 @@ def load_spec(name_or_path):
 def expand(spec):
     """Every (solver, case, n) of the spec, largest n first (for load balance)."""
     runs = [
-        RunSpec(entry.label, entry.name, entry.params, case, n, spec.run)
+        RunSpec(entry.label, entry.name, entry.params, case, n, {**spec.run, **entry.run})
         for n in sorted(spec.resolutions, reverse=True)
         for entry in spec.solvers
         for case in spec.cases

@@ -150,8 +150,13 @@ def test_killed_matrix_resumes_with_only_the_missing_runs(tmp_path):
     assert done.returncode == 0, done.stderr
     assert f"({6 - finished} computed, {finished} from cache)" in done.stdout
     assert not [p for p in out.rglob("*.tmp")]
-    with xr.open_dataset(out / "results.nc") as ds:
-        assert np.all(ds.status.values == "ok")
+    clean = tmp_path / "clean"
+    done = swbench("run", "--matrix", str(spec), "--out", str(clean), "--jobs", "1", "--quiet")
+    assert done.returncode == 0, done.stderr
+    with xr.open_dataset(out / "results.nc") as resumed, xr.open_dataset(clean / "results.nc") as fresh:
+        assert np.all(resumed.status.values == "ok")
+        assert np.array_equal(resumed.error.values, fresh.error.values)
+        assert np.array_equal(resumed.steps.values, fresh.steps.values)
 
 
 def test_report_reproduces_the_committed_tables(tmp_path):
