@@ -257,3 +257,77 @@ def sph_kernel(h, q, z, dh, dq, args):
         else:
             rate = max(rate, abs_sum[i])
     return 1.0 / (speed * rate) if speed > 0 else np.inf
+
+
+# --- MUSCL with hydrostatic reconstruction (Audusse et al. 2004) ---------------------------
+MINMOD, VAN_LEER = 0, 1
+LIMITER_CODES = {"minmod": MINMOD, "van-leer": VAN_LEER}
+
+
+@njit(cache=True)
+def _limit(code, a, b):
+    product = a * b
+    if code == MINMOD:
+        if product > 0:
+            return a if abs(a) < abs(b) else b
+        return 0.0
+    if product > 0:
+        return 2.0 * product / (a + b)
+    return 0.0
+
+
+@njit(cache=True)
+def _reconstruct(values, code, right, left):
+    for r in range(values.size - 2):
+        k = r + 1
+        slope = _limit(code, values[k] - values[k - 1], values[k + 1] - values[k])
+        right[r] = values[k] + 0.5 * slope
+        left[r] = values[k] - 0.5 * slope
+
+
+@njit(cache=True)
+def muscl_kernel(h, q, z, dh, dq, args):
+    w, g, flux_code, limiter = args
+    n_all = h.size
+    u = np.empty(n_all)
+    eta = np.empty(n_all)
+    speed = 0.0
+    for k in range(n_all):
+        u[k] = _velocity(h[k], q[k])
+        eta[k] = h[k] + z[k]
+        speed = max(speed, abs(u[k]) + math.sqrt(g * h[k]))
+    m = n_all - 2
+    h_right, h_left = np.empty(m), np.empty(m)
+    eta_right, eta_left = np.empty(m), np.empty(m)
+    u_right, u_left = np.empty(m), np.empty(m)
+    _reconstruct(h, limiter, h_right, h_left)
+    _reconstruct(eta, limiter, eta_right, eta_left)
+    _reconstruct(u, limiter, u_right, u_left)
+    n_face = m - 1
+    f_mass, minus, plus = np.empty(n_face), np.empty(n_face), np.empty(n_face)
+    face_speed = 0.0
+    for f in range(n_face):
+        hm, hp = h_right[f], h_left[f + 1]
+        zm, zp = eta_right[f] - h_right[f], eta_left[f + 1] - h_left[f + 1]
+        z_star = max(zm, zp)
+        hm_star = max(0.0, eta_right[f] - z_star)
+        hp_star = max(0.0, eta_left[f + 1] - z_star)
+        um, up = u_right[f], u_left[f + 1]
+        cm, cp = math.sqrt(g * hm_star), math.sqrt(g * hp_star)
+        f1, f2 = _flux(flux_code, hm_star, um, cm, hp_star, up, cp, g)
+        f_mass[f] = f1
+        minus[f] = f2 + 0.5 * g * (hm * hm - hm_star * hm_star)
+        plus[f] = f2 + 0.5 * g * (hp * hp - hp_star * hp_star)
+        face_speed = max(face_speed, abs(um) + cm)
+        face_speed = max(face_speed, abs(up) + cp)
+    speed = max(speed, face_speed)
+    w_min = np.inf
+    for i in range(dh.size):
+        w_min = min(w_min, w[i])
+        r = i + 1
+        z_r = eta_right[r] - h_right[r]
+        z_l = eta_left[r] - h_left[r]
+        source = -g * 0.5 * (h_left[r] + h_right[r]) * (z_r - z_l)
+        dh[i] = -(f_mass[i + 1] - f_mass[i]) / w[i]
+        dq[i] = (source - (minus[i + 1] - plus[i])) / w[i]
+    return w_min / speed if speed > 0 else np.inf

@@ -1,7 +1,7 @@
 """One run: a case and a solver meet here. Time loop, CFL step, steady-state stop, blow-up guard.
 
 The runner owns the time-stepping policy (forward Euler, the seed's integrator, or SSP-RK2 of
-Shu & Osher 1988), the step ``dt = cfl * operator.max_dt``, and when to stop: at ``t_end``, at a
+Shu & Osher 1988; by default the solver's declared ``integrator``, else Euler), the step ``dt = cfl * operator.max_dt``, and when to stop: at ``t_end``, at a
 steady state (relative residual ``max|q^{n+1} - q^n| / (dt max|q|) = max|dq/dt| / max|q|`` below
 ``steady_tol``, only for steady cases), on a non-finite or negative depth (status ``diverged``),
 after ``max_steps`` (a requested stop), or on a wall-clock limit (status ``timeout``). An exception inside a solver
@@ -28,7 +28,8 @@ _HISTORY_EVERY = 10
 @dataclass(frozen=True)
 class RunSettings:
     cfl: float = field(default=0.5, metadata={"exclusive_minimum": 0.0})
-    integrator: str = field(default="euler", metadata={"choices": ("euler", "ssp-rk2")})
+    # "auto": the solver's own ``integrator`` attribute when it has one, else forward Euler
+    integrator: str = field(default="auto", metadata={"choices": ("auto", "euler", "ssp-rk2")})
     steady_tol: float = field(default=1e-8, metadata={"exclusive_minimum": 0.0})
     steady_stop: bool = True
     t_end: float = field(default=0.0, metadata={"minimum": 0.0})  # 0: the case's own
@@ -75,8 +76,9 @@ def _discretise(case, solver, n):
 class _Loop:
     """State of one time loop: what both loops (numpy and compiled) record."""
 
-    def __init__(self, case, settings, started):
+    def __init__(self, case, settings, started, integrator):
         self.case, self.settings, self.started = case, settings, started
+        self.integrator = integrator
         self.t_end = settings.t_end or case.t_end
         self.check_steady = case.steady and settings.steady_stop
         self.t, self.steps, self.status, self.reason, self.message = 0.0, 0, OK, "t_end", ""
@@ -117,7 +119,7 @@ def _numpy_loop(loop, op, h, q, z, grid):
             loop.diverged("non-finite", f"time step {dt!r}")
             break
         dt = min(dt, loop.t_end - loop.t)
-        if settings.integrator == "euler":
+        if loop.integrator == "euler":
             h_new, q_new, dq = advance(h, q, dt)
         else:
             h1, q1, dq = advance(h, q, dt)
@@ -156,7 +158,7 @@ def _compiled_loop(loop, kernel, args, h, q, z, grid):
         loop.t, done, code, residual = stepping.advance(
             kernel, args, h, q, z, grid.ng, left.code, float(left.value), right.code, float(right.value),
             case.g, settings.cfl, loop.t, loop.t_end, chunk, settings.steady_tol, loop.check_steady,
-            settings.integrator == "ssp-rk2",
+            loop.integrator == "ssp-rk2",
         )
         loop.steps += done
         if code == stepping.BAD_STEP:
@@ -196,7 +198,10 @@ def run(case, solver, n, settings=RunSettings()):
     w = grid.w[inner]
     mass_initial = metrics.mass(h[inner], w)
     started = time.perf_counter()
-    loop = _Loop(case, settings, started)
+    integrator = settings.integrator
+    if integrator == "auto":
+        integrator = getattr(solver, "integrator", "euler")
+    loop = _Loop(case, settings, started, integrator)
     try:
         op = solver.bind(grid, g)
         fused = _compiled_kernel(op, case)

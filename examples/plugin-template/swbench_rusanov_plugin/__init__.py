@@ -1,0 +1,1 @@
+"""A minimal third-party solver for swbench (see README.md)."""

@@ -1,0 +1,39 @@
+"""Second-order MUSCL with hydrostatic reconstruction: well-balanced, wet or dry, and second order."""
+
+import numpy as np
+import pytest
+from conftest import run_case
+
+from swbench import metrics, registry
+
+SOLVER = "muscl-hydrostatic"
+
+
+@pytest.mark.parametrize("limiter", ["minmod", "van-leer"])
+@pytest.mark.parametrize("case, surface", [("lake-at-rest", 0.5), ("lake-at-rest-emerged", 0.1)])
+def test_lake_at_rest_wet_and_dry(limiter, case, surface):
+    result = run_case(registry.make_solver(SOLVER, {"limiter": limiter}), case, 200, max_steps=2000)
+    assert result.status == "ok"
+    assert np.max(np.abs(result.q)) <= 1e-12
+    wet = result.z < surface
+    assert np.max(np.abs(result.h[wet] + result.z[wet] - surface)) <= 1e-12
+    assert np.all(result.h[~wet] == 0.0)
+
+
+@pytest.mark.parametrize("limiter", ["minmod", "van-leer"])
+def test_second_order_on_the_smooth_subcritical_flow(limiter):
+    # measured L1(h) orders: minmod 1.97, 1.96, 1.95; van Leer 2.24, 2.16, 2.07 (n = 100..800)
+    resolutions = [100, 200, 400]
+    runs = [run_case(registry.make_solver(SOLVER, {"limiter": limiter}), "bump-sf", n) for n in resolutions]
+    assert all(r.status == "ok" for r in runs)
+    orders = metrics.observed_orders(resolutions, [r.errors()["h"]["L1"] for r in runs])[1:]
+    assert np.all(orders >= 1.7), orders
+
+
+def test_runs_with_ssp_rk2_by_default_and_keeps_depth_non_negative_on_the_dry_dam_break():
+    solver = registry.make_solver(SOLVER)
+    assert solver.integrator == "ssp-rk2"
+    result = run_case(solver, "dam-break-dry", 200)
+    assert result.status == "ok" and np.min(result.h) >= 0
+    euler = run_case(solver, "dam-break-dry", 200, integrator="euler")
+    assert not np.array_equal(result.h, euler.h)  # the integrator is really the runner's choice
