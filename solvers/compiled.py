@@ -151,17 +151,24 @@ NAIVE, WELL_BALANCED = 0, 1
 
 
 @njit(cache=True)
-def _pair_total(acc_a, acc_b, start, stop):
+def _pair_total(acc, column, start, stop):
+    """a-side plus b-side sums (columns ``2 column`` and ``2 column + 1``), as bincount + bincount."""
     out = np.empty(stop - start)
     for i in range(start, stop):
-        out[i - start] = acc_a[i] + acc_b[i]
+        out[i - start] = acc[i, 2 * column] + acc[i, 2 * column + 1]
     return out
+
+
+@njit(cache=True)
+def _accumulate(acc, column, i, j, to_i, to_j):
+    acc[i, 2 * column] += to_i
+    acc[j, 2 * column + 1] += to_j
 
 
 @njit(cache=True)
 def sph_kernel(h, q, z, dh, dq, args):
     (a, b, dw, w_a, w_b, c_sum, b_factor, abs_sum, start, stop, g, flux_code, variant,
-     renormalise, tie_factor) = args
+     renormalise, tie_factor, acc) = args
     n_all = h.size
     n_pairs = a.size
     u = np.empty(n_all)
@@ -183,25 +190,19 @@ def sph_kernel(h, q, z, dh, dq, args):
         c[k] = math.sqrt(g * wave[k])
         speed = max(speed, abs(u[k]) + c[k])
     tie = tie_factor * tie
-    # accumulators: for each pair sum, the a-side and b-side contributions
-    mass_a, mass_b = np.zeros(n_all), np.zeros(n_all)
-    mom_a, mom_b = np.zeros(n_all), np.zeros(n_all)
-    s1_a, s1_b = np.zeros(n_all), np.zeros(n_all)
-    s2_a, s2_b = np.zeros(n_all), np.zeros(n_all)
-    s3_a, s3_b = np.zeros(n_all), np.zeros(n_all)
-    s4_a, s4_b = np.zeros(n_all), np.zeros(n_all)
+    # acc[k, 2 m] and acc[k, 2 m + 1]: the a-side and b-side parts of pair sum m at point k
+    # (one row per point keeps every sum of a particle in one cache line)
+    acc[:, :] = 0.0
     for p in range(n_pairs):
         i, j = a[p], b[p]
         f1, f2 = _flux(flux_code, wave[i], u[i], c[i], wave[j], u[j], c[j], g)
         d = dw[p]
+        wi, wj = w_b[p], -1.0 * w_a[p]
         if variant == NAIVE:
-            mass_a[i] += w_b[p] * f1 * d
-            mass_b[j] += -1.0 * w_a[p] * f1 * d
-            mom_a[i] += w_b[p] * f2 * d
-            mom_b[j] += -1.0 * w_a[p] * f2 * d
+            _accumulate(acc, 0, i, j, wi * f1 * d, wj * f1 * d)
+            _accumulate(acc, 1, i, j, wi * f2 * d, wj * f2 * d)
             dz = z[j] - z[i]
-            s1_a[i] += w_b[p] * dz * d
-            s1_b[j] += 1.0 * w_a[p] * dz * d
+            _accumulate(acc, 2, i, j, wi * dz * d, 1.0 * w_a[p] * dz * d)
         else:
             if f1 > tie:
                 xp, hp = fraction[i], big_h[i]
@@ -210,36 +211,30 @@ def sph_kernel(h, q, z, dh, dq, args):
             else:
                 xp, hp = 0.5 * (fraction[i] + fraction[j]), 0.5 * (big_h[i] + big_h[j])
             dry = 1.0 - xp
-            v = xp * xp
-            s1_a[i] += w_b[p] * v * d
-            s1_b[j] += -1.0 * w_a[p] * v * d
-            v = xp - 1.0
-            s2_a[i] += w_b[p] * v * d
-            s2_b[j] += -1.0 * w_a[p] * v * d
-            v = xp * hp * hp * dry
-            s3_a[i] += w_b[p] * v * d
-            s3_b[j] += -1.0 * w_a[p] * v * d
-            v = hp * dry
-            s4_a[i] += w_b[p] * v * d
-            s4_b[j] += -1.0 * w_a[p] * v * d
             v = xp * f1
-            mass_a[i] += w_b[p] * v * d
-            mass_b[j] += -1.0 * w_a[p] * v * d
+            _accumulate(acc, 0, i, j, wi * v * d, wj * v * d)
             v = xp * f2
-            mom_a[i] += w_b[p] * v * d
-            mom_b[j] += -1.0 * w_a[p] * v * d
-    mass = _pair_total(mass_a, mass_b, start, stop)
-    mom = _pair_total(mom_a, mom_b, start, stop)
+            _accumulate(acc, 1, i, j, wi * v * d, wj * v * d)
+            v = xp * xp
+            _accumulate(acc, 2, i, j, wi * v * d, wj * v * d)
+            v = xp - 1.0
+            _accumulate(acc, 3, i, j, wi * v * d, wj * v * d)
+            v = xp * hp * hp * dry
+            _accumulate(acc, 4, i, j, wi * v * d, wj * v * d)
+            v = hp * dry
+            _accumulate(acc, 5, i, j, wi * v * d, wj * v * d)
+    mass = _pair_total(acc, 0, start, stop)
+    mom = _pair_total(acc, 1, start, stop)
     if variant == NAIVE:
-        dz_sum = _pair_total(s1_a, s1_b, start, stop)
+        dz_sum = _pair_total(acc, 2, start, stop)
         for i in range(stop - start):
             dh[i] = -2.0 * mass[i]
             dq[i] = -2.0 * mom[i] - g * h[start + i] * dz_sum[i]
     else:
-        A = _pair_total(s1_a, s1_b, start, stop)
-        B = _pair_total(s2_a, s2_b, start, stop)
-        P1 = _pair_total(s3_a, s3_b, start, stop)
-        P2 = _pair_total(s4_a, s4_b, start, stop)
+        A = _pair_total(acc, 2, start, stop)
+        B = _pair_total(acc, 3, start, stop)
+        P1 = _pair_total(acc, 4, start, stop)
+        P2 = _pair_total(acc, 5, start, stop)
         for i in range(stop - start):
             x_i, h_i = fraction[start + i], big_h[start + i]
             denominator = 2.0 * (B[i] + (1.0 - x_i) * c_sum[i])

@@ -40,7 +40,7 @@ import swbench
 from swbench import cases, metrics, params, registry, runner
 from swbench.errors import InputError, SpecError
 
-SHIPPED = ("paper", "quick")
+SHIPPED = ("paper", "quick", "peers")
 _LABEL = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._+-]*$")
 _SPEC_KEYS = {"cases", "resolutions", "solver", "run"}
 _SOLVER_KEYS = {"name", "label", "params", "run"}
@@ -62,6 +62,7 @@ class MatrixSpec:
     run: dict
     text: str
     source: str
+    skipped: tuple = ()  # (label, reason) of solvers whose plugin is unavailable here
 
 
 @dataclass(frozen=True)
@@ -129,7 +130,8 @@ def parse_spec(text, source="<matrix>"):
     entries = top.get("solver")
     _require(isinstance(entries, list) and entries and all(isinstance(e, dict) for e in entries),
              source, "needs at least one [[matrix.solver]] table")
-    solvers, labels = [], set()
+    solvers, labels, skipped = [], set(), []
+    registry.solvers()  # discover the plugins, so that unavailable ones are known
     for k, entry in enumerate(entries):
         for key in sorted(set(entry) - _SOLVER_KEYS):
             raise SpecError(f"{source}: unknown key {key!r} in solver {k + 1}{params.suggest(key, sorted(_SOLVER_KEYS))}")
@@ -142,6 +144,9 @@ def parse_spec(text, source="<matrix>"):
         labels.add(label)
         solver_params = entry.get("params", {})
         _require(isinstance(solver_params, dict), source, f"params of solver {label!r} must be a table")
+        if name in registry.unavailable and name not in registry.solvers():
+            skipped.append((label, registry.unavailable[name]))
+            continue
         try:
             registry.make_solver(name, solver_params)
         except InputError as exc:
@@ -157,8 +162,10 @@ def parse_spec(text, source="<matrix>"):
             params.build(runner.RunSettings, settings, "matrix.run" if entry is None else f"run of {entry.label}")
         except InputError as exc:
             raise SpecError(f"{source}: {exc}") from None
+    _require(solvers, source, "every solver of the matrix is unavailable here: "
+             + "; ".join(f"{label}: {why}" for label, why in skipped))
     return MatrixSpec(tuple(case_names), tuple(sorted(set(resolutions))), tuple(solvers),
-                      dict(run_settings), text, source)
+                      dict(run_settings), text, source, tuple(skipped))
 
 
 def load_spec(name_or_path):
@@ -360,6 +367,8 @@ def run_from_cli(args, out, err):
         probe.unlink()
     except OSError as exc:
         raise InputError(f"cannot write to output folder {str(out_dir)!r}: {exc.strerror or exc}") from None
+    for label, why in spec.skipped:
+        err.write(f"swbench: note: skipping solver {label}: unavailable ({why})\n")
     remove_stale_temporaries(out_dir)
     show = _progress_printer(err, not args.quiet and hasattr(err, "isatty") and err.isatty())
     records, profiles, computed = execute(spec, out_dir, jobs, args.executor, args.scheduler, args.fresh, show)

@@ -180,6 +180,38 @@ def _compiled_loop(loop, kernel, args, h, q, z, grid):
     return h, q
 
 
+def _own_integrator_loop(loop, op, h, q, z, grid):
+    """For operators that step on their own (``advance``): the runner asks for a few steps at a
+    time and measures the steady residual over them, ``max|dq| / (dt max|q|)``."""
+    case, settings = loop.case, loop.settings
+    inner = grid.interior
+    while loop.t < loop.t_end and not loop.should_stop():
+        chunk = _HISTORY_EVERY - loop.steps % _HISTORY_EVERY
+        if settings.max_steps:
+            chunk = min(chunk, settings.max_steps - loop.steps)
+        q_before, t_before = q[inner].copy(), loop.t
+        loop.t, done = op.advance(h, q, z, case.left, case.right, loop.t, loop.t_end, chunk, settings.cfl)
+        loop.steps += done
+        if not (np.all(np.isfinite(h[inner])) and np.all(np.isfinite(q[inner]))):
+            loop.diverged("non-finite", "non-finite state")
+            break
+        if np.min(h[inner]) < 0:
+            loop.diverged("negative-depth", f"negative depth {np.min(h[inner]):.3g}")
+            break
+        elapsed = loop.t - t_before
+        scale = np.max(np.abs(q[inner]))
+        change = np.max(np.abs(q[inner] - q_before)) / elapsed if elapsed > 0 else np.inf
+        residual = float(change / scale) if scale > 0 else float(change)
+        if done == 0:
+            loop.diverged("non-finite", "the solver took no step")
+            break
+        loop.history.append((loop.steps, loop.t, residual))
+        if loop.check_steady and residual < settings.steady_tol:
+            loop.reason = "steady"
+            break
+    return h, q
+
+
 def _compiled_kernel(op, case):
     """(kernel, args) when the operator has a compiled kernel and the loop can run compiled."""
     compiled = getattr(op, "compiled", None)
@@ -205,7 +237,9 @@ def run(case, solver, n, settings=RunSettings()):
     try:
         op = solver.bind(grid, g)
         fused = _compiled_kernel(op, case)
-        if fused is not None:
+        if hasattr(op, "advance"):
+            h, q = _own_integrator_loop(loop, op, h, q, z, grid)
+        elif fused is not None:
             h, q = _compiled_loop(loop, fused[0], fused[1], h, q, z, grid)
         else:
             h, q = _numpy_loop(loop, op, h, q, z, grid)

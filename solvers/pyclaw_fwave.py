@@ -1,0 +1,122 @@
+"""PyClaw's f-wave solver for the shallow-water equations with bathymetry, as a swbench plugin.
+
+D. I. Ketcheson et al., "PyClaw: Accessible, Extensible, Scalable Tools for Wave Propagation
+Problems", SIAM J. Sci. Comput. 34 (2012) C210–C231, doi:10.1137/110856976; the Riemann solver
+``riemann.shallow_bathymetry_fwave_1D`` splits the flux difference minus the bed source into
+f-waves (Bale, LeVeque, Mitran & Rossmanith 2003), which keeps steady states with flow, not
+only the lake at rest. Second order with a wave limiter (Lax–Wendroff corrections).
+
+PyClaw steps on its own, so the operator offers ``advance`` (the runner's hook for solvers
+with their own time integration) instead of ``rhs``: the runner asks for a few steps at a
+time and keeps its policy (end time, steady-state test, limits). The case's boundary
+conditions fill PyClaw's ghost cells through its custom boundary callbacks, with the very
+``fill`` methods the runner uses. Importing this module needs ``clawpack`` (built from source
+with gfortran: ``pip install 'swbench[pyclaw]'``); without it the entry point is listed as
+unavailable, with the reason.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+
+import numpy as np
+
+try:
+    from clawpack import pyclaw, riemann
+except ImportError as exc:  # the registry lists the plugin as unavailable with this message
+    raise ImportError(f"clawpack is not installed ({exc}); pip install 'swbench[pyclaw]' (needs gfortran)") from None
+
+GRAVITY = 9.81
+LIMITERS = {"van-leer": pyclaw.limiters.tvd.vanleer, "mc": pyclaw.limiters.tvd.MC,
+            "minmod": pyclaw.limiters.tvd.minmod}
+
+
+@dataclass(frozen=True)
+class PyClawParams:
+    limiter: str = field(default="mc", metadata={"choices": ("mc", "van-leer", "minmod")})
+    dry_tolerance: float = field(default=1e-8, metadata={"exclusive_minimum": 0.0})
+
+
+class PyClawOperator:
+    def __init__(self, grid, params, g):
+        self.grid, self.params, self.g = grid, params, g
+        self.solution = None
+        self.solver = None
+
+    def _callbacks(self, left, right):
+        ng = self.grid.ng
+
+        def fill(side, bc):
+            def callback(state, dim, t, qbc, auxbc, num_ghost):
+                z = auxbc[0].copy()
+                h, q = qbc[0], qbc[1]
+                bc.fill(h, q, z, num_ghost, side, self.g)
+
+            return callback
+
+        assert ng >= 2
+        return fill("left", left), fill("right", right)
+
+    def _setup(self, h, q, z, left, right, cfl):
+        inner = self.grid.interior
+        logging.getLogger("pyclaw").setLevel(logging.ERROR)
+        solver = pyclaw.ClawSolver1D(riemann.shallow_bathymetry_fwave_1D)
+        solver.fwave = True
+        solver.num_waves = 2
+        solver.num_eqn = 2
+        solver.limiters = LIMITERS[self.params.limiter]
+        solver.cfl_desired = cfl
+        solver.cfl_max = max(1.0, cfl)
+        solver.bc_lower[0] = solver.bc_upper[0] = pyclaw.BC.custom
+        solver.user_bc_lower, solver.user_bc_upper = self._callbacks(left, right)
+        # the bed's ghosts: mirrored at a wall, extrapolated elsewhere, as swbench.boundary does
+        solver.aux_bc_lower[0] = pyclaw.BC.wall if left.closed else pyclaw.BC.extrap
+        solver.aux_bc_upper[0] = pyclaw.BC.wall if right.closed else pyclaw.BC.extrap
+        x = pyclaw.Dimension(self.grid.x_min, self.grid.x_max, self.grid.n, name="x")
+        domain = pyclaw.Domain(x)
+        state = pyclaw.State(domain, 2, 1)
+        state.problem_data["grav"] = self.g
+        state.problem_data["dry_tolerance"] = self.params.dry_tolerance
+        state.problem_data["sea_level"] = 0.0
+        state.aux[0, :] = z[inner]
+        state.q[0, :] = h[inner]
+        state.q[1, :] = q[inner]
+        self.solution = pyclaw.Solution(state, domain)
+        solver.dt_initial = 0.1 * cfl * self.grid.dx / max(np.max(np.sqrt(self.g * h[inner]) + np.abs(q[inner]) / np.maximum(h[inner], 1e-12)), 1e-12)
+        solver.setup(self.solution)
+        self.solver = solver
+
+    def advance(self, h, q, z, left, right, t, t_end, max_steps, cfl):
+        """Up to ``max_steps`` PyClaw steps from ``t``, never past ``t_end``; updates h, q in place."""
+        if self.solver is None:
+            self._setup(h, q, z, left, right, cfl)
+        solution, solver = self.solution, self.solver
+        steps = 0
+        while steps < max_steps and solution.t < t_end:
+            before = solver.status["numsteps"]  # cumulative over the solver's life
+            if solution.t + solver.dt >= t_end:
+                solver.evolve_to_time(solution, t_end)
+            else:
+                solver.evolve_to_time(solution, None)
+            steps += int(solver.status["numsteps"] - before)
+        inner = self.grid.interior
+        h[inner] = solution.state.q[0, :]
+        q[inner] = solution.state.q[1, :]
+        return float(solution.t), steps
+
+
+class PyClawFWave:
+    """Clawpack's second-order f-wave scheme (PyClaw, shallow_bathymetry_fwave_1D)."""
+
+    name = "pyclaw-fwave"
+    family = "fv"
+    well_balanced = True
+    Params = PyClawParams
+    ghost_layers = 2
+
+    def __init__(self, params=None):
+        self.params = params or PyClawParams()
+
+    def bind(self, grid, g=GRAVITY):
+        return PyClawOperator(grid, self.params, g)

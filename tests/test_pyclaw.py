@@ -1,0 +1,37 @@
+"""The optional PyClaw plugin: registered when clawpack imports, listed as unavailable otherwise."""
+
+import importlib.util
+
+import numpy as np
+import pytest
+from conftest import run_case
+
+from swbench import matrix, registry
+
+HAVE_CLAWPACK = importlib.util.find_spec("clawpack") is not None
+needs_clawpack = pytest.mark.skipif(not HAVE_CLAWPACK, reason="clawpack is not installed (pip install 'swbench[pyclaw]', needs gfortran)")
+
+
+@needs_clawpack
+def test_pyclaw_keeps_the_lake_at_rest():
+    result = run_case("pyclaw-fwave", "lake-at-rest", 200, max_steps=2000)
+    assert result.status == "ok"
+    assert np.max(np.abs(result.q)) <= 1e-12
+
+
+@needs_clawpack
+def test_pyclaw_holds_the_subcritical_steady_flow():
+    # measured at n = 200 (stopped at the 1e-8 residual): max|q - q_in| 1.4e-7, max|h - h_exact| 5.7e-6
+    result = run_case("pyclaw-fwave", "bump-sf", 200)
+    assert result.status == "ok" and result.stop_reason == "steady"
+    assert np.max(np.abs(result.q - result.q_exact)) <= 1e-6
+    assert np.max(np.abs(result.h - result.h_exact)) <= 2e-5
+
+
+@pytest.mark.skipif(HAVE_CLAWPACK, reason="clawpack is installed: the plugin is available")
+def test_without_clawpack_the_plugin_is_listed_unavailable_and_skipped():
+    registry.solvers()
+    assert "pyclaw-fwave" in registry.unavailable and "clawpack" in registry.unavailable["pyclaw-fwave"]
+    spec = matrix.load_spec("peers")
+    assert [label for label, _ in spec.skipped] == ["pyclaw-fwave"]
+    assert "pyclaw-fwave" not in [e.label for e in spec.solvers]
