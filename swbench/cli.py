@@ -33,16 +33,6 @@ def _key_values(items, what):
     return solver, case
 
 
-def _positive_int(text):
-    try:
-        value = int(text)
-    except ValueError:
-        raise InputError(f"--n must be a positive integer, got {text!r}") from None
-    if value <= 0:
-        raise InputError(f"--n must be a positive integer, got {text!r}")
-    return value
-
-
 def _settings(args):
     from swbench import params
     from swbench.runner import RunSettings
@@ -115,12 +105,12 @@ def _cmd_list(args, out):
 
 
 def _cmd_run_one(args, out):
-    from swbench import cases, registry, results, runner
+    from swbench import cases, params, registry, results, runner
 
     missing = [flag for flag, value in (("--case", args.case), ("--solver", args.solver), ("--n", args.n)) if value is None]
     if missing:
         raise InputError(f"run needs {', '.join(missing)} (or --matrix)")
-    n = _positive_int(args.n)
+    n = params.positive_int(args.n, "--n")
     solver_params, case_params = _key_values(args.param, "--param")
     case = cases.with_overrides(cases.get_case(args.case), case_params)
     solver = registry.make_solver(args.solver, solver_params)

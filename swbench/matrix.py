@@ -340,15 +340,7 @@ def _progress_printer(err, enabled):
 
 
 def _jobs(text):
-    if text is None:
-        return os.cpu_count() or 1
-    try:
-        value = int(text)
-    except ValueError:
-        raise InputError(f"--jobs must be a positive integer, got {text!r}") from None
-    if value <= 0:
-        raise InputError(f"--jobs must be a positive integer, got {text!r}")
-    return value
+    return (os.cpu_count() or 1) if text is None else params.positive_int(text, "--jobs")
 
 
 def run_from_cli(args, out, err):

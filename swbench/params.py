@@ -64,6 +64,17 @@ def convert(value, kind, label):
     raise InputError(f"{label}: unsupported parameter type {kind!r}")
 
 
+def positive_int(text, label):
+    """``int(text)`` when it is a positive integer, else an InputError naming ``label``."""
+    try:
+        value = int(text)
+    except (TypeError, ValueError):
+        raise InputError(f"{label} must be a positive integer, got {text!r}") from None
+    if value <= 0:
+        raise InputError(f"{label} must be a positive integer, got {text!r}")
+    return value
+
+
 def check_field(field, value, label):
     """Check ``value`` against the field's metadata bounds and choices."""
     meta = field.metadata

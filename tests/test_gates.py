@@ -191,7 +191,8 @@ def test_a_broken_source_term_turns_exactly_the_right_rules_red(tmp_path, capsys
     rules = tmp_path / "rules.toml"
     rules.write_text("\n".join(
         "[[rule]]\n" + "\n".join(f"{k} = {_toml(v)}" for k, v in r.items()) for r in kept))
-    registry.register(BrokenHydrostaticUpwind)
+    with pytest.warns(UserWarning, match="registered twice"):  # replacing a name is loud
+        registry.register(BrokenHydrostaticUpwind)
     try:
         code = cli.main(["run", "--matrix", str(spec), "--out", str(tmp_path / "out"), "--jobs", "1", "--quiet"])
     finally:

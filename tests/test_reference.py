@@ -122,7 +122,7 @@ def test_stoker_satisfies_rankine_hugoniot_and_is_continuous_in_the_fan(h_left, 
     h_right = h_left * ratio
     assume(h_right < h_left)
     h_m, u_m, s = dambreak.stoker_middle_state(h_left, h_right)
-    assert h_right < h_m < h_left
+    assert h_right <= h_m <= h_left  # equal to round-off when h_right -> h_left
     # both jump conditions at the shock: mass and momentum
     mass_jump = s * (h_m - h_right) - h_m * u_m
     momentum = s * h_m * u_m - (h_m * u_m**2 + 0.5 * G * h_m**2 - 0.5 * G * h_right**2)
