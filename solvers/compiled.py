@@ -151,15 +151,6 @@ NAIVE, WELL_BALANCED = 0, 1
 
 
 @njit(cache=True)
-def _pair_total(acc, column, start, stop):
-    """a-side plus b-side sums (columns ``2 column`` and ``2 column + 1``), as bincount + bincount."""
-    out = np.empty(stop - start)
-    for i in range(start, stop):
-        out[i - start] = acc[i, 2 * column] + acc[i, 2 * column + 1]
-    return out
-
-
-@njit(cache=True)
 def _accumulate(acc, column, i, j, to_i, to_j):
     acc[i, 2 * column] += to_i
     acc[j, 2 * column + 1] += to_j
@@ -192,7 +183,10 @@ def sph_kernel(h, q, z, dh, dq, args):
     tie = tie_factor * tie
     # acc[k, 2 m] and acc[k, 2 m + 1]: the a-side and b-side parts of pair sum m at point k
     # (one row per point keeps every sum of a particle in one cache line)
-    acc[:, :] = 0.0
+    used = 6 if variant == NAIVE else 12
+    for k in range(n_all):
+        for m in range(used):
+            acc[k, m] = 0.0
     for p in range(n_pairs):
         i, j = a[p], b[p]
         f1, f2 = _flux(flux_code, wave[i], u[i], c[i], wave[j], u[j], c[j], g)
@@ -223,25 +217,25 @@ def sph_kernel(h, q, z, dh, dq, args):
             _accumulate(acc, 4, i, j, wi * v * d, wj * v * d)
             v = hp * dry
             _accumulate(acc, 5, i, j, wi * v * d, wj * v * d)
-    mass = _pair_total(acc, 0, start, stop)
-    mom = _pair_total(acc, 1, start, stop)
-    if variant == NAIVE:
-        dz_sum = _pair_total(acc, 2, start, stop)
-        for i in range(stop - start):
-            dh[i] = -2.0 * mass[i]
-            dq[i] = -2.0 * mom[i] - g * h[start + i] * dz_sum[i]
-    else:
-        A = _pair_total(acc, 2, start, stop)
-        B = _pair_total(acc, 3, start, stop)
-        P1 = _pair_total(acc, 4, start, stop)
-        P2 = _pair_total(acc, 5, start, stop)
-        for i in range(stop - start):
-            x_i, h_i = fraction[start + i], big_h[start + i]
-            denominator = 2.0 * (B[i] + (1.0 - x_i) * c_sum[i])
-            x_bar = A[i] / denominator if denominator != 0 else x_i
-            source = g * P1[i] - 2.0 * g * x_bar * h_i * P2[i] + 2.0 * g * h_i * h_i * x_bar * (1.0 - x_i) * c_sum[i]
-            dh[i] = -2.0 * mass[i]
-            dq[i] = -2.0 * mom[i] + source
+    for i in range(stop - start):
+        k = start + i
+        mass = acc[k, 0] + acc[k, 1]
+        mom = acc[k, 2] + acc[k, 3]
+        if variant == NAIVE:
+            dz_sum = acc[k, 4] + acc[k, 5]
+            dh[i] = -2.0 * mass
+            dq[i] = -2.0 * mom - g * h[k] * dz_sum
+        else:
+            A = acc[k, 4] + acc[k, 5]
+            B = acc[k, 6] + acc[k, 7]
+            P1 = acc[k, 8] + acc[k, 9]
+            P2 = acc[k, 10] + acc[k, 11]
+            x_i, h_i = fraction[k], big_h[k]
+            denominator = 2.0 * (B + (1.0 - x_i) * c_sum[i])
+            x_bar = A / denominator if denominator != 0 else x_i
+            source = g * P1 - 2.0 * g * x_bar * h_i * P2 + 2.0 * g * h_i * h_i * x_bar * (1.0 - x_i) * c_sum[i]
+            dh[i] = -2.0 * mass
+            dq[i] = -2.0 * mom + source
     rate = 0.0
     for i in range(stop - start):
         if renormalise:
