@@ -65,7 +65,8 @@ def _parser():
     run.add_argument("--t-end", type=str)
     run.add_argument("--max-steps", type=str)
     run.add_argument("--max-wall", type=str, help="wall-clock limit per run in seconds")
-    run.add_argument("--out", help="netCDF file (one run) or folder (matrix; default reports/)")
+    run.add_argument("--out", help="netCDF file (one run) or folder (matrix; default reports/ for "
+                     "the paper matrix, reports/NAME for another)")
     run.add_argument("--matrix", nargs="?", const="paper", metavar="NAME|FILE.toml",
                      help="run a matrix: a shipped name (paper, quick) or a TOML file")
     run.add_argument("--jobs", type=str, help="processes for the matrix (default: cores)")

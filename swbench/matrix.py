@@ -316,6 +316,12 @@ def execute(spec, out_dir, jobs=1, executor="local", scheduler=None, fresh=False
 
 
 # --- command line -------------------------------------------------------------------------
+def default_out_dir(name_or_path):
+    """reports/ for the paper matrix, reports/<name> for any other, so none overwrites it."""
+    if name_or_path == "paper":
+        return Path("reports")
+    return Path("reports") / Path(str(name_or_path)).stem
+
 def remove_stale_temporaries(out_dir):
     """Delete temporary files a killed earlier run left (``write_atomic`` names them ``.*.tmp``)."""
     for folder in (out_dir, out_dir / ".cache", out_dir / "figures"):
@@ -349,7 +355,7 @@ def run_from_cli(args, out, err):
 
     spec = load_spec(args.matrix)
     jobs = _jobs(args.jobs)
-    out_dir = Path(args.out or "reports")
+    out_dir = Path(args.out) if args.out else default_out_dir(args.matrix)
     if out_dir.exists() and not out_dir.is_dir():
         raise InputError(f"--out {str(out_dir)!r} exists and is not a folder")
     try:
