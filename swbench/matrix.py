@@ -22,7 +22,6 @@ only what is missing.
 
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 import json
 import os

@@ -48,7 +48,7 @@ def _discovered():
             unavailable[ep.name] = f"{type(exc).__name__}: {exc}".splitlines()[0]
             continue
         if cls.name in found:
-            warnings.warn(f"solver {cls.name!r} registered twice; keeping {found[cls.name].__module__}")
+            warnings.warn(f"solver {cls.name!r} registered twice; keeping {found[cls.name].__module__}", stacklevel=2)
             continue
         found[cls.name] = cls
     return found
@@ -58,7 +58,7 @@ def register(cls):
     """Register a solver class in this process (for plugins that are not installed)."""
     _check_plugin(cls, repr(cls))
     if cls.name in solvers() and solvers()[cls.name] is not cls:
-        warnings.warn(f"solver {cls.name!r} registered twice; the newer one replaces it")
+        warnings.warn(f"solver {cls.name!r} registered twice; the newer one replaces it", stacklevel=2)
     _registered[cls.name] = cls
     return cls
 

@@ -21,7 +21,6 @@ from swbench.errors import SwbenchError
 from swbench.grid import uniform_points, with_ghosts
 
 OK, DIVERGED, TIMEOUT, ERROR = "ok", "diverged", "timeout", "error"
-STATUSES = (OK, DIVERGED, TIMEOUT, ERROR)
 _HISTORY_EVERY = 10
 
 

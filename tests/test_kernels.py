@@ -6,7 +6,7 @@ from scipy.integrate import quad
 
 from solvers import fluxes, sph
 from solvers.kernels import KERNELS
-from swbench.grid import uniform_points, with_ghosts
+from swbench.grid import with_ghosts
 
 
 @pytest.mark.parametrize("name", sorted(KERNELS))

@@ -1,6 +1,5 @@
 """`swbench run --matrix`: outputs, executors, resume after a kill, and report regeneration."""
 
-import os
 import signal
 import subprocess
 import sys

@@ -1,7 +1,6 @@
 """The SPH family: well-balance of sph-wb to round-off, the failure of the others, the discrete
 conservation identity, the inconsistency of naive SPH and the seed's bump-flow errors."""
 
-import dataclasses
 
 import numpy as np
 import pytest
