@@ -30,10 +30,8 @@ class Case:
 
     #: stop when the flow is steady (the runner's residual test)
     steady = False
-
-    @property
-    def domain(self):
-        raise NotImplementedError  # pragma: no cover - every subclass defines it
+    #: (x_min, x_max); every subclass sets it, as a class attribute or a property
+    domain = (0.0, 1.0)
 
     def topography(self, x):
         return np.zeros_like(np.asarray(x, dtype=float))
