@@ -114,11 +114,13 @@ class PairGeometry:
             touches_interior = ((a >= grid.ng) & (a < self.n_all - grid.ng)) | (
                 (b >= grid.ng) & (b < self.n_all - grid.ng)
             )
-            near = (x[b] - x[a] < radius) & touches_interior
+            # A pair at the edge of the support, q = 2 up to round-off (every second neighbour
+            # of Wendland or the cubic spline at h = dx), has W' ~ (2 - q)^3 < 1e-36 of the
+            # nearest pair's: its contributions are far below round-off, so it is left out.
+            near = (x[b] - x[a] < radius * (1.0 - 1e-12)) & touches_interior
             left.append(a[near])
             right.append(b[near])
-        self.a = np.concatenate(left)
-        self.b = np.concatenate(right)
+        self.a, self.b = np.concatenate(left), np.concatenate(right)
         h_kernel = params.h_over_dx * grid.dx
         self.dw = dw_kernel(x[self.a] - x[self.b], h_kernel)  # W'_ab; W'_ba = -W'_ab
         self.w_a, self.w_b = w[self.a], w[self.b]
