@@ -9,7 +9,13 @@ A solver plugin is a class (named by an entry point of the group ``swbench.solve
 - ``bind(grid, g) -> operator`` where the operator has ``max_dt(h, q, z)`` (its stability bound,
   which the runner scales by the CFL number) and ``rhs(h, q, z) -> (dh/dt, dq/dt)`` on arrays that
   carry the ghost layers, returning interior values only;
-- optionally ``layout(x_min, x_max, n) -> (x, w)``, its own interior points and volumes.
+- optionally ``layout(x_min, x_max, n) -> (x, w)``, its own interior points and volumes;
+  a class attribute ``integrator`` (``"euler"`` or ``"ssp-rk2"``) the runner uses unless told
+  otherwise; an operator method ``compiled() -> (kernel, args)`` with a numba kernel
+  ``kernel(h, q, z, dh, dq, args) -> max_dt`` for the compiled time loop; or, for a solver
+  with its own time integration, an operator method
+  ``advance(h, q, z, left, right, t, t_end, max_steps, cfl) -> (t, steps)`` (in place), which
+  the runner calls a few steps at a time.
 
 Discovery follows xarray's backend plugins: entry points are read once and cached, merged with
 solvers registered in-process by ``register``; a duplicate name warns and the first one wins.
