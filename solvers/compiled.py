@@ -156,8 +156,8 @@ NAIVE, WELL_BALANCED = 0, 1
 
 @njit(cache=True)
 def _accumulate(acc, column, i, j, to_i, to_j):
-    acc[i, 2 * column] += to_i
-    acc[j, 2 * column + 1] += to_j
+    acc[2 * column, i] += to_i
+    acc[2 * column + 1, j] += to_j
 
 
 @njit(cache=True)
@@ -187,12 +187,10 @@ def sph_kernel(h, q, z, dh, dq, args):
         if variant == WELL_BALANCED:
             tie = max(tie, big_h[k] * math.sqrt(g * big_h[k]))
     tie = tie_factor * tie
-    # acc[k, 2 m] and acc[k, 2 m + 1]: the a-side and b-side parts of pair sum m at point k
-    # (one row per point keeps every sum of a particle in one cache line)
+    # acc[2 m, k] and acc[2 m + 1, k]: the a-side and b-side parts of pair sum m at point k
     used = 6 if variant == NAIVE else 12
-    for k in range(n_all):
-        for m in range(used):
-            acc[k, m] = 0.0
+    for m in range(used):
+        acc[m, :] = 0.0
     for p in range(n_pairs):
         i, j = a[p], b[p]
         f1, f2 = _flux(flux_code, wave[i], u[i], c[i], wave[j], u[j], c[j], g)
@@ -225,17 +223,17 @@ def sph_kernel(h, q, z, dh, dq, args):
             _accumulate(acc, 5, i, j, wi * v * d, wj * v * d)
     for i in range(stop - start):
         k = start + i
-        mass = acc[k, 0] + acc[k, 1]
-        mom = acc[k, 2] + acc[k, 3]
+        mass = acc[0, k] + acc[1, k]
+        mom = acc[2, k] + acc[3, k]
         if variant == NAIVE:
-            dz_sum = acc[k, 4] + acc[k, 5]
+            dz_sum = acc[4, k] + acc[5, k]
             dh[i] = -2.0 * mass
             dq[i] = -2.0 * mom - g * h[k] * dz_sum
         else:
-            A = acc[k, 4] + acc[k, 5]
-            B = acc[k, 6] + acc[k, 7]
-            P1 = acc[k, 8] + acc[k, 9]
-            P2 = acc[k, 10] + acc[k, 11]
+            A = acc[4, k] + acc[5, k]
+            B = acc[6, k] + acc[7, k]
+            P1 = acc[8, k] + acc[9, k]
+            P2 = acc[10, k] + acc[11, k]
             x_i, h_i = fraction[k], big_h[k]
             denominator = 2.0 * (B + (1.0 - x_i) * c_sum[i])
             x_bar = A / denominator if denominator != 0 else x_i

@@ -174,7 +174,7 @@ class _SPHOperator:
             geo.a.astype(np.int64), geo.b.astype(np.int64), geo.dw, geo.w_a, geo.w_b, geo.C, geo.B,
             geo.abs_sum, int(geo.inner.start), int(geo.inner.stop), float(self.g),
             compiled.FLUX_CODES[self.params.flux], self.variant, bool(self.renormalise), float(_TIE),
-            np.zeros((geo.n_all, 12)),  # scratch for the pair sums, reused every step
+            np.zeros((12, geo.n_all)),  # scratch for the pair sums, reused every step
         )
         return compiled.sph_kernel, args
 
