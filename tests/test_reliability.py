@@ -191,9 +191,12 @@ def test_failed_runs_are_recorded_and_the_matrix_goes_on(tmp_path, capsys):
 def test_wall_clock_limit_gives_timeout():
     from swbench import cases
 
+    # a limit of 1 ns has passed before the first step whatever the machine's speed: the
+    # test checks the mechanism (status, message, no step past the limit), not a speed
     solver = registry.make_solver("hydrostatic-upwind", {"backend": "numpy"})
-    result = runner.run(cases.get_case("bump-sf"), solver, 400, runner.RunSettings(max_wall=0.2))
-    assert result.status == "timeout" and "wall-clock" in result.message and result.t < 600
+    result = runner.run(cases.get_case("bump-sf"), solver, 400, runner.RunSettings(max_wall=1e-9))
+    assert result.status == "timeout" and "wall-clock" in result.message
+    assert result.steps == 0 and result.t == 0.0
 
 
 def test_a_torn_cache_entry_is_recomputed(tmp_path, capsys):
