@@ -21,7 +21,9 @@ from swbench.errors import SwbenchError
 from swbench.grid import uniform_points, with_ghosts
 
 OK, DIVERGED, TIMEOUT, ERROR = "ok", "diverged", "timeout", "error"
-_HISTORY_EVERY = 10
+_HISTORY_EVERY = stepping.HISTORY_EVERY
+_CHUNK_SECONDS = 0.05  # the compiled loop returns to the runner about this often
+_CHUNK_MAX = 1 << 20
 
 
 @dataclass(frozen=True)
@@ -141,25 +143,35 @@ def _numpy_loop(loop, op, h, q, z, grid):
             loop.history.append((loop.steps, loop.t, residual))
         if loop.check_steady and residual < settings.steady_tol:
             loop.reason = "steady"
-            loop.history.append((loop.steps, loop.t, residual))
+            if loop.steps % _HISTORY_EVERY:
+                loop.history.append((loop.steps, loop.t, residual))
             break
     return h, q
 
 
 def _compiled_loop(loop, kernel, args, h, q, z, grid):
-    """The same policy through ``stepping.advance``, in chunks that end on history steps."""
+    """The same policy through ``stepping.advance``, in chunks of steps between the runner's
+    own checks: they grow while a chunk takes under ``_CHUNK_SECONDS``, so the wall-clock
+    limit is checked that often and the call overhead is paid once per many steps."""
     case, settings = loop.case, loop.settings
     left, right = case.left, case.right
+    compiled_loop = stepping.compiled_loop(args)
+    chunk = _HISTORY_EVERY
     while loop.t < loop.t_end and not loop.should_stop():
-        chunk = _HISTORY_EVERY - loop.steps % _HISTORY_EVERY
+        steps = chunk
         if settings.max_steps:
-            chunk = min(chunk, settings.max_steps - loop.steps)
-        loop.t, done, code, residual = stepping.advance(
+            steps = min(steps, settings.max_steps - loop.steps)
+        history = np.empty((steps // _HISTORY_EVERY + 1, 3))
+        began = time.perf_counter()
+        loop.t, done, code, residual, rows = compiled_loop(
             kernel, args, h, q, z, grid.ng, left.code, float(left.value), right.code, float(right.value),
-            case.g, settings.cfl, loop.t, loop.t_end, chunk, settings.steady_tol, loop.check_steady,
-            loop.integrator == "ssp-rk2",
+            case.g, settings.cfl, loop.t, loop.t_end, steps, settings.steady_tol, loop.check_steady,
+            loop.integrator == "ssp-rk2", loop.steps, history,
         )
+        if time.perf_counter() - began < _CHUNK_SECONDS:
+            chunk = min(2 * chunk, _CHUNK_MAX)
         loop.steps += done
+        loop.history.extend(map(tuple, history[:rows]))
         if code == stepping.BAD_STEP:
             loop.diverged("non-finite", "non-finite time step")
             break
@@ -172,10 +184,9 @@ def _compiled_loop(loop, kernel, args, h, q, z, grid):
             break
         if code == stepping.STEADY:
             loop.reason = "steady"
-            loop.history.append((loop.steps, loop.t, residual))
+            if not loop.history or loop.history[-1][0] != loop.steps:
+                loop.history.append((loop.steps, loop.t, residual))
             break
-        if done and loop.steps % _HISTORY_EVERY == 0:
-            loop.history.append((loop.steps, loop.t, residual))
     return h, q
 
 

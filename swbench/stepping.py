@@ -2,10 +2,10 @@
 
 ``advance`` repeats ``swbench.runner``'s policy step for step (ghost filling from the boundary
 conditions, ``dt = cfl * max_dt`` clipped to ``t_end``, forward Euler or SSP-RK2, the blow-up
-and steady-state tests) for up to ``max_steps`` steps and returns, so the runner keeps the
-wall-clock limit and the residual history. The ghost filling repeats ``swbench.boundary``'s
-``fill`` methods; ``inflow_height`` is the very same function, compiled.
-"""
+and steady-state tests, the residual history every ``HISTORY_EVERY`` steps) for up to
+``max_steps`` steps and returns, so the runner keeps the wall-clock limit. The ghost filling
+repeats ``swbench.boundary``'s ``fill`` methods; ``inflow_height`` is the very same function,
+compiled."""
 
 from __future__ import annotations
 
@@ -16,13 +16,16 @@ import numpy as np
 from swbench import boundary
 
 try:
-    from numba import njit
+    import numba
+    from numba import njit, types
 
     AVAILABLE = True
 except ImportError:  # pragma: no cover
     AVAILABLE = False
 
 RUNNING, STEADY, BAD_STEP, NON_FINITE, NEGATIVE = 0, 1, 2, 3, 4
+#: the loop records the steady residual after every HISTORY_EVERY-th step
+HISTORY_EVERY = 10
 
 if AVAILABLE:
     _inflow_height = njit(cache=True)(boundary.inflow_height)
@@ -65,70 +68,109 @@ if AVAILABLE:
             _fill_side(h, q, z, ng, left_code, left_value, True, g)
             _fill_side(h, q, z, ng, right_code, right_value, False, g)
 
-    # Not cached: numba's cache of a function that takes another compiled function as an
-    # argument is fragile across processes ("underlying object has vanished", numba issue
-    # #9348); the kernels themselves are cached, and this loop compiles in about a second.
-    @njit(cache=False)
-    def advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right_value, g,
-                cfl, t, t_end, max_steps, steady_tol, check_steady, rk2):
-        """Up to ``max_steps`` steps in place; returns (t, steps, status, residual)."""
-        n_all = h.size
-        n = n_all - 2 * ng
-        dh = np.empty(n)
-        dq = np.empty(n)
-        dh2 = np.empty(n)
-        dq2 = np.empty(n)
-        h1 = np.empty(n_all)
-        q1 = np.empty(n_all)
-        steps = 0
-        status = RUNNING
-        residual = np.nan
-        while steps < max_steps and t < t_end:
-            _fill(h, q, z, ng, left_code, left_value, right_code, right_value, g)
-            dt = cfl * kernel(h, q, z, dh, dq, args)
-            if not (math.isfinite(dt) and dt > 0):
-                status = BAD_STEP
-                break
-            dt = min(dt, t_end - t)
-            if rk2:
-                h1[:] = h
-                q1[:] = q
-                for i in range(n):
-                    h1[ng + i] += dt * dh[i]
-                    q1[ng + i] += dt * dq[i]
-                _fill(h1, q1, z, ng, left_code, left_value, right_code, right_value, g)
-                kernel(h1, q1, z, dh2, dq2, args)
-                for i in range(n):
-                    h1[ng + i] += dt * dh2[i]
-                    q1[ng + i] += dt * dq2[i]
-                for k in range(n_all):
-                    h[k] = 0.5 * (h[k] + h1[k])
-                    q[k] = 0.5 * (q[k] + q1[k])
-            else:
-                for i in range(n):
-                    h[ng + i] += dt * dh[i]
-                    q[ng + i] += dt * dq[i]
-            steps += 1
-            t = t + dt if t_end - t > dt else t_end
-            finite = True
-            lowest = np.inf
-            scale = 0.0
-            for i in range(ng, ng + n):
-                if not (math.isfinite(h[i]) and math.isfinite(q[i])):
-                    finite = False
-                lowest = min(lowest, h[i])
-                scale = max(scale, abs(q[i]))
-            if not finite:
-                status = NON_FINITE
-                break
-            if lowest < 0:
-                status = NEGATIVE
-                break
-            largest = 0.0
+
+def _advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right_value, g,
+             cfl, t, t_end, max_steps, steady_tol, check_steady, rk2, step0, history):
+    """Up to ``max_steps`` steps in place; returns (t, steps, status, residual, rows).
+
+    Writes ``(step, t, residual)`` into ``history`` after every step whose number (counted
+    from ``step0``) is a multiple of ``HISTORY_EVERY``; ``rows`` is how many it wrote.
+    """
+    n_all = h.size
+    n = n_all - 2 * ng
+    dh = np.empty(n)
+    dq = np.empty(n)
+    dh2 = np.empty(n)
+    dq2 = np.empty(n)
+    h1 = np.empty(n_all)
+    q1 = np.empty(n_all)
+    steps = 0
+    rows = 0
+    status = RUNNING
+    residual = np.nan
+    while steps < max_steps and t < t_end:
+        _fill(h, q, z, ng, left_code, left_value, right_code, right_value, g)
+        dt = cfl * kernel(h, q, z, dh, dq, args)
+        if not (math.isfinite(dt) and dt > 0):
+            status = BAD_STEP
+            break
+        dt = min(dt, t_end - t)
+        if rk2:
+            h1[:] = h
+            q1[:] = q
             for i in range(n):
-                largest = max(largest, abs(dq[i]))
-            residual = largest / scale if scale > 0 else largest
-            if check_steady and residual < steady_tol:
-                status = STEADY
-                break
-        return t, steps, status, residual
+                h1[ng + i] += dt * dh[i]
+                q1[ng + i] += dt * dq[i]
+            _fill(h1, q1, z, ng, left_code, left_value, right_code, right_value, g)
+            kernel(h1, q1, z, dh2, dq2, args)
+            for i in range(n):
+                h1[ng + i] += dt * dh2[i]
+                q1[ng + i] += dt * dq2[i]
+            for k in range(n_all):
+                h[k] = 0.5 * (h[k] + h1[k])
+                q[k] = 0.5 * (q[k] + q1[k])
+        else:
+            for i in range(n):
+                h[ng + i] += dt * dh[i]
+                q[ng + i] += dt * dq[i]
+        steps += 1
+        t = t + dt if t_end - t > dt else t_end
+        finite = True
+        lowest = np.inf
+        scale = 0.0
+        for i in range(ng, ng + n):
+            if not (math.isfinite(h[i]) and math.isfinite(q[i])):
+                finite = False
+            lowest = min(lowest, h[i])
+            scale = max(scale, abs(q[i]))
+        if not finite:
+            status = NON_FINITE
+            break
+        if lowest < 0:
+            status = NEGATIVE
+            break
+        largest = 0.0
+        for i in range(n):
+            largest = max(largest, abs(dq[i]))
+        residual = largest / scale if scale > 0 else largest
+        if (step0 + steps) % HISTORY_EVERY == 0 and rows < history.shape[0]:
+            history[rows, 0] = step0 + steps
+            history[rows, 1] = t
+            history[rows, 2] = residual
+            rows += 1
+        if check_steady and residual < steady_tol:
+            status = STEADY
+            break
+    return t, steps, status, residual, rows
+
+
+_compiled_loops = {}
+
+
+def compiled_loop(args):
+    """The time loop compiled (and cached on disk) for kernels taking ``args`` of this type.
+
+    The kernel reaches the loop as a first-class function of an explicit signature, not as a
+    dispatcher: a dispatcher in a signature has a type unique to the process, so numba's disk
+    cache would miss in every new process (numba issues #6264, #9348) and the loop would be
+    compiled anew, about a second per kernel, in every worker of a matrix.
+    """
+    args_type = numba.typeof(args)
+    loop = _compiled_loops.get(args_type)
+    if loop is None:
+        vector = types.float64[::1]
+        kernel_type = types.FunctionType(types.float64(vector, vector, vector, vector, vector, args_type))
+        signature = (kernel_type, args_type, vector, vector, vector, types.int64, types.int64, types.float64,
+                     types.int64, types.float64, types.float64, types.float64, types.float64, types.float64,
+                     types.int64, types.float64, types.boolean, types.boolean, types.int64, types.float64[:, ::1])
+        loop = _compiled_loops[args_type] = njit(signature, cache=True)(_advance)
+    return loop
+
+
+def advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right_value, g, cfl, t, t_end,
+            max_steps, steady_tol, check_steady, rk2, step0=0, history=None):
+    """``_advance`` through the compiled loop for ``args``' type (see ``compiled_loop``)."""
+    if history is None:
+        history = np.empty((0, 3))
+    return compiled_loop(args)(kernel, args, h, q, z, ng, left_code, left_value, right_code, right_value, g,
+                               cfl, t, t_end, max_steps, steady_tol, check_steady, rk2, step0, history)
