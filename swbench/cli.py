@@ -38,7 +38,7 @@ def _settings(args):
     from swbench.runner import RunSettings
 
     values = {}
-    for name in ("cfl", "integrator", "t_end", "max_steps", "max_wall"):
+    for name in ("cfl", "integrator", "t_end", "max_steps", "max_wall", "steady_tol", "stall_window"):
         value = getattr(args, name, None)
         if value is not None:
             values[name] = value
@@ -65,6 +65,9 @@ def _parser():
     run.add_argument("--t-end", type=str)
     run.add_argument("--max-steps", type=str)
     run.add_argument("--max-wall", type=str, help="wall-clock limit per run in seconds")
+    run.add_argument("--steady-tol", type=str, help="steady stop at this relative residual (default 1e-8)")
+    run.add_argument("--stall-window", type=str, metavar="SECONDS",
+                     help="stop a steady run whose residual did not halve over this much simulated time")
     run.add_argument("--out", help="netCDF file (one run) or folder (matrix; default reports/ for "
                      "the paper matrix, reports/NAME for another)")
     run.add_argument("--matrix", nargs="?", const="paper", metavar="NAME|FILE.toml",

@@ -198,6 +198,7 @@ def execute_run(run_spec):
         "label": run_spec.label, "case": run_spec.case, "n": run_spec.n,
         "status": result.status, "message": result.message, "stop_reason": result.stop_reason,
         "steps": result.steps, "wall_time": result.wall_time, "t_final": result.t,
+        "steady_residual": result.steady_residual,
         "mass_drift": metrics.relative_mass_drift(result.mass_initial, result.mass_final)
         if case.closed else float("nan"),
         "well_balance": metrics.well_balance_residual(result.q)

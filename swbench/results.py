@@ -30,9 +30,12 @@ MATRIX_ATTRS = {
     "steps": ("1", "number of time steps"),
     "wall_time": ("s", "wall-clock time of the run"),
     "t_final": ("s", "simulated time reached"),
+    "steady_residual": ("s-1", "last steady residual max|dq/dt| / max|q|"),
     "mass_drift": ("1", "relative change of total water volume (closed domains only)"),
     "well_balance": ("m2 s-1", "max |q| at the end of a lake-at-rest run"),
     "status": ("", "run status: ok, diverged, timeout, error, missing"),
+    "stop_reason": ("", "why the run stopped: t_end, steady, stalled, max_steps, wall, non-finite, "
+                        "negative-depth, exception"),
 }
 # units of the errors themselves depend on the variable: m for h, m^2/s for q (and times m for
 # the dx-weighted norms); the error variable records them per variable in its attributes.
@@ -117,7 +120,7 @@ def run_dataset(result, case, solver, n):
     attrs = {
         "solver": solver.name, "case": case.name, "n": n, "status": result.status,
         "stop_reason": result.stop_reason, "message": result.message, "steps": result.steps,
-        "t_final": result.t, "wall_time": result.wall_time,
+        "t_final": result.t, "wall_time": result.wall_time, "steady_residual": result.steady_residual,
     }
     attrs.update({f"solver_{k}": v for k, v in _params(solver).items()})
     attrs.update({f"case_{k}": v for k, v in case.parameters().items()})
@@ -159,8 +162,10 @@ def matrix_dataset(records, spec):
     shape = (len(labels), len(case_names), len(resolutions))
     error = np.full(shape + (len(VARIABLES), len(NORMS)), np.nan)
     unweighted = np.full(shape + (len(VARIABLES),), np.nan)
-    scalars = {k: np.full(shape, np.nan) for k in ("steps", "wall_time", "t_final", "mass_drift", "well_balance")}
+    scalars = {k: np.full(shape, np.nan)
+               for k in ("steps", "wall_time", "t_final", "steady_residual", "mass_drift", "well_balance")}
     status = np.full(shape, "missing", dtype=object)
+    stop_reason = np.full(shape, "", dtype=object)
     message = np.full(shape, "", dtype=object)
     for r in records:
         i, j, k = labels.index(r["label"]), case_names.index(r["case"]), resolutions.index(r["n"])
@@ -171,6 +176,7 @@ def matrix_dataset(records, spec):
         for key in scalars:
             scalars[key][i, j, k] = r[key]
         status[i, j, k] = r["status"]
+        stop_reason[i, j, k] = r["stop_reason"]
         message[i, j, k] = r["message"]
     dims3 = ("solver", "case", "n")
     data = {
@@ -179,6 +185,7 @@ def matrix_dataset(records, spec):
         "order": (dims3 + ("variable", "norm"), _orders(error, resolutions)),
         **{key: (dims3, value) for key, value in scalars.items()},
         "status": (dims3, status.astype(str)),
+        "stop_reason": (dims3, stop_reason.astype(str)),
         "message": (dims3, message.astype(str)),
     }
     ds = xr.Dataset(
@@ -199,7 +206,7 @@ def matrix_dataset(records, spec):
         if name in ds:
             ds[name].attrs.update({"units": units, "long_name": long_name})
     ds["error"].attrs["units_by_variable"] = json.dumps(ERROR_UNITS)
-    ds["message"].attrs["long_name"] = "why a run failed"
+    ds["message"].attrs["long_name"] = "why a run failed or stalled"
     solver_params = {}
     for entry in spec.solvers:
         solver = registry.make_solver(entry.name, entry.params)

@@ -4,7 +4,14 @@ The runner owns the time-stepping policy (forward Euler, the seed's integrator, 
 Shu & Osher 1988; by default the solver's declared ``integrator``, else Euler), the step ``dt = cfl * operator.max_dt``, and when to stop: at ``t_end``, at a
 steady state (relative residual ``max|q^{n+1} - q^n| / (dt max|q|) = max|dq/dt| / max|q|`` below
 ``steady_tol``, only for steady cases), on a non-finite or negative depth (status ``diverged``),
-after ``max_steps`` (a requested stop), or on a wall-clock limit (status ``timeout``). An exception inside a solver
+after ``max_steps`` (a requested stop), or on a wall-clock limit (status ``timeout``).
+With ``stall_window = W > 0`` a steady run also stops, status ``ok`` and reason ``stalled``,
+when the residual stops falling: checked at the first step past each ``t = kW`` (k >= 2), the
+smallest residual of the last ``W`` seconds is above ``STALL_FACTOR`` times the smallest
+before. Limited second-order schemes do this: the limiter switches at a smooth extremum and
+the state settles into a small limit cycle (MUSCL with minmod on ``bump-sf`` at n >= 400 stays
+at a residual ~1e-2 from t ~ 60 s on), so without the test they run to ``t_end``. The checks
+sit at fixed simulated times so that where a run stops does not depend on the machine. An exception inside a solver
 plugin gives status ``error`` with its message. The solver owns only its spatial operator.
 """
 
@@ -24,6 +31,8 @@ OK, DIVERGED, TIMEOUT, ERROR = "ok", "diverged", "timeout", "error"
 _HISTORY_EVERY = stepping.HISTORY_EVERY
 _CHUNK_SECONDS = 0.05  # the compiled loop returns to the runner about this often
 _CHUNK_MAX = 1 << 20
+#: a steady run has stalled when its residual did not halve over one stall window
+STALL_FACTOR = 0.5
 
 
 @dataclass(frozen=True)
@@ -36,6 +45,7 @@ class RunSettings:
     t_end: float = field(default=0.0, metadata={"minimum": 0.0})  # 0: the case's own
     max_steps: int = field(default=0, metadata={"minimum": 0})  # 0: no limit
     max_wall: float = field(default=0.0, metadata={"minimum": 0.0})  # seconds, 0: no limit
+    stall_window: float = field(default=0.0, metadata={"minimum": 0.0})  # simulated seconds, 0: never
 
 
 @dataclass
@@ -56,6 +66,11 @@ class RunResult:
     mass_initial: float
     mass_final: float
     residual_history: np.ndarray  # (k, 3): step, time, steady residual
+
+    @property
+    def steady_residual(self):
+        """The last recorded steady residual ``max|dq/dt| / max|q|`` (NaN before any record)."""
+        return float(self.residual_history[-1, 2]) if len(self.residual_history) else float("nan")
 
     def errors(self):
         """Norms of the errors of ``h`` and ``q`` against the exact solution."""
@@ -84,6 +99,26 @@ class _Loop:
         self.check_steady = case.steady and settings.steady_stop
         self.t, self.steps, self.status, self.reason, self.message = 0.0, 0, OK, "t_end", ""
         self.history = []
+        window = settings.stall_window
+        self.next_stall_check = 2.0 * window if window and self.check_steady else np.inf
+
+    def stalled(self):
+        """The stall test (module docstring), due once ``t`` passes ``next_stall_check``."""
+        if self.t < self.next_stall_check:
+            return False
+        window = self.settings.stall_window
+        while self.next_stall_check <= self.t:
+            self.next_stall_check += window
+        history = np.array(self.history, dtype=float).reshape(-1, 3)
+        times, residuals = history[:, 1], history[:, 2]
+        recent, before = residuals[times > self.t - window], residuals[times <= self.t - window]
+        if recent.size == 0 or before.size == 0 or not recent.min() > STALL_FACTOR * before.min():
+            return False
+        self.reason = "stalled"
+        self.message = (f"steady residual stalled: smallest {recent.min():.2g} over the last {window:g} s, "
+                        f"{before.min():.2g} before (steady_tol {self.settings.steady_tol:g}), "
+                        f"at step {self.steps}, t={self.t:.6g}")
+        return True
 
     def should_stop(self):
         """The runner's own limits, checked before each step."""
@@ -146,6 +181,8 @@ def _numpy_loop(loop, op, h, q, z, grid):
             if loop.steps % _HISTORY_EVERY:
                 loop.history.append((loop.steps, loop.t, residual))
             break
+        if loop.stalled():
+            break
     return h, q
 
 
@@ -166,7 +203,7 @@ def _compiled_loop(loop, kernel, args, h, q, z, grid):
         loop.t, done, code, residual, rows = compiled_loop(
             kernel, args, h, q, z, grid.ng, left.code, float(left.value), right.code, float(right.value),
             case.g, settings.cfl, loop.t, loop.t_end, steps, settings.steady_tol, loop.check_steady,
-            loop.integrator == "ssp-rk2", loop.steps, history,
+            loop.integrator == "ssp-rk2", loop.steps, history, loop.next_stall_check,
         )
         if time.perf_counter() - began < _CHUNK_SECONDS:
             chunk = min(2 * chunk, _CHUNK_MAX)
@@ -186,6 +223,8 @@ def _compiled_loop(loop, kernel, args, h, q, z, grid):
             loop.reason = "steady"
             if not loop.history or loop.history[-1][0] != loop.steps:
                 loop.history.append((loop.steps, loop.t, residual))
+            break
+        if loop.stalled():
             break
     return h, q
 
@@ -218,6 +257,8 @@ def _own_integrator_loop(loop, op, h, q, z, grid):
         loop.history.append((loop.steps, loop.t, residual))
         if loop.check_steady and residual < settings.steady_tol:
             loop.reason = "steady"
+            break
+        if loop.stalled():
             break
     return h, q
 

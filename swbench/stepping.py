@@ -70,8 +70,9 @@ if AVAILABLE:
 
 
 def _advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right_value, g,
-             cfl, t, t_end, max_steps, steady_tol, check_steady, rk2, step0, history):
-    """Up to ``max_steps`` steps in place; returns (t, steps, status, residual, rows).
+             cfl, t, t_end, max_steps, steady_tol, check_steady, rk2, step0, history, t_pause):
+    """Up to ``max_steps`` steps in place, returning after the first step that reaches
+    ``t_pause`` (the runner's next check); returns (t, steps, status, residual, rows).
 
     Writes ``(step, t, residual)`` into ``history`` after every step whose number (counted
     from ``step0``) is a multiple of ``HISTORY_EVERY``; ``rows`` is how many it wrote.
@@ -141,6 +142,8 @@ def _advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right
         if check_steady and residual < steady_tol:
             status = STEADY
             break
+        if t >= t_pause:
+            break
     return t, steps, status, residual, rows
 
 
@@ -162,15 +165,16 @@ def compiled_loop(args):
         kernel_type = types.FunctionType(types.float64(vector, vector, vector, vector, vector, args_type))
         signature = (kernel_type, args_type, vector, vector, vector, types.int64, types.int64, types.float64,
                      types.int64, types.float64, types.float64, types.float64, types.float64, types.float64,
-                     types.int64, types.float64, types.boolean, types.boolean, types.int64, types.float64[:, ::1])
+                     types.int64, types.float64, types.boolean, types.boolean, types.int64, types.float64[:, ::1],
+                     types.float64)
         loop = _compiled_loops[args_type] = njit(signature, cache=True)(_advance)
     return loop
 
 
 def advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right_value, g, cfl, t, t_end,
-            max_steps, steady_tol, check_steady, rk2, step0=0, history=None):
+            max_steps, steady_tol, check_steady, rk2, step0=0, history=None, t_pause=math.inf):
     """``_advance`` through the compiled loop for ``args``' type (see ``compiled_loop``)."""
     if history is None:
         history = np.empty((0, 3))
     return compiled_loop(args)(kernel, args, h, q, z, ng, left_code, left_value, right_code, right_value, g,
-                               cfl, t, t_end, max_steps, steady_tol, check_steady, rk2, step0, history)
+                               cfl, t, t_end, max_steps, steady_tol, check_steady, rk2, step0, history, t_pause)

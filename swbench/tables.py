@@ -61,7 +61,9 @@ def summary_frame(ds):
                 err = sel["error"]
                 rows.append({
                     "solver": str(solver), "case": str(case), "n": int(n), "status": str(sel.status.values),
+                    "stop": str(sel.stop_reason.values) if "stop_reason" in sel else "",
                     "steps": sel.steps.item(), "wall time (s)": sel.wall_time.item(), "t final (s)": sel.t_final.item(),
+                    "residual": sel.steady_residual.item() if "steady_residual" in sel else float("nan"),
                     "L1 h": err.sel(variable="h", norm="L1").item(), "Linf h": err.sel(variable="h", norm="Linf").item(),
                     "L1 q": err.sel(variable="q", norm="L1").item(), "Linf q": err.sel(variable="q", norm="Linf").item(),
                     "mass drift": sel.mass_drift.item(), "max abs q at rest": sel.well_balance.item(),
@@ -74,18 +76,25 @@ def summary_frame(ds):
 def summary_markdown(ds):
     frame = summary_frame(ds)
     failed = frame[frame.status != "ok"]
+    stalled = frame[frame.stop == "stalled"]
     lines = [
         "# Summary of every run",
         "",
         "Errors against the exact solution at the final time: L1 = sum dx |e_i| (dx-weighted), "
         "Linf = max |e_i|; h in m, q in m^2/s. Mass drift: relative change of sum dx h on closed "
-        "domains (walls), – on open ones. max abs q at rest: the well-balance residual on the lake cases.",
+        "domains (walls), – on open ones. max abs q at rest: the well-balance residual on the lake cases. "
+        "stop: t_end, steady (residual max|dq/dt| / max|q| below steady_tol), stalled (the residual "
+        "stopped falling, see the runner's stall_window); residual: the last one recorded.",
         "",
         markdown(frame),
     ]
     if len(failed):
         lines += ["", f"**{len(failed)} runs failed:**", ""]
         lines += [f"- {r.solver} on {r.case}, n = {r.n}: {r.status}" for r in failed.itertuples()]
+    if len(stalled):
+        lines += ["", f"**{len(stalled)} steady runs stalled** (their errors are of a state that is not steady):", ""]
+        lines += [f"- {r['solver']} on {r['case']}, n = {r['n']}: residual {r['residual']:.2g} at t = {r['t final (s)']:.4g} s"
+                  for _, r in stalled.iterrows()]
     return "\n".join(lines) + "\n"
 
 
@@ -98,7 +107,8 @@ def convergence_frame(ds, case, solver, norm="L1"):
     for var in ("h", "q"):
         frame[f"{norm} {var}"] = sel.error.sel(variable=var, norm=norm).values
         frame[f"order {var}"] = sel.order.sel(variable=var, norm=norm).values
-    frame["status"] = [str(s) for s in sel.status.values]
+    stops = sel.stop_reason.values if "stop_reason" in sel else [""] * len(frame)
+    frame["status"] = [f"{s} (stalled)" if stop == "stalled" else str(s) for s, stop in zip(sel.status.values, stops)]
     return frame
 
 
