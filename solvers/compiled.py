@@ -42,6 +42,44 @@ DRY = 1e-12  # as solvers.fluxes.velocity
 
 
 @njit(cache=True)
+def _largest(values, initial):
+    """``max(initial, *values)`` in four independent chains. max is exact, so any order gives
+    the serial loop's result; the serial loop is one dependency chain, bound by the latency of
+    each comparison (a max reduction does not vectorise without fast-math)."""
+    m0 = m1 = m2 = m3 = initial
+    n = values.size
+    k = 0
+    while k + 4 <= n:
+        m0 = max(m0, values[k])
+        m1 = max(m1, values[k + 1])
+        m2 = max(m2, values[k + 2])
+        m3 = max(m3, values[k + 3])
+        k += 4
+    while k < n:
+        m0 = max(m0, values[k])
+        k += 1
+    return max(max(m0, m1), max(m2, m3))
+
+
+@njit(cache=True)
+def _smallest(values, initial):
+    """``min(initial, *values)``, as ``_largest``."""
+    m0 = m1 = m2 = m3 = initial
+    n = values.size
+    k = 0
+    while k + 4 <= n:
+        m0 = min(m0, values[k])
+        m1 = min(m1, values[k + 1])
+        m2 = min(m2, values[k + 2])
+        m3 = min(m3, values[k + 3])
+        k += 4
+    while k < n:
+        m0 = min(m0, values[k])
+        k += 1
+    return min(min(m0, m1), min(m2, m3))
+
+
+@njit(cache=True)
 def _velocity(h, q):
     return q / h if h > DRY else 0.0
 
@@ -99,16 +137,16 @@ def hydrostatic_upwind_kernel(h, q, z, dh, dq, args):
     fraction = np.empty(n_all)
     u = np.empty(n_all)
     c = np.empty(n_all)
-    # reductions (max, min) sit in loops of their own: mixed in, they keep the arithmetic
+    wave_speed = np.empty(n_all)
+    # reductions (max, min) sit apart (_largest, _smallest): mixed in, they keep the arithmetic
     # loops from vectorising (measured: 3x slower point loop)
     for k in range(n_all):
         big_h[k] = h[k] + z[k] + datum_offset
         fraction[k] = h[k] / big_h[k] if big_h[k] > 0 else 0.0
         u[k] = _velocity(h[k], q[k])
         c[k] = math.sqrt(g * big_h[k])
-    speed = 0.0
-    for k in range(n_all):
-        speed = max(speed, abs(u[k]) + c[k])
+        wave_speed[k] = abs(u[k]) + c[k]
+    speed = _largest(wave_speed, 0.0)
     n_face = n_all - 1
     f_mass = np.empty(n_face)
     mass = np.empty(n_face)
@@ -138,16 +176,14 @@ def hydrostatic_upwind_kernel(h, q, z, dh, dq, args):
         source = 0.5 * g * inner_h * (h_face[j] * (x_face[j] - inner_x) - h_face[j - 1] * (x_face[j - 1] - inner_x))
         dq[i] = (source - (mom[j] - mom[j - 1])) / w[i]
     dt = np.inf
-    w_min = np.inf
-    for i in range(dh.size):
-        w_min = min(w_min, w[i])
+    w_min = _smallest(w, np.inf)
     if speed > 0:
         dt = w_min / speed
+    emptying = np.empty(dh.size)  # the time for a cell's outflow to empty it
     for i in range(dh.size):
         outflow = max(0.0, f_mass[i + 1]) - min(0.0, f_mass[i])
-        if outflow > 0:
-            dt = min(dt, w[i] * big_h[i + 1] / outflow)
-    return dt
+        emptying[i] = w[i] * big_h[i + 1] / outflow if outflow > 0 else np.inf
+    return _smallest(emptying, dt)
 
 
 # --- SPH family -------------------------------------------------------------------------
@@ -171,6 +207,7 @@ def sph_kernel(h, q, z, dh, dq, args):
     c = np.empty(n_all)
     big_h = np.empty(n_all)
     fraction = np.empty(n_all)
+    wave_speed = np.empty(n_all)
     for k in range(n_all):
         u[k] = _velocity(h[k], q[k])
         if variant == WELL_BALANCED:
@@ -180,13 +217,15 @@ def sph_kernel(h, q, z, dh, dq, args):
         else:
             wave[k] = h[k]
         c[k] = math.sqrt(g * wave[k])
-    speed = 0.0
+        wave_speed[k] = abs(u[k]) + c[k]
+    # reductions apart, so that the loop above vectorises
+    speed = _largest(wave_speed, 0.0)
     tie = 0.0
-    for k in range(n_all):  # reductions apart, so that the loop above vectorises
-        speed = max(speed, abs(u[k]) + c[k])
-        if variant == WELL_BALANCED:
-            tie = max(tie, big_h[k] * math.sqrt(g * big_h[k]))
-    tie = tie_factor * tie
+    if variant == WELL_BALANCED:
+        flux_scale = np.empty(n_all)
+        for k in range(n_all):
+            flux_scale[k] = big_h[k] * c[k]  # H sqrt(g H): c = sqrt(g H) in this variant
+        tie = tie_factor * _largest(flux_scale, 0.0)
     # acc[2 m, k] and acc[2 m + 1, k]: the a-side and b-side parts of pair sum m at point k
     used = 6 if variant == NAIVE else 12
     for m in range(used):
@@ -240,15 +279,16 @@ def sph_kernel(h, q, z, dh, dq, args):
             source = g * P1 - 2.0 * g * x_bar * h_i * P2 + 2.0 * g * h_i * h_i * x_bar * (1.0 - x_i) * c_sum[i]
             dh[i] = -2.0 * mass
             dq[i] = -2.0 * mom + source
-    rate = 0.0
-    for i in range(stop - start):
-        if renormalise:
+    if renormalise:
+        rates = np.empty(stop - start)
+        for i in range(stop - start):
             scale = 1.0 / b_factor[i]
             dh[i] = dh[i] * scale
             dq[i] = dq[i] * scale
-            rate = max(rate, abs_sum[i] * abs(scale))
-        else:
-            rate = max(rate, abs_sum[i])
+            rates[i] = abs_sum[i] * abs(scale)
+        rate = _largest(rates, 0.0)
+    else:
+        rate = _largest(abs_sum[: stop - start], 0.0)
     return 1.0 / (speed * rate) if speed > 0 else np.inf
 
 
@@ -287,9 +327,10 @@ def muscl_kernel(h, q, z, dh, dq, args):
     for k in range(n_all):
         u[k] = _velocity(h[k], q[k])
         eta[k] = h[k] + z[k]
-    speed = 0.0
+    wave_speed = np.empty(n_all)
     for k in range(n_all):  # reductions apart, so that the loop above vectorises
-        speed = max(speed, abs(u[k]) + math.sqrt(g * h[k]))
+        wave_speed[k] = abs(u[k]) + math.sqrt(g * h[k])
+    speed = _largest(wave_speed, 0.0)
     m = n_all - 2
     h_right, h_left = np.empty(m), np.empty(m)
     eta_right, eta_left = np.empty(m), np.empty(m)
@@ -314,14 +355,8 @@ def muscl_kernel(h, q, z, dh, dq, args):
         plus[f] = f2 + 0.5 * g * (hp * hp - hp_star * hp_star)
         speed_m[f] = abs(um) + cm
         speed_p[f] = abs(up) + cp
-    face_speed = 0.0
-    for f in range(n_face):
-        face_speed = max(face_speed, speed_m[f])
-        face_speed = max(face_speed, speed_p[f])
-    speed = max(speed, face_speed)
-    w_min = np.inf
-    for i in range(dh.size):
-        w_min = min(w_min, w[i])
+    speed = max(speed, max(_largest(speed_m, 0.0), _largest(speed_p, 0.0)))
+    w_min = _smallest(w, np.inf)
     for i in range(dh.size):
         r = i + 1
         z_r = eta_right[r] - h_right[r]

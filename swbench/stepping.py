@@ -68,6 +68,34 @@ if AVAILABLE:
             _fill_side(h, q, z, ng, left_code, left_value, True, g)
             _fill_side(h, q, z, ng, right_code, right_value, False, g)
 
+    @njit(cache=True)
+    def _state_checks(h, q, dq, ng):
+        """(bad, min h, max|q|, max|dq|) over the interior, in one pass of two independent chains.
+
+        ``x - x`` is 0 for a finite x and NaN for an infinite or NaN one, so ``bad`` stays exactly 0
+        unless the state is not finite. min and max are exact, so the two chains give the serial
+        result; one chain would be bound by the latency of each comparison.
+        """
+        n = dq.size
+        bad0 = bad1 = 0.0
+        low0 = low1 = np.inf
+        scale0 = scale1 = largest0 = largest1 = 0.0
+        i = 0
+        while i + 2 <= n:
+            h0, q0, h1, q1 = h[ng + i], q[ng + i], h[ng + i + 1], q[ng + i + 1]
+            bad0 += (h0 - h0) + (q0 - q0)
+            bad1 += (h1 - h1) + (q1 - q1)
+            low0, low1 = min(low0, h0), min(low1, h1)
+            scale0, scale1 = max(scale0, abs(q0)), max(scale1, abs(q1))
+            largest0, largest1 = max(largest0, abs(dq[i])), max(largest1, abs(dq[i + 1]))
+            i += 2
+        if i < n:
+            h0, q0 = h[ng + i], q[ng + i]
+            bad0 += (h0 - h0) + (q0 - q0)
+            low0, scale0, largest0 = min(low0, h0), max(scale0, abs(q0)), max(largest0, abs(dq[i]))
+        return bad0 + bad1, min(low0, low1), max(scale0, scale1), max(largest0, largest1)
+
+
 
 def _advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right_value, g,
              cfl, t, t_end, max_steps, steady_tol, check_steady, rk2, step0, history, t_pause):
@@ -116,23 +144,13 @@ def _advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right
                 q[ng + i] += dt * dq[i]
         steps += 1
         t = t + dt if t_end - t > dt else t_end
-        finite = True
-        lowest = np.inf
-        scale = 0.0
-        for i in range(ng, ng + n):
-            if not (math.isfinite(h[i]) and math.isfinite(q[i])):
-                finite = False
-            lowest = min(lowest, h[i])
-            scale = max(scale, abs(q[i]))
-        if not finite:
+        bad, lowest, scale, largest = _state_checks(h, q, dq, ng)
+        if bad != 0.0:
             status = NON_FINITE
             break
         if lowest < 0:
             status = NEGATIVE
             break
-        largest = 0.0
-        for i in range(n):
-            largest = max(largest, abs(dq[i]))
         residual = largest / scale if scale > 0 else largest
         if (step0 + steps) % HISTORY_EVERY == 0 and rows < history.shape[0]:
             history[rows, 0] = step0 + steps
