@@ -12,7 +12,9 @@ A solver plugin is a class (named by an entry point of the group ``swbench.solve
 - optionally ``layout(x_min, x_max, n) -> (x, w)``, its own interior points and volumes;
   a class attribute ``integrator`` (``"euler"`` or ``"ssp-rk2"``) the runner uses unless told
   otherwise; an operator method ``compiled() -> (kernel, args)`` with a numba kernel
-  ``kernel(h, q, z, dh, dq, args) -> max_dt`` for the compiled time loop; or, for a solver
+  ``kernel(h, q, z, dh, dq, args) -> max_dt`` for the compiled time loop (the loop calls it as
+  a first-class function of C-contiguous float64 arrays and ``args``, a tuple numba can type,
+  so it must compile for that signature); or, for a solver
   with its own time integration, an operator method
   ``advance(h, q, z, left, right, t, t_end, max_steps, cfl) -> (t, steps)`` (in place), which
   the runner calls a few steps at a time.

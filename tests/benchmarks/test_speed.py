@@ -14,8 +14,8 @@ from swbench import cases, matrix, registry, runner, stepping
 from swbench.boundary import fill_ghosts
 from swbench.runner import _discretise
 
-SOLVERS = ("hydrostatic-upwind", "sph-naive", "sph-renormalised", "sph-wb")
-STEPS = 10
+SOLVERS = ("hydrostatic-upwind", "sph-naive", "sph-renormalised", "sph-wb", "muscl-hydrostatic")
+STEPS = 100  # per round, so that the call (argument typing, ~60-100 us) is amortised as in the runner's chunks
 
 
 def _bound(name, n, backend):
@@ -37,14 +37,14 @@ def test_compiled_steps(benchmark, name, n):
     kernel, args = op.compiled()
     left, right = case.left, case.right
 
-    def ten_steps():
+    def steps():
         state_h, state_q = h.copy(), q.copy()
         stepping.advance(kernel, args, state_h, state_q, z, grid.ng, left.code, float(left.value), right.code,
                          float(right.value), case.g, 0.5, 0.0, 1e9, STEPS, 1e-8, False, False)
 
-    ten_steps()  # compile outside the measurement
+    steps()  # compile outside the measurement
     benchmark.extra_info.update(n=n, steps=STEPS, pairs=int(getattr(getattr(op, "geometry", None), "a", np.empty(0)).size))
-    benchmark(ten_steps)
+    benchmark(steps)
 
 
 @pytest.mark.parametrize("name", SOLVERS)
