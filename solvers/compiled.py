@@ -191,13 +191,20 @@ NAIVE, WELL_BALANCED = 0, 1
 
 
 @njit(cache=True)
-def _accumulate(acc, column, i, j, to_i, to_j):
+def _accumulate(acc, column, i, j, to_i, to_j, b_row):
     acc[2 * column, i] += to_i
-    acc[2 * column + 1, j] += to_j
+    acc[2 * column + b_row, j] += to_j
 
 
 @njit(cache=True)
-def _sph_pair_sums(flux_code, variant, geometry, points, tie, g, acc):
+def _pair_total(acc, column, k, b_row):
+    """Pair sum ``column`` at point k: a side + b side, or the merged row (whose b row is
+    zero, and T + 0.0 == T since a merged total is never -0.0)."""
+    return acc[2 * column, k] + acc[2 * column + 1, k] if b_row else acc[2 * column, k]
+
+
+@njit(cache=True)
+def _sph_pair_sums(flux_code, variant, geometry, points, tie, g, acc, b_row):
     """The pair loop of ``sph_kernel``. Each of its two call sites passes a constant
     ``flux_code``, so that the compiler specialises it and the flux is not chosen anew in every
     pair (measured: the per-pair choice cost 5 % of the sph-wb kernel)."""
@@ -209,10 +216,10 @@ def _sph_pair_sums(flux_code, variant, geometry, points, tie, g, acc):
         d = dw[p]
         wi, wj = w_b[p], -1.0 * w_a[p]
         if variant == NAIVE:
-            _accumulate(acc, 0, i, j, wi * f1 * d, wj * f1 * d)
-            _accumulate(acc, 1, i, j, wi * f2 * d, wj * f2 * d)
+            _accumulate(acc, 0, i, j, wi * f1 * d, wj * f1 * d, b_row)
+            _accumulate(acc, 1, i, j, wi * f2 * d, wj * f2 * d, b_row)
             dz = z[j] - z[i]
-            _accumulate(acc, 2, i, j, wi * dz * d, 1.0 * w_a[p] * dz * d)
+            _accumulate(acc, 2, i, j, wi * dz * d, 1.0 * w_a[p] * dz * d, b_row)
         else:
             if f1 > tie:
                 xp, hp = fraction[i], big_h[i]
@@ -222,23 +229,23 @@ def _sph_pair_sums(flux_code, variant, geometry, points, tie, g, acc):
                 xp, hp = 0.5 * (fraction[i] + fraction[j]), 0.5 * (big_h[i] + big_h[j])
             dry = 1.0 - xp
             v = xp * f1
-            _accumulate(acc, 0, i, j, wi * v * d, wj * v * d)
+            _accumulate(acc, 0, i, j, wi * v * d, wj * v * d, b_row)
             v = xp * f2
-            _accumulate(acc, 1, i, j, wi * v * d, wj * v * d)
+            _accumulate(acc, 1, i, j, wi * v * d, wj * v * d, b_row)
             v = xp * xp
-            _accumulate(acc, 2, i, j, wi * v * d, wj * v * d)
+            _accumulate(acc, 2, i, j, wi * v * d, wj * v * d, b_row)
             v = xp - 1.0
-            _accumulate(acc, 3, i, j, wi * v * d, wj * v * d)
+            _accumulate(acc, 3, i, j, wi * v * d, wj * v * d, b_row)
             v = xp * hp * hp * dry
-            _accumulate(acc, 4, i, j, wi * v * d, wj * v * d)
+            _accumulate(acc, 4, i, j, wi * v * d, wj * v * d, b_row)
             v = hp * dry
-            _accumulate(acc, 5, i, j, wi * v * d, wj * v * d)
+            _accumulate(acc, 5, i, j, wi * v * d, wj * v * d, b_row)
 
 
 @njit(cache=True)
 def sph_kernel(h, q, z, dh, dq, args):
     (a, b, dw, w_a, w_b, c_sum, b_factor, abs_sum, start, stop, g, flux_code, variant,
-     renormalise, tie_factor, acc) = args
+     renormalise, tie_factor, acc, one_pair_per_side) = args
     n_all = h.size
     u = np.empty(n_all)
     wave = np.empty(n_all)
@@ -264,29 +271,34 @@ def sph_kernel(h, q, z, dh, dq, args):
         for k in range(n_all):
             flux_scale[k] = big_h[k] * c[k]  # H sqrt(g H): c = sqrt(g H) in this variant
         tie = tie_factor * _largest(flux_scale, 0.0)
-    # acc[2 m, k] and acc[2 m + 1, k]: the a-side and b-side parts of pair sum m at point k
+    # acc[2 m, k] and acc[2 m + 1, k]: the a-side and b-side parts of pair sum m at point k,
+    # summed apart in pair order as numpy.bincount(a) + numpy.bincount(b) does. When no point
+    # has two pairs on one side (one pair per neighbour offset: the default h = dx), both sides
+    # go to row 2 m and the total (0 + x_first) + x_second is (0 + x_a) + (0 + x_b) exactly;
+    # row 2 m + 1 then stays zero from allocation, and half the rows need zeroing each step.
     used = 6 if variant == NAIVE else 12
-    for m in range(used):
+    b_row = 0 if one_pair_per_side else 1
+    for m in range(0, used, 2 - b_row):
         acc[m, :] = 0.0
     geometry = (a, b, dw, w_a, w_b)
     points = (wave, u, c, z, fraction, big_h)
     if flux_code == HLL:
-        _sph_pair_sums(HLL, variant, geometry, points, tie, g, acc)
+        _sph_pair_sums(HLL, variant, geometry, points, tie, g, acc, b_row)
     else:
-        _sph_pair_sums(RUSANOV, variant, geometry, points, tie, g, acc)
+        _sph_pair_sums(RUSANOV, variant, geometry, points, tie, g, acc, b_row)
     for i in range(stop - start):
         k = start + i
-        mass = acc[0, k] + acc[1, k]
-        mom = acc[2, k] + acc[3, k]
+        mass = _pair_total(acc, 0, k, b_row)
+        mom = _pair_total(acc, 1, k, b_row)
         if variant == NAIVE:
-            dz_sum = acc[4, k] + acc[5, k]
+            dz_sum = _pair_total(acc, 2, k, b_row)
             dh[i] = -2.0 * mass
             dq[i] = -2.0 * mom - g * h[k] * dz_sum
         else:
-            A = acc[4, k] + acc[5, k]
-            B = acc[6, k] + acc[7, k]
-            P1 = acc[8, k] + acc[9, k]
-            P2 = acc[10, k] + acc[11, k]
+            A = _pair_total(acc, 2, k, b_row)
+            B = _pair_total(acc, 3, k, b_row)
+            P1 = _pair_total(acc, 4, k, b_row)
+            P2 = _pair_total(acc, 5, k, b_row)
             x_i, h_i = fraction[k], big_h[k]
             denominator = 2.0 * (B + (1.0 - x_i) * c_sum[i])
             x_bar = A / denominator if denominator != 0 else x_i

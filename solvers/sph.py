@@ -175,6 +175,7 @@ class _SPHOperator:
             geo.abs_sum, int(geo.inner.start), int(geo.inner.stop), float(self.g),
             compiled.FLUX_CODES[self.params.flux], self.variant, bool(self.renormalise), float(_TIE),
             np.zeros((12, geo.n_all)),  # scratch for the pair sums, reused every step
+            bool(np.bincount(geo.a).max(initial=0) <= 1 and np.bincount(geo.b).max(initial=0) <= 1),
         )
         return compiled.sph_kernel, args
 
