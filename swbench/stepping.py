@@ -69,8 +69,10 @@ if AVAILABLE:
             _fill_side(h, q, z, ng, right_code, right_value, False, g)
 
     @njit(cache=True)
-    def _state_checks(h, q, dq, ng):
-        """(bad, min h, max|q|, max|dq|) over the interior, in one pass of two independent chains.
+    def _update_and_check(h, q, x_h, x_q, x_offset, c0, c1, dq, ng):
+        """Interior update ``U = c0 (U + c1 X)`` (forward Euler: c0 = 1, c1 = dt, X = dU/dt;
+        the SSP-RK2 average: c0 = 1/2, c1 = 1, X = the second stage; multiplying by 1 is exact)
+        and, in the same pass, (bad, min h, max|q|, max|dq|) in two independent chains.
 
         ``x - x`` is 0 for a finite x and NaN for an infinite or NaN one, so ``bad`` stays exactly 0
         unless the state is not finite. min and max are exact, so the two chains give the serial
@@ -82,7 +84,10 @@ if AVAILABLE:
         scale0 = scale1 = largest0 = largest1 = 0.0
         i = 0
         while i + 2 <= n:
-            h0, q0, h1, q1 = h[ng + i], q[ng + i], h[ng + i + 1], q[ng + i + 1]
+            k, x = ng + i, x_offset + i
+            h0, q0 = c0 * (h[k] + c1 * x_h[x]), c0 * (q[k] + c1 * x_q[x])
+            h1, q1 = c0 * (h[k + 1] + c1 * x_h[x + 1]), c0 * (q[k + 1] + c1 * x_q[x + 1])
+            h[k], q[k], h[k + 1], q[k + 1] = h0, q0, h1, q1
             bad0 += (h0 - h0) + (q0 - q0)
             bad1 += (h1 - h1) + (q1 - q1)
             low0, low1 = min(low0, h0), min(low1, h1)
@@ -90,11 +95,12 @@ if AVAILABLE:
             largest0, largest1 = max(largest0, abs(dq[i])), max(largest1, abs(dq[i + 1]))
             i += 2
         if i < n:
-            h0, q0 = h[ng + i], q[ng + i]
+            k, x = ng + i, x_offset + i
+            h0, q0 = c0 * (h[k] + c1 * x_h[x]), c0 * (q[k] + c1 * x_q[x])
+            h[k], q[k] = h0, q0
             bad0 += (h0 - h0) + (q0 - q0)
             low0, scale0, largest0 = min(low0, h0), max(scale0, abs(q0)), max(largest0, abs(dq[i]))
         return bad0 + bad1, min(low0, low1), max(scale0, scale1), max(largest0, largest1)
-
 
 
 def _advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right_value, g,
@@ -135,16 +141,12 @@ def _advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right
             for i in range(n):
                 h1[ng + i] += dt * dh2[i]
                 q1[ng + i] += dt * dq2[i]
-            for k in range(n_all):
-                h[k] = 0.5 * (h[k] + h1[k])
-                q[k] = 0.5 * (q[k] + q1[k])
+            # the ghost layers are left: the next step fills them from the interior
+            bad, lowest, scale, largest = _update_and_check(h, q, h1, q1, ng, 0.5, 1.0, dq, ng)
         else:
-            for i in range(n):
-                h[ng + i] += dt * dh[i]
-                q[ng + i] += dt * dq[i]
+            bad, lowest, scale, largest = _update_and_check(h, q, dh, dq, 0, 1.0, dt, dq, ng)
         steps += 1
         t = t + dt if t_end - t > dt else t_end
-        bad, lowest, scale, largest = _state_checks(h, q, dq, ng)
         if bad != 0.0:
             status = NON_FINITE
             break
