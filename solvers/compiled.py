@@ -208,18 +208,17 @@ def _sph_pair_sums(flux_code, variant, geometry, points, tie, g, acc, b_row):
     """The pair loop of ``sph_kernel``. Each of its two call sites passes a constant
     ``flux_code``, so that the compiler specialises it and the flux is not chosen anew in every
     pair (measured: the per-pair choice cost 5 % of the sph-wb kernel)."""
-    a, b, dw, w_a, w_b = geometry
+    a, b, to_a, to_b = geometry
     wave, u, c, z, fraction, big_h = points
     for p in range(a.size):
         i, j = a[p], b[p]
         f1, f2 = _flux(flux_code, wave[i], u[i], c[i], wave[j], u[j], c[j], g)
-        d = dw[p]
-        wi, wj = w_b[p], -1.0 * w_a[p]
+        wi, wj = to_a[p], to_b[p]
         if variant == NAIVE:
-            _accumulate(acc, 0, i, j, wi * f1 * d, wj * f1 * d, b_row)
-            _accumulate(acc, 1, i, j, wi * f2 * d, wj * f2 * d, b_row)
+            _accumulate(acc, 0, i, j, wi * f1, wj * f1, b_row)
+            _accumulate(acc, 1, i, j, wi * f2, wj * f2, b_row)
             dz = z[j] - z[i]
-            _accumulate(acc, 2, i, j, wi * dz * d, 1.0 * w_a[p] * dz * d, b_row)
+            _accumulate(acc, 2, i, j, wi * dz, -wj * dz, b_row)
         else:
             if f1 > tie:
                 xp, hp = fraction[i], big_h[i]
@@ -229,22 +228,22 @@ def _sph_pair_sums(flux_code, variant, geometry, points, tie, g, acc, b_row):
                 xp, hp = 0.5 * (fraction[i] + fraction[j]), 0.5 * (big_h[i] + big_h[j])
             dry = 1.0 - xp
             v = xp * f1
-            _accumulate(acc, 0, i, j, wi * v * d, wj * v * d, b_row)
+            _accumulate(acc, 0, i, j, wi * v, wj * v, b_row)
             v = xp * f2
-            _accumulate(acc, 1, i, j, wi * v * d, wj * v * d, b_row)
+            _accumulate(acc, 1, i, j, wi * v, wj * v, b_row)
             v = xp * xp
-            _accumulate(acc, 2, i, j, wi * v * d, wj * v * d, b_row)
+            _accumulate(acc, 2, i, j, wi * v, wj * v, b_row)
             v = xp - 1.0
-            _accumulate(acc, 3, i, j, wi * v * d, wj * v * d, b_row)
+            _accumulate(acc, 3, i, j, wi * v, wj * v, b_row)
             v = xp * hp * hp * dry
-            _accumulate(acc, 4, i, j, wi * v * d, wj * v * d, b_row)
+            _accumulate(acc, 4, i, j, wi * v, wj * v, b_row)
             v = hp * dry
-            _accumulate(acc, 5, i, j, wi * v * d, wj * v * d, b_row)
+            _accumulate(acc, 5, i, j, wi * v, wj * v, b_row)
 
 
 @njit(cache=True)
 def sph_kernel(h, q, z, dh, dq, args):
-    (a, b, dw, w_a, w_b, c_sum, b_factor, abs_sum, start, stop, g, flux_code, variant,
+    (a, b, to_a, to_b, c_sum, b_factor, abs_sum, start, stop, g, flux_code, variant,
      renormalise, tie_factor, acc, one_pair_per_side) = args
     n_all = h.size
     u = np.empty(n_all)
@@ -280,7 +279,7 @@ def sph_kernel(h, q, z, dh, dq, args):
     b_row = 0 if one_pair_per_side else 1
     for m in range(0, used, 2 - b_row):
         acc[m, :] = 0.0
-    geometry = (a, b, dw, w_a, w_b)
+    geometry = (a, b, to_a, to_b)
     points = (wave, u, c, z, fraction, big_h)
     if flux_code == HLL:
         _sph_pair_sums(HLL, variant, geometry, points, tie, g, acc, b_row)

@@ -124,6 +124,8 @@ class PairGeometry:
         h_kernel = params.h_over_dx * grid.dx
         self.dw = dw_kernel(x[self.a] - x[self.b], h_kernel)  # W'_ab; W'_ba = -W'_ab
         self.w_a, self.w_b = w[self.a], w[self.b]
+        # the static factors of a pair sum: w_b W'_ab to a, w_a W'_ba = -w_a W'_ab to b
+        self.to_a, self.to_b = self.w_b * self.dw, -1.0 * self.w_a * self.dw
         self_term = w[self.inner] * w_kernel(0.0, h_kernel)  # j = i belongs to sum_j w_j W_ij
         pairs = self.pair_sum(np.ones_like(self.dw), of=w_kernel(x[self.a] - x[self.b], h_kernel))
         self.kernel_sum = pairs + self_term
@@ -142,9 +144,11 @@ class PairGeometry:
         ``symmetric``: ``v_ab = v_ba`` (a flux or an average); otherwise ``v`` is odd
         (``v_ba = -v_ab``, as ``x_j - x_i``).
         """
-        factor = self.dw if of is None else of
-        sign_b = -1.0 if (of is None) == symmetric else 1.0
-        return self._accumulate(self.w_b * value * factor, sign_b * self.w_a * value * factor)
+        if of is None:
+            to_a, to_b = self.to_a, self.to_b if symmetric else -self.to_b
+        else:
+            to_a, to_b = self.w_b * of, (1.0 if symmetric else -1.0) * self.w_a * of
+        return self._accumulate(to_a * value, to_b * value)
 
 
 def _upwind(flux, tie, left, right):
@@ -171,7 +175,7 @@ class _SPHOperator:
             return None
         geo = self.geometry
         args = (
-            geo.a.astype(np.int64), geo.b.astype(np.int64), geo.dw, geo.w_a, geo.w_b, geo.C, geo.B,
+            geo.a.astype(np.int64), geo.b.astype(np.int64), geo.to_a, geo.to_b, geo.C, geo.B,
             geo.abs_sum, int(geo.inner.start), int(geo.inner.stop), float(self.g),
             compiled.FLUX_CODES[self.params.flux], self.variant, bool(self.renormalise), float(_TIE),
             np.zeros((12, geo.n_all)),  # scratch for the pair sums, reused every step

@@ -113,7 +113,7 @@ def _interior_pairs_only(op):
     geo = op.geometry
     ng = geo.inner.start
     keep = (geo.a >= ng) & (geo.b < geo.n_all - ng)
-    for attr in ("a", "b", "dw", "w_a", "w_b"):
+    for attr in ("a", "b", "dw", "w_a", "w_b", "to_a", "to_b"):
         setattr(geo, attr, getattr(geo, attr)[keep])
     return op
 
