@@ -14,6 +14,7 @@ SOLVERS = {
     "sph-naive": [{}, {"kernel": "cubic-spline", "h_over_dx": 1.7, "flux": "rusanov"}],
     "sph-renormalised": [{"jitter": 0.4, "h_over_dx": 1.3}],
     "sph-wb": [{}, {"jitter": 0.4, "h_over_dx": 1.3, "renormalise": True}],
+    "muscl-hydrostatic": [{}, {"limiter": "van-leer", "flux": "rusanov"}],
 }
 CASES = list(cases.CATALOGUE)
 
