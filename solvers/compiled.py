@@ -191,60 +191,97 @@ NAIVE, WELL_BALANCED = 0, 1
 
 
 @njit(cache=True)
-def _accumulate(acc, column, i, j, to_i, to_j, b_row):
-    acc[2 * column, i] += to_i
-    acc[2 * column + b_row, j] += to_j
+def _pair_contributions(variant, wi, wj, f1, f2, i, j, z, fraction, big_h, tie):
+    """What one pair adds to each pair sum at its two points: (to i, to j), six sums each
+    (the naive variant uses the first three: mass flux, momentum flux, bed difference)."""
+    if variant == NAIVE:
+        dz = z[j] - z[i]  # odd in the pair: w_a W'_ba (z_a - z_b) = (-w_a W'_ab) (-dz) at b
+        return (wi * f1, wi * f2, wi * dz, 0.0, 0.0, 0.0), (wj * f1, wj * f2, -wj * dz, 0.0, 0.0, 0.0)
+    if f1 > tie:
+        xp, hp = fraction[i], big_h[i]
+    elif f1 < -tie:
+        xp, hp = fraction[j], big_h[j]
+    else:
+        xp, hp = 0.5 * (fraction[i] + fraction[j]), 0.5 * (big_h[i] + big_h[j])
+    dry = 1.0 - xp
+    v0, v1, v2, v3, v4, v5 = xp * f1, xp * f2, xp * xp, xp - 1.0, xp * hp * hp * dry, hp * dry
+    return (wi * v0, wi * v1, wi * v2, wi * v3, wi * v4, wi * v5), (wj * v0, wj * v1, wj * v2, wj * v3, wj * v4, wj * v5)
 
 
 @njit(cache=True)
-def _pair_total(acc, column, k, b_row):
-    """Pair sum ``column`` at point k: a side + b side, or the merged row (whose b row is
-    zero, and T + 0.0 == T since a merged total is never -0.0)."""
-    return acc[2 * column, k] + acc[2 * column + 1, k] if b_row else acc[2 * column, k]
+def _finish(variant, sums, k, i, h, fraction, big_h, c_sum, g):
+    """(dh/dt, dq/dt) at interior point i (index k with ghosts) from its pair sums."""
+    if variant == NAIVE:
+        return -2.0 * sums[0], -2.0 * sums[1] - g * h[k] * sums[2]
+    mass, mom, A, B, P1, P2 = sums
+    x_i, h_i = fraction[k], big_h[k]
+    denominator = 2.0 * (B + (1.0 - x_i) * c_sum[i])
+    x_bar = A / denominator if denominator != 0 else x_i
+    source = g * P1 - 2.0 * g * x_bar * h_i * P2 + 2.0 * g * h_i * h_i * x_bar * (1.0 - x_i) * c_sum[i]
+    return -2.0 * mass, -2.0 * mom + source
 
 
 @njit(cache=True)
-def _sph_pair_sums(flux_code, variant, geometry, points, tie, g, acc, b_row):
-    """The pair loop of ``sph_kernel``. Each of its two call sites passes a constant
-    ``flux_code``, so that the compiler specialises it and the flux is not chosen anew in every
-    pair (measured: the per-pair choice cost 5 % of the sph-wb kernel)."""
+def _sph_pair_sums(flux_code, variant, geometry, points, tie, g, acc):
+    """The pair loop of ``sph_kernel`` for any pair list. acc[2 m, k] and acc[2 m + 1, k] hold
+    the a-side and b-side parts of pair sum m at point k, each summed in pair order as
+    ``numpy.bincount(a) + numpy.bincount(b)`` does. Each of the two call sites passes a constant
+    ``flux_code``, so that the compiler specialises the loop and the flux is not chosen anew in
+    every pair (measured: the per-pair choice cost 5 % of the sph-wb kernel)."""
     a, b, to_a, to_b = geometry
     wave, u, c, z, fraction, big_h = points
     for p in range(a.size):
         i, j = a[p], b[p]
         f1, f2 = _flux(flux_code, wave[i], u[i], c[i], wave[j], u[j], c[j], g)
-        wi, wj = to_a[p], to_b[p]
-        if variant == NAIVE:
-            _accumulate(acc, 0, i, j, wi * f1, wj * f1, b_row)
-            _accumulate(acc, 1, i, j, wi * f2, wj * f2, b_row)
-            dz = z[j] - z[i]
-            _accumulate(acc, 2, i, j, wi * dz, -wj * dz, b_row)
-        else:
-            if f1 > tie:
-                xp, hp = fraction[i], big_h[i]
-            elif f1 < -tie:
-                xp, hp = fraction[j], big_h[j]
-            else:
-                xp, hp = 0.5 * (fraction[i] + fraction[j]), 0.5 * (big_h[i] + big_h[j])
-            dry = 1.0 - xp
-            v = xp * f1
-            _accumulate(acc, 0, i, j, wi * v, wj * v, b_row)
-            v = xp * f2
-            _accumulate(acc, 1, i, j, wi * v, wj * v, b_row)
-            v = xp * xp
-            _accumulate(acc, 2, i, j, wi * v, wj * v, b_row)
-            v = xp - 1.0
-            _accumulate(acc, 3, i, j, wi * v, wj * v, b_row)
-            v = xp * hp * hp * dry
-            _accumulate(acc, 4, i, j, wi * v, wj * v, b_row)
-            v = hp * dry
-            _accumulate(acc, 5, i, j, wi * v, wj * v, b_row)
+        to_i, to_j = _pair_contributions(variant, to_a[p], to_b[p], f1, f2, i, j, z, fraction, big_h, tie)
+        # unrolled: a loop over the sums would index the tuples at run time
+        acc[0, i] += to_i[0]
+        acc[1, j] += to_j[0]
+        acc[2, i] += to_i[1]
+        acc[3, j] += to_j[1]
+        acc[4, i] += to_i[2]
+        acc[5, j] += to_j[2]
+        if variant != NAIVE:
+            acc[6, i] += to_i[3]
+            acc[7, j] += to_j[3]
+            acc[8, i] += to_i[4]
+            acc[9, j] += to_j[4]
+            acc[10, i] += to_i[5]
+            acc[11, j] += to_j[5]
+
+
+@njit(cache=True)
+def _sph_chain(flux_code, variant, geometry, points, tie, g, start, stop, h, c_sum, dh, dq):
+    """The pair loop and the totals of ``sph_kernel`` at once for a chain of pairs
+    (k, k + 1), k = a_0, a_0 + 1, ...: one pair per neighbour offset, the default h = dx.
+
+    Point k then gets exactly the b side of pair k - 1 and then the a side of pair k, so its
+    sums are complete after pair k and need no scratch array. The total
+    ``(0 + x_b) + x_a`` equals bincount's ``(0 + x_a) + (0 + x_b)`` bit for bit: addition
+    commutes, and ``(0 + x_b) + x_a`` differs from ``(0 + x_b) + (0 + x_a)`` only for
+    ``x_a = -0.0``, where both give ``0 + x_b`` (or +0.0 when that is zero).
+    """
+    a, b, to_a, to_b = geometry
+    wave, u, c, z, fraction, big_h = points
+    carry = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)  # 0 + the b side that point a[p] got from pair p - 1
+    for p in range(a.size):
+        i, j = a[p], b[p]
+        f1, f2 = _flux(flux_code, wave[i], u[i], c[i], wave[j], u[j], c[j], g)
+        to_i, to_j = _pair_contributions(variant, to_a[p], to_b[p], f1, f2, i, j, z, fraction, big_h, tie)
+        sums = (carry[0] + to_i[0], carry[1] + to_i[1], carry[2] + to_i[2],
+                carry[3] + to_i[3], carry[4] + to_i[4], carry[5] + to_i[5])
+        if start <= i < stop:
+            dh[i - start], dq[i - start] = _finish(variant, sums, i, i - start, h, fraction, big_h, c_sum, g)
+        carry = (0.0 + to_j[0], 0.0 + to_j[1], 0.0 + to_j[2], 0.0 + to_j[3], 0.0 + to_j[4], 0.0 + to_j[5])
+    last = b[a.size - 1]
+    if start <= last < stop:
+        dh[last - start], dq[last - start] = _finish(variant, carry, last, last - start, h, fraction, big_h, c_sum, g)
 
 
 @njit(cache=True)
 def sph_kernel(h, q, z, dh, dq, args):
     (a, b, to_a, to_b, c_sum, b_factor, abs_sum, start, stop, g, flux_code, variant,
-     renormalise, tie_factor, acc, one_pair_per_side) = args
+     renormalise, tie_factor, acc, chain) = args
     n_all = h.size
     u = np.empty(n_all)
     wave = np.empty(n_all)
@@ -270,40 +307,27 @@ def sph_kernel(h, q, z, dh, dq, args):
         for k in range(n_all):
             flux_scale[k] = big_h[k] * c[k]  # H sqrt(g H): c = sqrt(g H) in this variant
         tie = tie_factor * _largest(flux_scale, 0.0)
-    # acc[2 m, k] and acc[2 m + 1, k]: the a-side and b-side parts of pair sum m at point k,
-    # summed apart in pair order as numpy.bincount(a) + numpy.bincount(b) does. When no point
-    # has two pairs on one side (one pair per neighbour offset: the default h = dx), both sides
-    # go to row 2 m and the total (0 + x_first) + x_second is (0 + x_a) + (0 + x_b) exactly;
-    # row 2 m + 1 then stays zero from allocation, and half the rows need zeroing each step.
-    used = 6 if variant == NAIVE else 12
-    b_row = 0 if one_pair_per_side else 1
-    for m in range(0, used, 2 - b_row):
-        acc[m, :] = 0.0
     geometry = (a, b, to_a, to_b)
     points = (wave, u, c, z, fraction, big_h)
-    if flux_code == HLL:
-        _sph_pair_sums(HLL, variant, geometry, points, tie, g, acc, b_row)
-    else:
-        _sph_pair_sums(RUSANOV, variant, geometry, points, tie, g, acc, b_row)
-    for i in range(stop - start):
-        k = start + i
-        mass = _pair_total(acc, 0, k, b_row)
-        mom = _pair_total(acc, 1, k, b_row)
-        if variant == NAIVE:
-            dz_sum = _pair_total(acc, 2, k, b_row)
-            dh[i] = -2.0 * mass
-            dq[i] = -2.0 * mom - g * h[k] * dz_sum
+    if chain:
+        if flux_code == HLL:
+            _sph_chain(HLL, variant, geometry, points, tie, g, start, stop, h, c_sum, dh, dq)
         else:
-            A = _pair_total(acc, 2, k, b_row)
-            B = _pair_total(acc, 3, k, b_row)
-            P1 = _pair_total(acc, 4, k, b_row)
-            P2 = _pair_total(acc, 5, k, b_row)
-            x_i, h_i = fraction[k], big_h[k]
-            denominator = 2.0 * (B + (1.0 - x_i) * c_sum[i])
-            x_bar = A / denominator if denominator != 0 else x_i
-            source = g * P1 - 2.0 * g * x_bar * h_i * P2 + 2.0 * g * h_i * h_i * x_bar * (1.0 - x_i) * c_sum[i]
-            dh[i] = -2.0 * mass
-            dq[i] = -2.0 * mom + source
+            _sph_chain(RUSANOV, variant, geometry, points, tie, g, start, stop, h, c_sum, dh, dq)
+    else:
+        acc[: 6 if variant == NAIVE else 12, :] = 0.0  # the naive variant has three sums
+        if flux_code == HLL:
+            _sph_pair_sums(HLL, variant, geometry, points, tie, g, acc)
+        else:
+            _sph_pair_sums(RUSANOV, variant, geometry, points, tie, g, acc)
+        for i in range(stop - start):
+            k = start + i
+            if variant == NAIVE:
+                sums = (acc[0, k] + acc[1, k], acc[2, k] + acc[3, k], acc[4, k] + acc[5, k], 0.0, 0.0, 0.0)
+            else:
+                sums = (acc[0, k] + acc[1, k], acc[2, k] + acc[3, k], acc[4, k] + acc[5, k],
+                        acc[6, k] + acc[7, k], acc[8, k] + acc[9, k], acc[10, k] + acc[11, k])
+            dh[i], dq[i] = _finish(variant, sums, k, i, h, fraction, big_h, c_sum, g)
     if renormalise:
         rates = np.empty(stop - start)
         for i in range(stop - start):

@@ -132,6 +132,8 @@ class PairGeometry:
         self.B = self.pair_sum(x[self.b] - x[self.a], symmetric=False)  # sum_j w_j (x_j - x_i) W'_ij
         self.C = self.pair_sum(np.ones_like(self.dw))  # sum_j w_j W'_ij
         self.abs_sum = self._accumulate(self.w_b * np.abs(self.dw), self.w_a * np.abs(self.dw))
+        # pairs (k, k + 1) for consecutive k only: one neighbour per side (the default h = dx)
+        self.is_chain = bool(self.a.size and np.all(self.b - self.a == 1) and np.all(np.diff(self.a) == 1))
 
     def _accumulate(self, to_a, to_b):
         total = np.bincount(self.a, to_a, self.n_all) + np.bincount(self.b, to_b, self.n_all)
@@ -179,7 +181,7 @@ class _SPHOperator:
             geo.abs_sum, int(geo.inner.start), int(geo.inner.stop), float(self.g),
             compiled.FLUX_CODES[self.params.flux], self.variant, bool(self.renormalise), float(_TIE),
             np.zeros((12, geo.n_all)),  # scratch for the pair sums, reused every step
-            bool(np.bincount(geo.a).max(initial=0) <= 1 and np.bincount(geo.b).max(initial=0) <= 1),
+            geo.is_chain,
         )
         return compiled.sph_kernel, args
 

@@ -5,7 +5,7 @@ import pytest
 from conftest import run_case
 
 from solvers import compiled
-from swbench import cases, registry
+from swbench import cases, registry, runner
 
 pytestmark = pytest.mark.skipif(not compiled.AVAILABLE, reason="numba is not installed")
 
@@ -39,3 +39,16 @@ def test_numba_and_numpy_backends_are_bit_identical(name, case, integrator):
 def test_backend_parameter_is_validated():
     with pytest.raises(ValueError, match="backend"):
         registry.make_solver("sph-wb", {"backend": "cuda"})
+
+
+def test_the_bit_identity_cases_exercise_both_sph_pair_loops():
+    # sph_kernel fuses pair loop and totals when the pairs form a chain (k, k + 1), the default
+    # h = dx; the other parameter sets above take the general loop
+    def is_chain(name, params):
+        solver = registry.make_solver(name, params)
+        case = cases.get_case("bump-sf")
+        return solver.bind(runner._discretise(case, solver, 60), case.g).geometry.is_chain
+
+    assert is_chain("sph-wb", {})
+    assert not is_chain("sph-wb", SOLVERS["sph-wb"][1])
+    assert not is_chain("sph-naive", SOLVERS["sph-naive"][1])
