@@ -42,41 +42,38 @@ DRY = 1e-12  # as solvers.fluxes.velocity
 
 
 @njit(cache=True)
-def _largest(values, initial):
-    """``max(initial, *values)`` in four independent chains. max is exact, so any order gives
-    the serial loop's result; the serial loop is one dependency chain, bound by the latency of
-    each comparison (a max reduction does not vectorise without fast-math)."""
+def _pick(a, b, largest):
+    return max(a, b) if largest else min(a, b)
+
+
+@njit(cache=True)
+def _extreme(values, initial, largest):
+    """``max(initial, *values)`` (or ``min``) in four independent chains. max and min are exact,
+    so any order gives the serial loop's result; the serial loop is one dependency chain, bound
+    by the latency of each comparison (the reduction does not vectorise without fast-math)."""
     m0 = m1 = m2 = m3 = initial
     n = values.size
     k = 0
     while k + 4 <= n:
-        m0 = max(m0, values[k])
-        m1 = max(m1, values[k + 1])
-        m2 = max(m2, values[k + 2])
-        m3 = max(m3, values[k + 3])
+        m0 = _pick(m0, values[k], largest)
+        m1 = _pick(m1, values[k + 1], largest)
+        m2 = _pick(m2, values[k + 2], largest)
+        m3 = _pick(m3, values[k + 3], largest)
         k += 4
     while k < n:
-        m0 = max(m0, values[k])
+        m0 = _pick(m0, values[k], largest)
         k += 1
-    return max(max(m0, m1), max(m2, m3))
+    return _pick(_pick(m0, m1, largest), _pick(m2, m3, largest), largest)
+
+
+@njit(cache=True)
+def _largest(values, initial):
+    return _extreme(values, initial, True)
 
 
 @njit(cache=True)
 def _smallest(values, initial):
-    """``min(initial, *values)``, as ``_largest``."""
-    m0 = m1 = m2 = m3 = initial
-    n = values.size
-    k = 0
-    while k + 4 <= n:
-        m0 = min(m0, values[k])
-        m1 = min(m1, values[k + 1])
-        m2 = min(m2, values[k + 2])
-        m3 = min(m3, values[k + 3])
-        k += 4
-    while k < n:
-        m0 = min(m0, values[k])
-        k += 1
-    return min(min(m0, m1), min(m2, m3))
+    return _extreme(values, initial, False)
 
 
 @njit(cache=True)

@@ -180,7 +180,7 @@ class _SPHOperator:
             geo.a.astype(np.int64), geo.b.astype(np.int64), geo.to_a, geo.to_b, geo.C, geo.B,
             geo.abs_sum, int(geo.inner.start), int(geo.inner.stop), float(self.g),
             compiled.FLUX_CODES[self.params.flux], self.variant, bool(self.renormalise), float(_TIE),
-            np.zeros((12, geo.n_all)),  # scratch for the pair sums, reused every step
+            np.zeros((12, 0 if geo.is_chain else geo.n_all)),  # scratch of the general pair loop
             geo.is_chain,
         )
         return compiled.sph_kernel, args

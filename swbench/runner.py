@@ -187,7 +187,7 @@ def _numpy_loop(loop, op, h, q, z, grid):
 
 
 def _compiled_loop(loop, kernel, args, h, q, z, grid):
-    """The same policy through ``stepping.advance``, in chunks of steps between the runner's
+    """The same policy through ``stepping.compiled_loop``, in chunks of steps between the runner's
     own checks: they grow while a chunk takes under ``_CHUNK_SECONDS``, so the wall-clock
     limit is checked that often and the call overhead is paid once per many steps."""
     case, settings = loop.case, loop.settings
