@@ -311,3 +311,10 @@ class SPHWellBalanced(_SPHSolver):
     well_balanced = True
     Params = SPHWellBalancedParams
     operator = WellBalancedOperator
+
+    def __init__(self, params=None):
+        super().__init__(params)
+        # The balance needs C_i = sum_j w_j W'_ij = 0, which holds on uniform particles only:
+        # where the bed is flat inside a support, A = C and B = 0, so no Xbar_i solves
+        # -A + 2 Xbar_i (B + (1 - X_i) C) = 0 when C_i != 0. Jittered, the scheme claims nothing.
+        self.well_balanced = self.params.jitter == 0

@@ -8,6 +8,7 @@ a new, validated case.
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -30,6 +31,9 @@ class Case:
 
     #: stop when the flow is steady (the runner's residual test)
     steady = False
+    #: stop the run once that steady state is reached (a lake at rest runs to ``t_end`` instead:
+    #: the point is to watch it stay at rest)
+    stop_when_steady = False
     #: (x_min, x_max); every subclass sets it, as a class attribute or a property
     domain = (0.0, 1.0)
 
@@ -40,6 +44,30 @@ class Case:
     def closed(self):
         """True when no mass crosses the boundaries (both are walls)."""
         return self.left.closed and self.right.closed
+
+    @property
+    def depth_scale(self):
+        """``H``: the largest depth in the case's data (its initial state; subclasses add
+        boundary values)."""
+        x = np.linspace(*self.domain, 2001)
+        return float(np.max(self.initial(x)[0]))
+
+    @property
+    def discharge_scale(self):
+        """``sqrt(g H^3)``, the discharge of a critical flow of depth ``H``: the runner's steady
+        residual is ``max|dq/dt| / max(max|q|, sqrt(g H^3))``, which means something where
+        ``q`` is ~0 (a lake at rest) and is the usual relative residual in a flow."""
+        return math.sqrt(self.g * self.depth_scale**3)
+
+    @property
+    def implausible_depth(self):
+        """A depth no solution of the case can reach: 100 ``H``. A state beyond it has diverged."""
+        return 100.0 * self.depth_scale
+
+    @property
+    def implausible_discharge(self):
+        """``sqrt(g (100 H)^3)``, the critical discharge at the implausible depth."""
+        return math.sqrt(self.g * self.implausible_depth**3)
 
     def parameters(self):
         """Every overridable parameter, for listings and provenance."""
@@ -53,6 +81,7 @@ class LakeAtRest(Case):
     free_surface: float = field(default=0.5, metadata=_POSITIVE)
     t_end: float = field(default=100.0, metadata=_POSITIVE)
 
+    steady = True
     domain = bump.DOMAIN
     left = right = Wall()
 
@@ -75,7 +104,12 @@ class BumpFlow(Case):
     t_end: float = field(default=600.0, metadata=_POSITIVE)
 
     steady = True
+    stop_when_steady = True
     domain = bump.DOMAIN
+
+    @property
+    def depth_scale(self):
+        return max(super().depth_scale, self.h_out)
 
     @property
     def left(self):

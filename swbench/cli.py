@@ -1,7 +1,14 @@
 """The command line: ``swbench list | run | report | gate``. The only module that prints.
 
-Exit codes: 0 success, 1 a run or a gate failed, 2 bad input (one line on stderr, no traceback
-unless ``--debug``).
+Exit codes: 0 success, 1 a run failed (diverged, timeout, error: an ``unconverged`` run is
+reported, and left to the gate) or a gate's rule failed, 2 bad input (one line on stderr, no
+traceback unless ``--debug``). For ``gate`` exit 1 means only "an accuracy rule failed": anything
+else, a bug of ours included, is 2, so that CI can tell a broken file from a worse scheme.
+
+Each flag of ``run`` has one meaning: the runner flags (``RUNNER_FLAGS``) set the runner of a
+single run, or override the spec for every run of a matrix; the single-run flags (``--case``,
+``--solver``, ``--n``, ``--param``, ``--out FILE.nc``) with ``--matrix``, or the matrix flags
+(``MATRIX_FLAGS``) without it, are refused (exit 2) naming the flag.
 """
 
 from __future__ import annotations
@@ -13,6 +20,12 @@ from swbench import __version__
 from swbench.errors import GateFailure, InputError, SwbenchError
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+#: destination name -> flag, for the runner's settings
+RUNNER_FLAGS = {"cfl": "--cfl", "integrator": "--integrator", "t_end": "--t-end", "max_steps": "--max-steps",
+                "max_wall": "--max-wall", "steady_tol": "--steady-tol", "stall_window": "--stall-window"}
+SINGLE_RUN_FLAGS = {"case": "--case", "solver": "--solver", "n": "--n", "param": "--param"}
+MATRIX_FLAGS = {"jobs": "--jobs", "executor": "--executor", "scheduler": "--scheduler", "fresh": "--fresh",
+                "quiet": "--quiet", "gate": "--gate"}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -33,16 +46,34 @@ def _key_values(items, what):
     return solver, case
 
 
+def _runner_values(args):
+    """The runner flags given, by setting name (validated when built)."""
+    return {name: getattr(args, name) for name in RUNNER_FLAGS if getattr(args, name, None) not in (None, False)}
+
+
+def _flag_error(args):
+    def given(name):
+        value = getattr(args, name, None)
+        return value not in (None, False)
+
+    if args.matrix is not None:
+        for name, flag in SINGLE_RUN_FLAGS.items():
+            if given(name):
+                raise InputError(f"{flag} is for a single run, not with --matrix (a matrix spec names its solvers, "
+                                 "cases and resolutions)")
+        if args.out and str(args.out).endswith(".nc"):
+            raise InputError(f"--out {args.out!r}: with --matrix, --out names a folder, not a .nc file")
+    else:
+        for name, flag in MATRIX_FLAGS.items():
+            if given(name):
+                raise InputError(f"{flag} is for a matrix (--matrix), not a single run")
+
+
 def _settings(args):
     from swbench import params
     from swbench.runner import RunSettings
 
-    values = {}
-    for name in ("cfl", "integrator", "t_end", "max_steps", "max_wall", "steady_tol", "stall_window"):
-        value = getattr(args, name, None)
-        if value is not None:
-            values[name] = value
-    return params.build(RunSettings, values, "run")
+    return params.build(RunSettings, _runner_values(args), "run")
 
 
 def _parser():
@@ -73,7 +104,7 @@ def _parser():
     run.add_argument("--matrix", nargs="?", const="paper", metavar="NAME|FILE.toml",
                      help="run a matrix: a shipped name (paper, quick) or a TOML file")
     run.add_argument("--jobs", type=str, help="processes for the matrix (default: cores)")
-    run.add_argument("--executor", choices=("local", "dask"), default="local")
+    run.add_argument("--executor", choices=("local", "dask"), help="where a matrix runs (default: local)")
     run.add_argument("--scheduler", help="Dask scheduler address (default: a LocalCluster)")
     run.add_argument("--fresh", action="store_true", help="ignore the run cache")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -115,10 +146,15 @@ def _cmd_run_one(args, out):
     if missing:
         raise InputError(f"run needs {', '.join(missing)} (or --matrix)")
     n = params.positive_int(args.n, "--n")
+    from swbench.matrix import check_size
+
+    check_size(n, "--n")
     solver_params, case_params = _key_values(args.param, "--param")
     case = cases.with_overrides(cases.get_case(args.case), case_params)
     solver = registry.make_solver(args.solver, solver_params)
     settings = _settings(args)
+    if args.out:
+        results.check_writable(args.out, "--out")
     result = runner.run(case, solver, n, settings)
     out.write(
         f"{solver.name} on {case.name}, n={n}: status {result.status} ({result.stop_reason})"
@@ -130,15 +166,16 @@ def _cmd_run_one(args, out):
     if args.out:
         results.write_netcdf(results.run_dataset(result, case, solver, n), args.out)
         out.write(f"  written {args.out}\n")
-    return EXIT_OK if result.status == runner.OK else EXIT_FAILED
+    return EXIT_FAILED if result.status in runner.FAILED else EXIT_OK
 
 
 def _cmd_run(args, out, err):
+    _flag_error(args)
     if args.matrix is None:
         return _cmd_run_one(args, out)
     from swbench import matrix
 
-    return matrix.run_from_cli(args, out, err)
+    return matrix.run_from_cli(args, out, err, _runner_values(args))
 
 
 def _cmd_report(args, out):
@@ -151,15 +188,17 @@ def _cmd_report(args, out):
 
 
 def _cmd_gate(args, out):
-    from swbench import gates
+    from swbench import gates, results
 
+    if args.junit:
+        results.check_writable(args.junit, "--junit")
     verdicts = gates.gate_file(args.results, args.rules, args.baseline)
     out.write(gates.verdict_table(verdicts))
     if args.junit:
         gates.write_junit(verdicts, args.junit)
-    failed = [v for v in verdicts if not v.passed]
+    failed = [v for v in verdicts if v.failed]
     if failed:
-        raise GateFailure(f"{len(failed)} of {len(verdicts)} rules failed: " + ", ".join(v.rule.name for v in failed))
+        raise GateFailure(f"{gates.counts_line(verdicts)}; failed: " + ", ".join(v.rule.name for v in failed))
     return EXIT_OK
 
 
@@ -167,9 +206,10 @@ def main(argv=None, out=None, err=None):
     out = out or sys.stdout
     err = err or sys.stderr
     argv = list(sys.argv[1:] if argv is None else argv)
-    debug = "--debug" in argv
+    debug, command = False, None
     try:
         args = _parser().parse_args(argv)
+        debug, command = args.debug, args.command
         if args.command == "list":
             return _cmd_list(args, out)
         if args.command == "run":
@@ -198,7 +238,8 @@ def main(argv=None, out=None, err=None):
             raise
         first = f"{type(exc).__name__}: {exc}".splitlines()[0]
         err.write(f"swbench: internal error: {first} (rerun with --debug for the traceback)\n")
-        return EXIT_FAILED
+        # for gate, exit 1 means "an accuracy rule failed" and nothing else
+        return EXIT_BAD_INPUT if command == "gate" else EXIT_FAILED
 
 
 if __name__ == "__main__":  # pragma: no cover

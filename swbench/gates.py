@@ -2,21 +2,26 @@
 
 A rule is a ``[[rule]]`` table with selectors, exactly one bound and a one-line ``why``:
 
-- selectors: ``solver`` (label, wildcards as in ``fnmatch``), ``family`` (``"fv"``/``"sph"``),
-  ``well_balanced`` (true/false: the solvers' claim), ``case`` (wildcards), ``n`` (an integer, a
+- selectors: ``solver`` (label, wildcards as in ``fnmatch``, or a list of such patterns), ``family`` (``"fv"``/``"sph"``),
+  ``well_balanced`` (true/false: the solvers' claim), ``case`` (wildcards, or a list), ``n`` (an integer, a
   list, or ``"*"``), ``variable`` (``h``/``q``/``*``), ``norm`` (``L1``/``L2``/``Linf``/``*``);
 - bounds:
   ``max``: the matched ``quantity`` (default ``error``; also ``well_balance``, ``mass_drift``,
-  ``error_unweighted_l2``) is at most this everywhere;
+  ``error_unweighted_l2``, ``steady_residual``) is at most this everywhere;
+  ``min``: it is at least this everywhere (for a defect that shows as a missing effect: a scheme
+  that is not well balanced must show its spurious currents);
   ``max_ratio`` / ``min_ratio``: our error over the seed's published value
   (``reference/published.toml``; L2 is compared in the seed's unweighted norm, at its n);
   ``min_order``: the observed order between the coarsest and finest resolution present,
   ``log(E_first / E_last) / log(n_last / n_first)``, is at least this;
-  ``status``: every matched run has this status;
+  ``status``: every matched run has this status (or one of a list of statuses);
   ``max_growth``: regression against a baseline results file, ``E <= E_base (1 + max_growth) + atol``
-  (``atol`` defaults to 1e-12, for errors at round-off) on the runs both files hold.
+  (``atol``, a non-negative number, defaults to 1e-12, for errors at round-off) on the runs both
+  files hold. Without a baseline the rule is *skipped*, counted apart, never passed.
 
-A rule that matches nothing in the results is an error (exit 2), not a pass.
+Every field is type-checked (``well_balanced`` is a boolean, ``status`` a known status, ``atol``
+a non-negative number, ``name`` and ``why`` strings, ``n`` integers): a bad rules file is an
+``SpecError`` (exit 2). A rule that matches nothing in the results is an error (exit 2), not a pass.
 """
 
 from __future__ import annotations
@@ -27,17 +32,23 @@ import tomllib
 from dataclasses import dataclass, field
 from importlib.resources import files
 from pathlib import Path
-from xml.sax.saxutils import escape, quoteattr
+import re
+import xml.etree.ElementTree as ET
 
 import numpy as np
 
 from swbench import params, results
 from swbench.errors import SpecError
+from swbench.status import REUSABLE, STATUSES
 
 SELECTORS = ("solver", "family", "well_balanced", "case", "n", "variable", "norm")
-BOUNDS = ("max", "max_ratio", "min_ratio", "min_order", "status", "max_growth")
+BOUNDS = ("max", "min", "max_ratio", "min_ratio", "min_order", "status", "max_growth")
 OTHER = ("name", "why", "quantity", "atol")
-QUANTITIES = ("error", "error_unweighted_l2", "well_balance", "mass_drift")
+QUANTITIES = ("error", "error_unweighted_l2", "well_balance", "mass_drift", "steady_residual")
+#: per-run scalars (no variable or norm); NaN where the quantity does not apply to the case
+SCALARS = ("well_balance", "mass_drift", "steady_residual")
+KNOWN_STATUSES = STATUSES + ("missing",)
+FAMILIES = ("fv", "sph")
 
 
 @dataclass(frozen=True)
@@ -57,7 +68,57 @@ class Verdict:
     passed: bool
     measured: str
     where: str
-    skipped: bool = False
+    skipped: bool = False  # the rule could not be checked (no baseline): neither passed nor failed
+
+    @property
+    def failed(self):
+        return not self.passed and not self.skipped
+
+
+def _is_number(value):
+    return not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(value)
+
+
+def _check_types(entry, k, source):
+    """A SpecError naming the first field of rule ``k`` whose type or value is not valid."""
+    def bad(key, want):
+        raise SpecError(f"{source}: rule {k}: {key} must be {want}, got {entry[key]!r}")
+
+    for key in ("name", "why"):
+        if key in entry and not isinstance(entry[key], str):
+            bad(key, "a string")
+    if "name" in entry and not entry["name"].strip():
+        bad("name", "a non-empty string")
+    for key in ("solver", "case"):
+        value = entry.get(key, "*")
+        values = value if isinstance(value, list) else [value]
+        if not values or not all(isinstance(v, str) for v in values):
+            bad(key, "a pattern (wildcards allowed) or a list of patterns")
+    for key in ("variable", "norm"):
+        if key in entry and not isinstance(entry[key], str):
+            bad(key, "a string (wildcards allowed)")
+    if "family" in entry and entry["family"] not in FAMILIES:
+        bad("family", f"one of {', '.join(FAMILIES)}")
+    if "well_balanced" in entry and not isinstance(entry["well_balanced"], bool):
+        bad("well_balanced", "true or false (a TOML boolean, not a string)")
+    if "n" in entry:
+        value = entry["n"]
+        values = value if isinstance(value, list) else [value]
+        if value != "*" and not (values and all(isinstance(v, int) and not isinstance(v, bool) and v > 0 for v in values)):
+            bad("n", 'a positive integer, a list of them, or "*"')
+    if "atol" in entry and not (_is_number(entry["atol"]) and entry["atol"] >= 0):
+        bad("atol", "a non-negative number")
+    if "status" in entry:
+        value = entry["status"]
+        values = value if isinstance(value, list) else [value]
+        if not values or not all(isinstance(v, str) and v in KNOWN_STATUSES for v in values):
+            bad("status", f"a status or a list of statuses of {', '.join(KNOWN_STATUSES)}")
+    for key in ("max", "min", "max_ratio", "min_ratio", "min_order", "max_growth"):
+        if key in entry and not _is_number(entry[key]):
+            bad(key, "a finite number")
+    for key in ("max_ratio", "min_ratio", "max_growth"):
+        if key in entry and entry[key] < 0:
+            bad(key, "a non-negative number")
 
 
 def _default_name(entry, kind):
@@ -86,13 +147,13 @@ def parse_rules(text, source="<rules>"):
         if len(bounds) != 1:
             raise SpecError(f"{source}: rule {k} needs exactly one bound of {', '.join(BOUNDS)}, has {bounds or 'none'}")
         kind = bounds[0]
+        _check_types(entry, k, source)
         bound = entry[kind]
         if kind == "status":
-            if not isinstance(bound, str):
-                raise SpecError(f"{source}: rule {k}: status must be a string, got {bound!r}")
-        elif isinstance(bound, bool) or not isinstance(bound, (int, float)) or not math.isfinite(bound):
-            raise SpecError(f"{source}: rule {k}: {kind} must be a number, got {bound!r}")
+            bound = tuple(bound) if isinstance(bound, list) else (bound,)
         quantity = entry.get("quantity", "error")
+        if not isinstance(quantity, str):
+            raise SpecError(f"{source}: rule {k}: quantity must be a string, got {quantity!r}")
         if quantity not in QUANTITIES:
             raise SpecError(f"{source}: rule {k}: quantity {quantity!r} is not valid{params.suggest(quantity, QUANTITIES, 'valid')}")
         name = entry.get("name") or _default_name(entry, kind)
@@ -120,7 +181,8 @@ def load_rules(path=None):
 
 # --- selection ------------------------------------------------------------------------------
 def _match(pattern, value):
-    return fnmatch.fnmatchcase(str(value), str(pattern))
+    patterns = pattern if isinstance(pattern, list) else [pattern]
+    return any(fnmatch.fnmatchcase(str(value), str(p)) for p in patterns)
 
 
 def _select(ds, rule):
@@ -148,18 +210,20 @@ def _select(ds, rule):
 
 
 def _values(ds, rule, picked):
-    """(value, where) for every matched cell of the rule's quantity."""
+    """(value, where) for every matched cell of the rule's quantity.
+
+    A per-run scalar that is NaN for a run that finished (``ok`` or ``unconverged``) does not
+    apply to that case (no drift on an open domain, no well-balance residual away from a lake,
+    no residual of a transient case) and is left out; for a failed run NaN stays, and fails."""
     solvers, case_names, ns, variables, norms = picked
     out = []
     for s in solvers:
         for c in case_names:
             for n in ns:
-                if rule.quantity in ("well_balance", "mass_drift"):
+                if rule.quantity in SCALARS:
                     value = float(ds[rule.quantity].sel(solver=s, case=c, n=n))
-                    if rule.quantity == "mass_drift" and math.isnan(value) and str(ds.status.sel(solver=s, case=c, n=n).values) == "ok":
-                        continue  # open domain: no drift to gate
-                    if rule.quantity == "well_balance" and math.isnan(value) and str(ds.status.sel(solver=s, case=c, n=n).values) == "ok":
-                        continue  # not a lake case
+                    if math.isnan(value) and str(ds.status.sel(solver=s, case=c, n=n).values) in REUSABLE:
+                        continue
                     out.append((value, f"{s}/{c}/n={n}"))
                     continue
                 for v in variables:
@@ -189,12 +253,14 @@ def _nothing(rule):
     raise SpecError(f"rule {rule.name!r} matches nothing in the results ({rule.selectors})")
 
 
-def _check_max(ds, rule, picked):
+def _check_bound(ds, rule, picked):
     pairs = _values(ds, rule, picked)
     if not pairs:
         _nothing(rule)
-    value, where = _worst(pairs)
-    return Verdict(rule, not math.isnan(value) and value <= rule.bound, _fmt(value), where)
+    upper = rule.kind == "max"
+    value, where = _worst(pairs, larger_is_worse=upper)
+    ok = not math.isnan(value) and (value <= rule.bound if upper else value >= rule.bound)
+    return Verdict(rule, ok, _fmt(value), where)
 
 
 def _check_status(ds, rule, picked):
@@ -202,10 +268,11 @@ def _check_status(ds, rule, picked):
     cells = [(str(ds.status.sel(solver=s, case=c, n=n).values), f"{s}/{c}/n={n}") for s in solvers for c in case_names for n in ns]
     if not cells:
         _nothing(rule)
-    bad = [(status, where) for status, where in cells if status != rule.bound]
+    wanted = " or ".join(rule.bound)
+    bad = [(status, where) for status, where in cells if status not in rule.bound]
     if bad:
-        return Verdict(rule, False, f"{len(bad)} of {len(cells)} not {rule.bound}: {bad[0][0]}", bad[0][1])
-    return Verdict(rule, True, f"all {len(cells)} {rule.bound}", "")
+        return Verdict(rule, False, f"{len(bad)} of {len(cells)} not {wanted}: {bad[0][0]}", bad[0][1])
+    return Verdict(rule, True, f"all {len(cells)} {wanted}", "")
 
 
 def _check_ratio(ds, rule, picked):
@@ -259,7 +326,7 @@ def _check_order(ds, rule, picked):
 
 def _check_growth(ds, rule, picked, baseline):
     if baseline is None:
-        return Verdict(rule, True, "no baseline given", "", skipped=True)
+        return Verdict(rule, False, "no baseline given (--baseline)", "", skipped=True)
     solvers, case_names, ns, variables, norms = picked
     pairs = []
     for s in solvers:
@@ -283,10 +350,10 @@ def gate_dataset(ds, rules, baseline=None):
     verdicts = []
     for rule in rules:
         picked = _select(ds, rule)
-        if rule.kind in ("max", "status", "min_order", "max_growth") and not all(picked[:3]):
+        if rule.kind in ("max", "min", "status", "min_order", "max_growth") and not all(picked[:3]):
             _nothing(rule)
-        if rule.kind == "max":
-            verdicts.append(_check_max(ds, rule, picked))
+        if rule.kind in ("max", "min"):
+            verdicts.append(_check_bound(ds, rule, picked))
         elif rule.kind == "status":
             verdicts.append(_check_status(ds, rule, picked))
         elif rule.kind in ("max_ratio", "min_ratio"):
@@ -299,16 +366,25 @@ def gate_dataset(ds, rules, baseline=None):
 
 
 def gate_file(results_path, rules_path=None, baseline_path=None):
-    ds = results.read_dataset(results_path)
     rules = load_rules(rules_path)
-    baseline = results.read_dataset(baseline_path) if baseline_path else None
+    ds = results.read_matrix_dataset(results_path)
+    baseline = results.read_matrix_dataset(baseline_path, "--baseline") if baseline_path else None
     return gate_dataset(ds, rules, baseline)
 
 
 def _bound_text(rule):
-    symbol = {"max": "<=", "max_ratio": "ratio <=", "min_ratio": "ratio >=", "min_order": "order >=",
+    symbol = {"max": "<=", "min": ">=", "max_ratio": "ratio <=", "min_ratio": "ratio >=", "min_order": "order >=",
               "status": "status ==", "max_growth": "growth <="}[rule.kind]
-    return f"{symbol} {rule.bound}"
+    bound = " or ".join(rule.bound) if rule.kind == "status" else rule.bound
+    return f"{symbol} {bound}"
+
+
+def counts_line(verdicts):
+    """``"19 passed, 1 failed, 1 skipped"`` (skipped rules are never counted as passed)."""
+    passed = sum(v.passed for v in verdicts)
+    failed = sum(v.failed for v in verdicts)
+    skipped = sum(v.skipped for v in verdicts)
+    return f"{passed} passed, {failed} failed" + (f", {skipped} skipped" if skipped else "") + f" of {len(verdicts)} rules"
 
 
 def verdict_table(verdicts):
@@ -316,29 +392,34 @@ def verdict_table(verdicts):
     for v in verdicts:
         word = "skipped" if v.skipped else ("pass" if v.passed else "**FAIL**")
         lines.append(f"| {v.rule.name} | {v.measured} | {_bound_text(v.rule)} | {v.where} | {word} |")
-    failed = sum(not v.passed for v in verdicts)
     lines.append("")
-    lines.append(f"{len(verdicts) - failed} of {len(verdicts)} rules passed")
+    lines.append(counts_line(verdicts))
     return "\n".join(lines) + "\n"
 
 
+# characters XML 1.0 cannot hold, even escaped
+_NOT_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ud800-\udfff\ufffe\uffff]")
+
+
+def _xml_text(text):
+    return _NOT_XML.sub(lambda m: f"\\x{ord(m.group()):02x}", str(text))
+
+
 def junit_xml(verdicts):
-    failures = sum(not v.passed for v in verdicts)
-    skipped = sum(v.skipped for v in verdicts)
-    cases = []
+    """JUnit XML (what CI services display), valid for any rule name: characters XML cannot
+    hold are written as ``\\xNN``."""
+    suite = ET.Element("testsuite", name="swbench-gates", tests=str(len(verdicts)),
+                       failures=str(sum(v.failed for v in verdicts)), skipped=str(sum(v.skipped for v in verdicts)))
     for v in verdicts:
-        body = ""
+        case = ET.SubElement(suite, "testcase", classname="swbench.gates", name=_xml_text(v.rule.name))
         if v.skipped:
-            body = f"<skipped message={quoteattr(v.measured)}/>"
-        elif not v.passed:
+            ET.SubElement(case, "skipped", message=_xml_text(v.measured))
+        elif v.failed:
             message = f"measured {v.measured}, bound {_bound_text(v.rule)} at {v.where}"
-            body = f"<failure message={quoteattr(message)}>{escape(v.rule.why)}</failure>"
-        cases.append(f'  <testcase classname="swbench.gates" name={quoteattr(v.rule.name)}>{body}</testcase>')
-    return (
-        '<?xml version="1.0" encoding="utf-8"?>\n'
-        f'<testsuite name="swbench-gates" tests="{len(verdicts)}" failures="{failures}" skipped="{skipped}">\n'
-        + "\n".join(cases) + "\n</testsuite>\n"
-    )
+            failure = ET.SubElement(case, "failure", message=_xml_text(message))
+            failure.text = _xml_text(v.rule.why)
+    ET.indent(suite)
+    return '<?xml version="1.0" encoding="utf-8"?>\n' + ET.tostring(suite, encoding="unicode") + "\n"
 
 
 def write_junit(verdicts, path):

@@ -14,18 +14,20 @@ Spec format::
     [matrix.run]                     # optional runner settings for every solver
     cfl = 0.5
 
-Each finished run is cached under ``<out>/.cache/<key>.npz`` with a key derived from the solver,
-its full parameters, the case and its parameters, n, the runner settings and the swbench version
-(as automan names a run's folder by its parameters), so an interrupted matrix, rerun, computes
-only what is missing.
+Finished runs are cached in ``<out>/.cache`` under a key of everything that changes their result,
+the code included (``swbench.cache``), so an interrupted matrix, rerun, computes only what is
+missing, and an edited solver is run again. ``overrides`` (the CLI's runner flags) apply over
+``[matrix.run]`` and every solver's ``run`` table.
 """
 
 from __future__ import annotations
 
-import hashlib
+import ctypes
+import dataclasses
 import json
 import os
 import re
+import signal
 import sys
 import tomllib
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -35,8 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
-import swbench
-from swbench import cases, metrics, params, registry, runner
+from swbench import cache, cases, metrics, outdir, params, registry, runner
 from swbench.errors import InputError, SpecError
 
 SHIPPED = ("paper", "quick", "peers")
@@ -62,6 +63,7 @@ class MatrixSpec:
     text: str
     source: str
     skipped: tuple = ()  # (label, reason) of solvers whose plugin is unavailable here
+    overrides: dict = field(default_factory=dict)  # runner settings over every run (CLI flags)
 
 
 @dataclass(frozen=True)
@@ -73,20 +75,9 @@ class RunSpec:
     n: int
     settings: dict
 
-    def key(self):
-        """Deterministic cache key of everything that changes the run's result."""
-        solver = registry.make_solver(self.solver, self.solver_params)
-        payload = {
-            "solver": self.solver,
-            "params": params.as_dict(solver.params),
-            "case": self.case,
-            "case_params": cases.get_case(self.case).parameters(),
-            "n": self.n,
-            "settings": params.as_dict(params.build(runner.RunSettings, self.settings, "run")),
-            "version": swbench.__version__,
-        }
-        text = json.dumps(payload, sort_keys=True, default=str)
-        return hashlib.sha256(text.encode()).hexdigest()[:24]
+    def run_settings(self):
+        """The run's full runner settings (defaults included) as a plain dict."""
+        return params.as_dict(params.build(runner.RunSettings, self.settings, "run"))
 
 
 def spec_path(name_or_path):
@@ -122,10 +113,17 @@ def parse_spec(text, source="<matrix>"):
             cases.get_case(name)
         except InputError as exc:
             raise SpecError(f"{source}: {exc}") from None
+        _require(case_names.count(name) == 1, source, f"case {name!r} appears twice in matrix.cases")
     resolutions = top.get("resolutions")
     _require(isinstance(resolutions, list) and resolutions
              and all(isinstance(n, int) and not isinstance(n, bool) and n > 0 for n in resolutions),
              source, f"matrix.resolutions must be a non-empty list of positive integers, got {resolutions!r}")
+    for n in resolutions:
+        _require(resolutions.count(n) == 1, source, f"resolution {n} appears twice in matrix.resolutions")
+        try:
+            check_size(n, "matrix.resolutions")
+        except InputError as exc:
+            raise SpecError(f"{source}: {exc}") from None
     entries = top.get("solver")
     _require(isinstance(entries, list) and entries and all(isinstance(e, dict) for e in entries),
              source, "needs at least one [[matrix.solver]] table")
@@ -147,9 +145,13 @@ def parse_spec(text, source="<matrix>"):
             skipped.append((label, registry.unavailable[name]))
             continue
         try:
-            registry.make_solver(name, solver_params)
+            solver = registry.make_solver(name, solver_params)
         except InputError as exc:
             raise SpecError(f"{source}: {exc}") from None
+        ghosts = int(getattr(solver, "ghost_layers", 0))
+        _require(min(resolutions) >= ghosts, source,
+                 f"resolution {min(resolutions)} is too small for solver {label!r}: its {ghosts} ghost layers "
+                 f"need n >= {ghosts}")
         solver_run = entry.get("run", {})
         _require(isinstance(solver_run, dict), source, f"run of solver {label!r} must be a table")
         solvers.append(SolverEntry(name, label, dict(solver_params), dict(solver_run)))
@@ -167,6 +169,36 @@ def parse_spec(text, source="<matrix>"):
                       dict(run_settings), text, source, tuple(skipped))
 
 
+#: a generous upper bound of the memory one point of a run takes (state, ghosts, SPH pair
+#: arrays and scratch, profiles), for refusing sizes up front rather than failing mid-matrix
+BYTES_PER_POINT = 1024
+
+
+def _physical_memory():
+    try:
+        return os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):  # pragma: no cover
+        return None
+
+
+def check_size(n, what):
+    """An InputError when a run of ``n`` points would need more memory than the machine has."""
+    memory = _physical_memory()
+    if memory and n * BYTES_PER_POINT > memory:
+        raise InputError(f"{what}: n={n} needs about {n * BYTES_PER_POINT / 2**30:.3g} GiB, more than this "
+                         f"machine's {memory / 2**30:.3g} GiB")
+
+
+def with_overrides(spec, overrides):
+    """The spec with runner settings applied over every run, validated (``InputError``)."""
+    if not overrides:
+        return spec
+    params.build(runner.RunSettings, overrides, "run")
+    for entry in spec.solvers:
+        params.build(runner.RunSettings, {**spec.run, **entry.run, **overrides}, f"run of {entry.label}")
+    return dataclasses.replace(spec, overrides=dict(overrides))
+
+
 def load_spec(name_or_path):
     path = spec_path(name_or_path)
     try:
@@ -179,7 +211,7 @@ def load_spec(name_or_path):
 def expand(spec):
     """Every (solver, case, n) of the spec, largest n first (for load balance)."""
     runs = [
-        RunSpec(entry.label, entry.name, entry.params, case, n, {**spec.run, **entry.run})
+        RunSpec(entry.label, entry.name, entry.params, case, n, {**spec.run, **entry.run, **spec.overrides})
         for n in sorted(spec.resolutions, reverse=True)
         for entry in spec.solvers
         for case in spec.cases
@@ -214,44 +246,29 @@ def execute_run(run_spec):
     return record, profile
 
 
-def _cache_file(cache_dir, run_spec):
-    return Path(cache_dir) / f"{run_spec.key()}.npz"
-
-
-def load_cached(cache_dir, run_spec):
-    """The cached record of a run, or None when missing or unreadable (then it is recomputed)."""
-    path = _cache_file(cache_dir, run_spec)
-    if not path.is_file():
-        return None
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            record = json.loads(str(data["record"]))
-            profile = {k: np.array(data[k]) for k in ("x", "h", "q", "z", "h_exact", "q_exact")}
-    except Exception:  # a torn or foreign file: recompute
-        return None
-    if record.get("label") != run_spec.label:
-        record["label"] = run_spec.label  # same physics under another label
-    return record, profile
-
-
-def store_cached(cache_dir, run_spec, record, profile):
-    from swbench.results import write_atomic
-
-    def write(tmp):
-        with open(tmp, "wb") as handle:
-            np.savez(handle, record=np.array(json.dumps(record)), **profile)
-
-    write_atomic(_cache_file(cache_dir, run_spec), write)
-
-
 # --- executors ------------------------------------------------------------------------------
 def _serial(todo, on_done):
     for run_spec in todo:
         on_done(run_spec, execute_run(run_spec))
 
 
+_PR_SET_PDEATHSIG = 1  # linux/prctl.h
+
+
+def _die_with_parent(parent):
+    """Pool initializer: the kernel kills this worker when the matrix process dies, even by
+    SIGKILL (``prctl(PR_SET_PDEATHSIG)``, Linux); elsewhere workers end when their queue closes."""
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
+    except (OSError, AttributeError):  # pragma: no cover - not Linux
+        pass
+    if os.getppid() != parent:  # the parent died before the call took effect
+        os._exit(1)
+
+
 def _pool(todo, on_done, jobs):
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
+    workers = min(jobs, len(todo))  # never more workers than runs
+    with ProcessPoolExecutor(max_workers=workers, initializer=_die_with_parent, initargs=(os.getpid(),)) as pool:
         futures = {pool.submit(execute_run, r): r for r in todo}
         for future in as_completed(futures):
             on_done(futures[future], future.result())
@@ -280,13 +297,17 @@ def _dask(todo, on_done, jobs, scheduler):
 
 
 def execute(spec, out_dir, jobs=1, executor="local", scheduler=None, fresh=False, progress=None):
-    """Run every entry of ``spec`` not already cached; returns (records, profiles, computed)."""
+    """Run every entry of ``spec`` without a sound cache entry; returns (records, profiles, computed).
+
+    ``fresh`` ignores the cache (the entries are still rewritten): for callers that changed
+    code in the running process, which the cache's fingerprint cannot see."""
     runs = expand(spec)
     cache_dir = Path(out_dir) / ".cache"
+    keys = {id(r): cache.run_key(r, r.run_settings()) for r in runs}
     done = {}
     todo = []
     for run_spec in runs:
-        cached = None if fresh else load_cached(cache_dir, run_spec)
+        cached = None if fresh else cache.load(cache_dir, run_spec, *keys[id(run_spec)])
         if cached is None:
             todo.append(run_spec)
         else:
@@ -296,7 +317,8 @@ def execute(spec, out_dir, jobs=1, executor="local", scheduler=None, fresh=False
     def on_done(run_spec, outcome):
         nonlocal finished
         record, profile = outcome
-        store_cached(cache_dir, run_spec, record, profile)
+        if record["status"] in cache.REUSABLE:
+            cache.store(cache_dir, *keys[id(run_spec)], record, profile)
         done[(run_spec.label, run_spec.case, run_spec.n)] = (record, profile)
         finished += 1
         if progress:
@@ -317,17 +339,16 @@ def execute(spec, out_dir, jobs=1, executor="local", scheduler=None, fresh=False
 
 # --- command line -------------------------------------------------------------------------
 def default_out_dir(name_or_path):
-    """reports/ for the paper matrix, reports/<name> for any other, so none overwrites it."""
+    """reports/ for the paper matrix, reports/<name> for any other, so none overwrites it; an
+    InputError when the name is not a valid folder label (``..toml`` must not mean reports/)."""
     if name_or_path == "paper":
         return Path("reports")
-    return Path("reports") / Path(str(name_or_path)).stem
-
-def remove_stale_temporaries(out_dir):
-    """Delete temporary files a killed earlier run left (``write_atomic`` names them ``.*.tmp``)."""
-    for folder in (out_dir, out_dir / ".cache", out_dir / "figures"):
-        if folder.is_dir():
-            for stale in folder.glob(".*.tmp"):
-                stale.unlink(missing_ok=True)
+    name = Path(str(name_or_path)).name
+    stem = name[: -len(".toml")] if name.endswith(".toml") else Path(name).stem
+    if _LABEL.fullmatch(stem) is None or stem == "paper":
+        raise InputError(f"matrix {str(name_or_path)!r} gives no valid default folder name ({stem!r}); "
+                         "name one with --out DIR")
+    return Path("reports") / stem
 
 
 def _progress_printer(err, enabled):
@@ -349,47 +370,77 @@ def _jobs(text):
     return (os.cpu_count() or 1) if text is None else params.positive_int(text, "--jobs")
 
 
-def run_from_cli(args, out, err):
-    """``swbench run --matrix``: run, write results, tables and figures, optionally gate."""
-    from swbench import report, results
-
-    spec = load_spec(args.matrix)
-    jobs = _jobs(args.jobs)
-    out_dir = Path(args.out) if args.out else default_out_dir(args.matrix)
+def _prepare_out_dir(out_dir):
     if out_dir.exists() and not out_dir.is_dir():
         raise InputError(f"--out {str(out_dir)!r} exists and is not a folder")
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
-        probe = out_dir / ".swbench-write-test"
+        probe = out_dir / f"{outdir.temporary_prefix('probe')}write-test.tmp"
         probe.write_text("")
         probe.unlink()
     except OSError as exc:
         raise InputError(f"cannot write to output folder {str(out_dir)!r}: {exc.strerror or exc}") from None
-    for label, why in spec.skipped:
-        err.write(f"swbench: note: skipping solver {label}: unavailable ({why})\n")
-    remove_stale_temporaries(out_dir)
-    show = _progress_printer(err, not args.quiet and hasattr(err, "isatty") and err.isatty())
-    records, profiles, computed = execute(spec, out_dir, jobs, args.executor, args.scheduler, args.fresh, show)
-    dataset = results.matrix_dataset(records, spec)
-    profile_set = results.profiles_dataset(records, profiles)
-    written = report.write_all(dataset, profile_set, out_dir)
-    failed = [r for r in records if r["status"] != runner.OK]
-    out.write(f"{len(records)} runs ({computed} computed, {len(records) - computed} from cache), "
-              f"{len(failed)} failed; results in {out_dir}\n")
+
+
+def status_counts(records):
+    """``{status: count}`` in the order of ``runner.STATUSES`` (then any other)."""
+    counts = {}
+    for r in records:
+        counts[r["status"]] = counts.get(r["status"], 0) + 1
+    order = list(runner.STATUSES) + sorted(set(counts) - set(runner.STATUSES))
+    return {k: counts[k] for k in order if k in counts}
+
+
+def summary_line(records, computed):
+    counts = status_counts(records)
+    failed = sum(v for k, v in counts.items() if k != runner.OK and k != runner.UNCONVERGED)
+    stalled = sum(r["stop_reason"] == "stalled" for r in records)
+    return (f"{len(records)} runs ({computed} computed, {len(records) - computed} from cache): "
+            f"{counts.get(runner.OK, 0)} ok, {counts.get(runner.UNCONVERGED, 0)} unconverged"
+            f"{f' ({stalled} stalled)' if stalled else ''}, {failed} failed")
+
+
+def run_from_cli(args, out, err, overrides=None):
+    """``swbench run --matrix``: run, write results, tables and figures, optionally gate.
+
+    Every input is checked before the first run: the spec, the runner ``overrides``, the gate's
+    rules, the output folder (writable, not locked by another matrix)."""
+    from swbench import gates, report, results
+
+    spec = with_overrides(load_spec(args.matrix), overrides or {})
+    jobs = _jobs(args.jobs)
+    rules = gates.load_rules(args.gate or None) if args.gate is not None else None
+    out_dir = Path(args.out) if args.out else default_out_dir(args.matrix)
+    _prepare_out_dir(out_dir)
+    with outdir.FolderLock(out_dir):
+        for label, why in spec.skipped:
+            err.write(f"swbench: note: skipping solver {label}: unavailable ({why})\n")
+        outdir.remove_stale_temporaries(out_dir)
+        show = _progress_printer(err, not args.quiet and hasattr(err, "isatty") and err.isatty())
+        records, profiles, computed = execute(spec, out_dir, jobs, args.executor or "local", args.scheduler,
+                                              args.fresh, show)
+        dataset = results.matrix_dataset(records, spec)
+        profile_set = results.profiles_dataset(records, profiles)
+        written = report.write_all(dataset, profile_set, out_dir)
+        removed = outdir.replace_outputs(out_dir, written)
+    failed = [r for r in records if r["status"] in runner.FAILED]
+    unconverged = [r for r in records if r["status"] == runner.UNCONVERGED]
+    out.write(f"{summary_line(records, computed)}; results in {out_dir}\n")
     for r in failed:
         out.write(f"  failed: {r['label']} on {r['case']} n={r['n']}: {r['status']} {r['message']}\n")
+    for r in unconverged:
+        out.write(f"  unconverged: {r['label']} on {r['case']} n={r['n']}: {r['message']}\n")
     for path in written:
         out.write(f"  written {path}\n")
+    for path in removed:
+        out.write(f"  removed {path} (an earlier matrix's output)\n")
     code = 1 if failed else 0
-    if args.gate is not None:
-        from swbench import gates
-
-        rules = args.gate or None
-        verdicts = gates.gate_dataset(dataset, gates.load_rules(rules), None)
+    if rules is not None:
+        verdicts = gates.gate_dataset(dataset, rules, None)
         out.write(gates.verdict_table(verdicts))
-        if any(not v.passed for v in verdicts):
-            names = ", ".join(v.rule.name for v in verdicts if not v.passed)
-            err.write(f"swbench: gate failed: {names}\n")
+        failed_rules = [v for v in verdicts if v.failed]
+        if failed_rules:
+            err.write(f"swbench: gate failed: {', '.join(v.rule.name for v in failed_rules)}\n")
             code = 1
     return code
 

@@ -3,7 +3,9 @@
 A solver plugin is a class (named by an entry point of the group ``swbench.solvers``) with
 
 - class attributes ``name`` (kebab-case), ``family`` (``"fv"`` or ``"sph"``), ``well_balanced``
-  (claimed; the tests check it) and ``Params``, a frozen dataclass of parameters with defaults;
+  (claimed; the tests check it; an instance may narrow the claim for its parameters, as
+  ``sph-wb`` does on jittered particles) and ``Params``, a frozen dataclass of parameters with
+  defaults;
 - ``__init__(self, params)`` taking a ``Params`` instance;
 - ``ghost_layers``: ghost points needed on each side (stencil or kernel support);
 - ``bind(grid, g) -> operator`` where the operator has ``max_dt(h, q, z)`` (its stability bound,

@@ -46,7 +46,7 @@ def write_all(ds, profiles, out_dir):
 def report_from_file(results_path, out_dir=None):
     """Tables and figures again from a results file (and the profiles beside it), no rerun."""
     results_path = Path(results_path)
-    ds = results.read_dataset(results_path)
+    ds = results.read_matrix_dataset(results_path)
     out_dir = Path(out_dir) if out_dir else results_path.parent
     written = write_tables(ds, out_dir)
     profiles_path = results_path.parent / PROFILES

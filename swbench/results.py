@@ -18,6 +18,7 @@ import xarray as xr
 
 import swbench
 from swbench.errors import InputError
+from swbench.outdir import temporary_prefix
 
 VARIABLES = ("h", "q")
 NORMS = ("L1", "L2", "Linf")
@@ -30,12 +31,12 @@ MATRIX_ATTRS = {
     "steps": ("1", "number of time steps"),
     "wall_time": ("s", "wall-clock time of the run"),
     "t_final": ("s", "simulated time reached"),
-    "steady_residual": ("s-1", "last steady residual max|dq/dt| / max|q|"),
+    "steady_residual": ("s-1", "last steady residual max|dq/dt| / max(max|q|, sqrt(g H^3))"),
     "mass_drift": ("1", "relative change of total water volume (closed domains only)"),
     "well_balance": ("m2 s-1", "max |q| at the end of a lake-at-rest run"),
-    "status": ("", "run status: ok, diverged, timeout, error, missing"),
+    "status": ("", "run status: ok, unconverged, diverged, timeout, error, missing"),
     "stop_reason": ("", "why the run stopped: t_end, steady, stalled, max_steps, wall, non-finite, "
-                        "negative-depth, exception"),
+                        "negative-depth, implausible, exception"),
 }
 # units of the errors themselves depend on the variable: m for h, m^2/s for q (and times m for
 # the dx-weighted norms); the error variable records them per variable in its attributes.
@@ -81,9 +82,11 @@ def provenance():
 def write_atomic(path, write):
     """Call ``write(temporary_path)``, then rename the temporary file onto ``path``."""
     path = Path(path)
+    if path.is_dir():
+        raise InputError(f"cannot write {str(path)!r}: it is a directory, not a file")
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        fd, tmp = tempfile.mkstemp(prefix=temporary_prefix(path.name), suffix=".tmp", dir=path.parent)
         os.close(fd)
         umask = os.umask(0)
         os.umask(umask)
@@ -97,6 +100,20 @@ def write_atomic(path, write):
         Path(tmp).unlink(missing_ok=True)
         raise
     return path
+
+
+def check_writable(path, what):
+    """An InputError, before any work, when ``path`` cannot be written as a file."""
+    path = Path(path)
+    if path.is_dir():
+        raise InputError(f"{what} {str(path)!r} is a directory; name a file")
+    folder = path.parent
+    while not folder.exists() and folder != folder.parent:
+        folder = folder.parent
+    if not folder.is_dir():
+        raise InputError(f"{what} {str(path)!r}: {str(folder)!r} is not a folder")
+    if not os.access(folder, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
+        raise InputError(f"{what} {str(path)!r} is not writable")
 
 
 def write_text(path, text):
@@ -194,8 +211,9 @@ def matrix_dataset(records, spec):
             "solver": ("solver", labels, {"long_name": "solver label"}),
             "solver_name": ("solver", [e.name for e in spec.solvers], {"long_name": "registry name"}),
             "family": ("solver", [registry.get_solver_class(e.name).family for e in spec.solvers]),
-            "well_balanced": ("solver", np.array([int(registry.get_solver_class(e.name).well_balanced) for e in spec.solvers]),
-                              {"long_name": "solver claims well-balance (1) or not (0)"}),
+            "well_balanced": ("solver", np.array([int(registry.make_solver(e.name, e.params).well_balanced)
+                                                  for e in spec.solvers]),
+                              {"long_name": "solver claims well-balance (1) or not (0) with these parameters"}),
             "case": ("case", case_names),
             "n": ("n", np.array(resolutions), {"long_name": "number of cells or particles"}),
             "variable": ("variable", list(VARIABLES), {"long_name": "h: depth (m), q: discharge (m2 s-1)"}),
@@ -215,14 +233,24 @@ def matrix_dataset(records, spec):
         solver_params[entry.label] = {"name": entry.name, **as_dict(solver.params)}
     ds.attrs.update(provenance())
     ds.attrs.update({
-        "title": "swbench matrix results",
+        "title": MATRIX_TITLE,
         "matrix_source": spec.source,
         "matrix_spec": spec.text,
+        "runner_overrides": json.dumps(spec.overrides, sort_keys=True),
+        "run_settings": json.dumps(_run_settings(spec), sort_keys=True),
         "solver_parameters": json.dumps(solver_params, sort_keys=True, default=str),
         "case_parameters": json.dumps({c: _case_params(c) for c in case_names}, sort_keys=True),
         "norms": "L1 = sum dx|e|, L2 = sqrt(sum dx e^2), Linf = max|e| (SWASHES); error_unweighted_l2 = sqrt(sum e^2)",
     })
     return ds
+
+
+def _run_settings(spec):
+    """Every solver label's full runner settings (spec, solver table, CLI overrides, defaults)."""
+    from swbench import params, runner
+
+    return {entry.label: params.as_dict(params.build(runner.RunSettings, {**spec.run, **entry.run, **spec.overrides}, "run"))
+            for entry in spec.solvers}
 
 
 def _case_params(name):
@@ -267,3 +295,22 @@ def read_dataset(path):
             return ds.load()
     except Exception as exc:
         raise InputError(f"cannot read results file {str(path)!r}: {type(exc).__name__}: {exc}".splitlines()[0]) from None
+
+
+MATRIX_TITLE = "swbench matrix results"
+_MATRIX_DIMS = ("solver", "case", "n", "variable", "norm")
+_MATRIX_VARIABLES = ("error", "error_unweighted_l2", "status", "steps", "mass_drift", "well_balance",
+                     "steady_residual", "family", "well_balanced", "solver_name")
+
+
+def read_matrix_dataset(path, what="results file"):
+    """A matrix results file (what ``swbench run --matrix`` writes), or an InputError saying why
+    the file is not one (a single run's file, a foreign netCDF, a file without ``status``)."""
+    ds = read_dataset(path)
+    missing = [d for d in _MATRIX_DIMS if d not in ds.dims]
+    missing += [v for v in _MATRIX_VARIABLES if v not in ds.variables]
+    if ds.attrs.get("title") != MATRIX_TITLE or missing:
+        why = f"lacks {', '.join(missing)}" if missing else f"its title is {ds.attrs.get('title')!r}"
+        hint = " (a single run's file: swbench run --out writes those)" if "case" in ds.attrs else ""
+        raise InputError(f"{what} {str(path)!r} is not a swbench matrix results file: {why}{hint}")
+    return ds

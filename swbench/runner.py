@@ -1,18 +1,35 @@
-"""One run: a case and a solver meet here. Time loop, CFL step, steady-state stop, blow-up guard.
+"""One run: a case and a solver meet here. Time loop, CFL step, steady-state stop, blow-up guard,
+and the run's verdict.
 
 The runner owns the time-stepping policy (forward Euler, the seed's integrator, or SSP-RK2 of
-Shu & Osher 1988; by default the solver's declared ``integrator``, else Euler), the step ``dt = cfl * operator.max_dt``, and when to stop: at ``t_end``, at a
-steady state (relative residual ``max|q^{n+1} - q^n| / (dt max|q|) = max|dq/dt| / max|q|`` below
-``steady_tol``, only for steady cases), on a non-finite or negative depth (status ``diverged``),
+Shu & Osher 1988; by default the solver's declared ``integrator``, else Euler), the step
+``dt = cfl * operator.max_dt`` (``cfl <= 1``: the operator's bound is its stability limit), and
+when to stop: at ``t_end``, at a steady state, on a non-finite, negative or implausible state,
 after ``max_steps`` (a requested stop), or on a wall-clock limit (status ``timeout``).
-With ``stall_window = W > 0`` a steady run also stops, status ``ok`` and reason ``stalled``,
+
+The steady residual is ``max|q^{n+1} - q^n| / (dt Q) = max|dq/dt| / Q`` with
+``Q = max(max|q|, sqrt(g H^3))``, ``H`` the largest depth in the case's data
+(``Case.discharge_scale``): in a flow it is the usual relative residual, and where ``q`` is ~0
+(a lake at rest) it still measures something, so a well-balanced lake is converged (~1e-16) and a
+sloshing one is not. Cases whose flow should stop changing (``stop_when_steady``) stop once it is
+below ``steady_tol``; with ``stall_window = W > 0`` such a run also stops, reason ``stalled``,
 when the residual stops falling: checked at the first step past each ``t = kW`` (k >= 2), the
 smallest residual of the last ``W`` seconds is above ``STALL_FACTOR`` times the smallest
 before. Limited second-order schemes do this: the limiter switches at a smooth extremum and
 the state settles into a small limit cycle (MUSCL with minmod on ``bump-sf`` at n >= 400 stays
 at a residual ~1e-2 from t ~ 60 s on), so without the test they run to ``t_end``. The checks
-sit at fixed simulated times so that where a run stops does not depend on the machine. An exception inside a solver
-plugin gives status ``error`` with its message. The solver owns only its spatial operator.
+sit at fixed simulated times so that where a run stops does not depend on the machine.
+
+Verdicts (a verdict never flatters):
+
+- ``diverged``: a non-finite time step or state, a negative depth, or an implausible one: a depth
+  above ``Case.implausible_depth`` (100 ``H``) or a discharge above ``implausible_discharge``
+  (``sqrt(g (100 H)^3)``), checked after every step (numpy loop) or chunk of steps (compiled);
+- ``unconverged``: the exact solution is steady (``Case.steady``) and the last residual is above
+  ``steady_tol``, whatever stopped the run (``t_end``, a stall, ``max_steps``): the state is not
+  the steady state the errors are measured against;
+- ``timeout``: the wall-clock limit; ``error``: the solver plugin raised (its message kept);
+- ``ok``: none of these.
 """
 
 from __future__ import annotations
@@ -27,7 +44,7 @@ from swbench.boundary import fill_ghosts
 from swbench.errors import SwbenchError
 from swbench.grid import uniform_points, with_ghosts
 
-OK, DIVERGED, TIMEOUT, ERROR = "ok", "diverged", "timeout", "error"
+from swbench.status import DIVERGED, ERROR, FAILED, OK, STATUSES, TIMEOUT, UNCONVERGED  # noqa: F401
 _HISTORY_EVERY = stepping.HISTORY_EVERY
 _CHUNK_SECONDS = 0.05  # the compiled loop returns to the runner about this often
 _CHUNK_MAX = 1 << 20
@@ -37,7 +54,8 @@ STALL_FACTOR = 0.5
 
 @dataclass(frozen=True)
 class RunSettings:
-    cfl: float = field(default=0.5, metadata={"exclusive_minimum": 0.0})
+    # the operator's max_dt is its stability bound: a CFL number above 1 is beyond it
+    cfl: float = field(default=0.5, metadata={"exclusive_minimum": 0.0, "maximum": 1.0})
     # "auto": the solver's own ``integrator`` attribute when it has one, else forward Euler
     integrator: str = field(default="auto", metadata={"choices": ("auto", "euler", "ssp-rk2")})
     steady_tol: float = field(default=1e-8, metadata={"exclusive_minimum": 0.0})
@@ -69,7 +87,8 @@ class RunResult:
 
     @property
     def steady_residual(self):
-        """The last recorded steady residual ``max|dq/dt| / max|q|`` (NaN before any record)."""
+        """The last recorded steady residual ``max|dq/dt| / max(max|q|, sqrt(g H^3))`` (NaN before
+        any record)."""
         return float(self.residual_history[-1, 2]) if len(self.residual_history) else float("nan")
 
     def errors(self):
@@ -96,7 +115,8 @@ class _Loop:
         self.case, self.settings, self.started = case, settings, started
         self.integrator = integrator
         self.t_end = settings.t_end or case.t_end
-        self.check_steady = case.steady and settings.steady_stop
+        self.check_steady = case.stop_when_steady and settings.steady_stop
+        self.q_scale = case.discharge_scale
         self.t, self.steps, self.status, self.reason, self.message = 0.0, 0, OK, "t_end", ""
         self.history = []
         window = settings.stall_window
@@ -131,6 +151,29 @@ class _Loop:
             self.message = f"wall-clock limit {settings.max_wall:g} s reached at step {self.steps}, t={self.t:.6g}"
             return True
         return False
+
+    def implausible(self, h, q):
+        """Diverged when the state is beyond what the case's data allow (module docstring)."""
+        depth, discharge = float(np.max(h)), float(np.max(np.abs(q)))
+        if depth > self.case.implausible_depth:
+            self.diverged("implausible", f"depth {depth:.3g} m above {self.case.implausible_depth:.3g} m "
+                          "(100 times the case's largest depth)")
+            return True
+        if discharge > self.case.implausible_discharge:
+            self.diverged("implausible", f"discharge {discharge:.3g} m2/s above {self.case.implausible_discharge:.3g} "
+                          "m2/s (the critical discharge at 100 times the case's largest depth)")
+            return True
+        return False
+
+    def verdict(self):
+        """``unconverged`` for a run that ended ok but short of the steady state it is judged by."""
+        if self.status != OK or not self.case.steady:
+            return
+        residual = self.history[-1][2] if self.history else float("nan")
+        if not residual <= self.settings.steady_tol:
+            self.status = UNCONVERGED
+            note = f"last steady residual {residual:.3g} above steady_tol {self.settings.steady_tol:g}"
+            self.message = f"{note}; {self.message}" if self.message else f"{note} ({self.reason} at t={self.t:.6g})"
 
     def diverged(self, reason, message):
         self.status, self.reason = DIVERGED, reason
@@ -172,7 +215,9 @@ def _numpy_loop(loop, op, h, q, z, grid):
         if np.min(h_inner) < 0:
             loop.diverged("negative-depth", f"negative depth {np.min(h_inner):.3g}")
             break
-        scale = np.max(np.abs(q[inner]))
+        if loop.implausible(h_inner, q[inner]):
+            break
+        scale = max(np.max(np.abs(q[inner])), loop.q_scale)
         residual = float(np.max(np.abs(dq)) / scale) if scale > 0 else float(np.max(np.abs(dq)))
         if loop.steps % _HISTORY_EVERY == 0:
             loop.history.append((loop.steps, loop.t, residual))
@@ -203,7 +248,7 @@ def _compiled_loop(loop, kernel, args, h, q, z, grid):
         loop.t, done, code, residual, rows = compiled_loop(
             kernel, args, h, q, z, grid.ng, left.code, float(left.value), right.code, float(right.value),
             case.g, settings.cfl, loop.t, loop.t_end, steps, settings.steady_tol, loop.check_steady,
-            loop.integrator == "ssp-rk2", loop.steps, history, loop.next_stall_check,
+            loop.integrator == "ssp-rk2", loop.steps, history, loop.next_stall_check, loop.q_scale,
         )
         if time.perf_counter() - began < _CHUNK_SECONDS:
             chunk = min(2 * chunk, _CHUNK_MAX)
@@ -218,6 +263,8 @@ def _compiled_loop(loop, kernel, args, h, q, z, grid):
         if code == stepping.NEGATIVE:
             inner = h[grid.interior]
             loop.diverged("negative-depth", f"negative depth {np.min(inner):.3g}")
+            break
+        if loop.implausible(h[grid.interior], q[grid.interior]):
             break
         if code == stepping.STEADY:
             loop.reason = "steady"
@@ -247,8 +294,10 @@ def _own_integrator_loop(loop, op, h, q, z, grid):
         if np.min(h[inner]) < 0:
             loop.diverged("negative-depth", f"negative depth {np.min(h[inner]):.3g}")
             break
+        if loop.implausible(h[inner], q[inner]):
+            break
         elapsed = loop.t - t_before
-        scale = np.max(np.abs(q[inner]))
+        scale = max(np.max(np.abs(q[inner])), loop.q_scale)
         change = np.max(np.abs(q[inner] - q_before)) / elapsed if elapsed > 0 else np.inf
         residual = float(change / scale) if scale > 0 else float(change)
         if done == 0:
@@ -299,6 +348,7 @@ def run(case, solver, n, settings=RunSettings()):
     except Exception as exc:  # a plugin's failure is a result, not a crash
         loop.status, loop.reason = ERROR, "exception"
         loop.message = f"{type(exc).__name__}: {exc}".splitlines()[0]
+    loop.verdict()
     wall = time.perf_counter() - started
     x = grid.x[inner]
     t = loop.t

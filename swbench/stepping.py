@@ -104,11 +104,12 @@ if AVAILABLE:
 
 
 def _advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right_value, g,
-             cfl, t, t_end, max_steps, steady_tol, check_steady, rk2, step0, history, t_pause):
+             cfl, t, t_end, max_steps, steady_tol, check_steady, rk2, step0, history, t_pause, q_scale):
     """Up to ``max_steps`` steps in place, returning after the first step that reaches
     ``t_pause`` (the runner's next check); returns (t, steps, status, residual, rows).
 
-    Writes ``(step, t, residual)`` into ``history`` after every step whose number (counted
+    The steady residual is ``max|dq/dt| / max(max|q|, q_scale)``, ``q_scale`` the case's discharge
+    scale (``swbench.runner``). Writes ``(step, t, residual)`` into ``history`` after every step whose number (counted
     from ``step0``) is a multiple of ``HISTORY_EVERY``; ``rows`` is how many it wrote.
     """
     n_all = h.size
@@ -153,6 +154,7 @@ def _advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right
         if lowest < 0:
             status = NEGATIVE
             break
+        scale = max(scale, q_scale)
         residual = largest / scale if scale > 0 else largest
         if (step0 + steps) % HISTORY_EVERY == 0 and rows < history.shape[0]:
             history[rows, 0] = step0 + steps
@@ -186,15 +188,16 @@ def compiled_loop(args):
         signature = (kernel_type, args_type, vector, vector, vector, types.int64, types.int64, types.float64,
                      types.int64, types.float64, types.float64, types.float64, types.float64, types.float64,
                      types.int64, types.float64, types.boolean, types.boolean, types.int64, types.float64[:, ::1],
-                     types.float64)
+                     types.float64, types.float64)
         loop = _compiled_loops[args_type] = njit(signature, cache=True)(_advance)
     return loop
 
 
 def advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right_value, g, cfl, t, t_end,
-            max_steps, steady_tol, check_steady, rk2, step0=0, history=None, t_pause=math.inf):
+            max_steps, steady_tol, check_steady, rk2, step0=0, history=None, t_pause=math.inf, q_scale=0.0):
     """``_advance`` through the compiled loop for ``args``' type (see ``compiled_loop``)."""
     if history is None:
         history = np.empty((0, 3))
     return compiled_loop(args)(kernel, args, h, q, z, ng, left_code, left_value, right_code, right_value, g,
-                               cfl, t, t_end, max_steps, steady_tol, check_steady, rk2, step0, history, t_pause)
+                               cfl, t, t_end, max_steps, steady_tol, check_steady, rk2, step0, history, t_pause,
+                               q_scale)

@@ -1,7 +1,19 @@
-"""Shared helpers of the test suite."""
+"""Shared helpers of the test suite.
+
+Property tests run derandomized (hypothesis's ``ci`` profile, the default here), so a test run
+is a function of the code alone and CI does not fail at random. To explore with fresh random
+examples: ``HYPOTHESIS_PROFILE=explore .venv/bin/python -m pytest -q``.
+"""
+
+import os
 
 import numpy as np
 import pytest
+from hypothesis import settings
+
+settings.register_profile("ci", derandomize=True, print_blob=True)
+settings.register_profile("explore", derandomize=False, max_examples=500)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 from swbench import cases, registry, runner
 

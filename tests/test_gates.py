@@ -25,7 +25,7 @@ def swbench(*args):
 
 
 def failing(verdicts):
-    return {v.rule.name for v in verdicts if not v.passed}
+    return {v.rule.name for v in verdicts if v.failed}
 
 
 @pytest.fixture
@@ -110,7 +110,7 @@ def test_regression_rule_catches_growth_against_the_baseline(committed, tmp_path
     path = _altered(committed, tmp_path, lambda ds: _set(ds, "error", where, 1.1 * ds.error.sel(**where)))
     assert failing(gates.gate_file(path, baseline_path=COMMITTED)) == {"no-regression"}
     verdict = {v.rule.name: v for v in gates.gate_file(path)}["no-regression"]
-    assert verdict.skipped and verdict.passed  # without a baseline it says so, it does not pass silently
+    assert verdict.skipped and not verdict.passed and not verdict.failed  # counted apart, never as passed
     assert "skipped" in gates.verdict_table([verdict])
 
 

@@ -71,7 +71,17 @@ def test_results_file_has_the_schema_with_units(quick):
         for key in ("swbench_version", "git_commit", "numpy_version", "scipy_version", "xarray_version",
                     "platform", "created_utc", "matrix_spec", "solver_parameters"):
             assert key in ds.attrs
-        assert np.all(ds.status.values == "ok")
+        # unconverged exactly where the scheme cannot keep the lake at rest: the schemes that are
+        # not well balanced, and at the emerged lake's shoreline the as-written FV scheme and sph-wb
+        for label in ds.solver.values:
+            for case in ds.case.values:
+                wb = bool(ds.well_balanced.sel(solver=label))
+                expected = "ok"
+                if str(case).startswith("lake-at-rest") and not wb:
+                    expected = "unconverged"
+                if case == "lake-at-rest-emerged" and label in ("hydrostatic-upwind", "sph-wb"):
+                    expected = "unconverged"
+                assert set(ds.status.sel(solver=label, case=case).values) == {expected}, (label, case)
     with xr.open_dataset(quick / "profiles.nc") as prof:
         sel = prof.sel(solver="sph-wb", case="bump-tfs", n=200).dropna("point")
         assert sel.sizes["point"] == 200 and float(sel.q_exact[0]) == 0.18

@@ -11,6 +11,7 @@ import xarray as xr
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from solvers.hydrostatic_upwind import HydrostaticUpwind, HydrostaticUpwindOperator
 from swbench import cli, matrix, registry, runner
 from swbench.errors import SpecError
 
@@ -132,9 +133,8 @@ DIVERGING = """
 cases = ["dam-break-wet", "bump-tf"]
 resolutions = [40]
 [[matrix.solver]]
-name = "hydrostatic-upwind"
+name = "test-unstable"
 label = "fv-cfl-5"
-run = { cfl = 5.0 }
 [[matrix.solver]]
 name = "hydrostatic-upwind"
 [[matrix.solver]]
@@ -145,6 +145,23 @@ name = "test-raises"
 @dataclass(frozen=True)
 class NoParams:
     pass
+
+
+class UnstableOperator(HydrostaticUpwindOperator):
+    """Claims five times its stability bound (``cfl > 1`` is refused at the CLI, so a plugin that
+    misstates its bound is how a run diverges now): the run must be recorded as diverged."""
+
+    compiled = None
+
+    def max_dt(self, h, q, z):
+        return 5.0 * super().max_dt(h, q, z)
+
+
+class UnstableSolver(HydrostaticUpwind):
+    name = "test-unstable"
+
+    def bind(self, grid, g=9.81):
+        return UnstableOperator(grid, self.params, g)
 
 
 class RaisingSolver:
@@ -169,10 +186,12 @@ def test_failed_runs_are_recorded_and_the_matrix_goes_on(tmp_path, capsys):
     spec = tmp_path / "diverging.toml"
     spec.write_text(DIVERGING)
     registry.register(RaisingSolver)
+    registry.register(UnstableSolver)
     try:
         code = cli.main(["run", "--matrix", str(spec), "--out", str(tmp_path / "out"), "--jobs", "1", "--quiet"])
     finally:
         registry.unregister("test-raises")
+        registry.unregister("test-unstable")
     out = capsys.readouterr().out
     assert code == 1 and "failed: fv-cfl-5" in out
     with xr.open_dataset(tmp_path / "out" / "results.nc") as ds:
@@ -217,10 +236,14 @@ def test_two_identical_matrix_runs_give_identical_data(tmp_path):
     spec = tmp_path / "spec.toml"
     spec.write_text(DIVERGING.replace('[[matrix.solver]]\nname = "test-raises"\n', ""))
     datasets = []
-    for k in range(2):
-        cli.main(["run", "--matrix", str(spec), "--out", str(tmp_path / f"out{k}"), "--quiet", "--jobs", "1"])
-        with xr.open_dataset(tmp_path / f"out{k}" / "results.nc") as ds:
-            datasets.append(ds.load())
+    registry.register(UnstableSolver)
+    try:
+        for k in range(2):
+            cli.main(["run", "--matrix", str(spec), "--out", str(tmp_path / f"out{k}"), "--quiet", "--jobs", "1"])
+            with xr.open_dataset(tmp_path / f"out{k}" / "results.nc") as ds:
+                datasets.append(ds.load())
+    finally:
+        registry.unregister("test-unstable")
     first, second = datasets
     for name in first.data_vars:
         if name == "wall_time":  # the one measurement of the machine, not of the scheme

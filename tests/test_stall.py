@@ -55,7 +55,8 @@ def muscl_limit_cycle():
 
 def test_a_limited_scheme_in_a_limit_cycle_stops_stalled(muscl_limit_cycle):
     result = muscl_limit_cycle
-    assert (result.status, result.stop_reason) == (runner.OK, "stalled")
+    # stalled above steady_tol: not the steady state, so not "ok"
+    assert (result.status, result.stop_reason) == (runner.UNCONVERGED, "stalled")
     # the first check sits at t = 2W and the run returns at the first step past it
     last_dt = result.t - result.residual_history[-2, 1]
     assert 200.0 <= result.t <= 200.0 + last_dt

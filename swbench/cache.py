@@ -1,0 +1,211 @@
+"""The run cache: a finished run is stored under a key of everything that changes its result,
+and an entry is used only when it proves it is that run.
+
+The key (``run_key``) holds the solver's registry name and its full parameters, the case and
+its parameters, ``n``, the full runner settings, and a fingerprint of the code that computes
+the run:
+
+- the source of swbench's own modules that take part in a run (``RUN_MODULES``) and of the
+  ``reference`` package (exact solutions enter every error);
+- for the solver plugin: the distribution that provides its top-level package, with its version,
+  and the hash of that package's source (every ``.py`` under it), so an editable or in-tree
+  plugin changes its key on every edit;
+- the Python, numpy and numba versions (numba compiles the kernels).
+
+A plugin whose source cannot be read (a class defined in a notebook) has no fingerprint: its
+runs are never cached, since nothing could tell a stale entry from a fresh one. Code planted in a
+running process (monkeypatching) is invisible to the fingerprint: such callers pass
+``fresh=True``.
+
+Each entry (``<out>/.cache/<digest>.npz``) stores its full key beside the record and the
+profiles, and ``load`` checks all of it: the stored key equals the expected one, the record has
+every field with the right type and names this run, every profile array has ``n`` points, and
+the run succeeded (``ok`` or ``unconverged``; a failed or timed-out run is computed again). A
+mismatched, torn or foreign entry is ignored and overwritten.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import importlib.metadata
+import inspect
+import json
+import math
+import platform
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from swbench.status import REUSABLE
+
+PROFILE_FIELDS = ("x", "h", "q", "z", "h_exact", "q_exact")
+#: swbench modules whose code changes a run's numbers (reporting, gating and the CLI do not)
+RUN_MODULES = ("__init__", "boundary", "cache", "cases", "errors", "grid", "matrix", "metrics", "params",
+               "registry", "runner", "status", "stepping")
+_FORMAT = 2  # bump when the entry layout changes
+
+
+@functools.lru_cache(maxsize=None)
+def _file_digest(path, mtime_ns, size):
+    del mtime_ns, size  # part of the lru key only: an edited file is read again
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def _digest(path):
+    stat = path.stat()
+    return _file_digest(str(path), stat.st_mtime_ns, stat.st_size)
+
+
+def source_digest(paths):
+    """One hash of the given source files (names relative to nothing: content and order only)."""
+    total = hashlib.sha256()
+    for path in sorted(paths):
+        total.update(Path(path).name.encode() + b"\0" + _digest(Path(path)).encode() + b"\0")
+    return total.hexdigest()
+
+
+def _package_sources(root):
+    root = Path(root)
+    return [p for p in root.rglob("*.py") if "__pycache__" not in p.parts]
+
+
+@functools.lru_cache(maxsize=None)
+def _versions():
+    try:
+        import numba
+
+        numba_version = numba.__version__
+    except ImportError:  # pragma: no cover
+        numba_version = "absent"
+    return {"python": platform.python_version(), "numpy": np.__version__, "numba": numba_version}
+
+
+def harness_fingerprint():
+    """Hash of swbench's run modules and of the reference package."""
+    import reference
+    import swbench
+
+    here = Path(swbench.__file__).parent
+    sources = [here / f"{name}.py" for name in RUN_MODULES]
+    sources += _package_sources(Path(reference.__file__).parent)
+    return source_digest(sources)
+
+
+def _distribution(top):
+    names = importlib.metadata.packages_distributions().get(top, [])
+    if not names:
+        return None, None
+    name = sorted(names)[0]
+    try:
+        return name, importlib.metadata.version(name)
+    except importlib.metadata.PackageNotFoundError:  # pragma: no cover
+        return name, None
+
+
+def plugin_fingerprint(cls):
+    """Distribution, version and source hash of the package that defines the solver ``cls``,
+    or None when its source cannot be read."""
+    top = cls.__module__.split(".")[0]
+    module = sys.modules.get(top)
+    path = getattr(module, "__file__", None)
+    if path is None or top == "__main__":
+        try:
+            text = inspect.getsource(cls)
+        except (OSError, TypeError):
+            return None
+        digest = hashlib.sha256(text.encode()).hexdigest()
+    else:
+        path = Path(path)
+        sources = _package_sources(path.parent) if path.name == "__init__.py" else [path]
+        digest = source_digest(sources)
+    dist, version = _distribution(top)
+    return {"module": cls.__module__, "class": cls.__qualname__, "distribution": dist, "version": version,
+            "source": digest}
+
+
+def run_key(run_spec, settings):
+    """(digest, payload) of a matrix run, or (None, None) when its code has no fingerprint.
+
+    ``settings`` is the run's full ``RunSettings`` as a dict (defaults included).
+    """
+    from swbench import cases, params, registry
+
+    cls = registry.get_solver_class(run_spec.solver)
+    plugin = plugin_fingerprint(cls)
+    if plugin is None:
+        return None, None
+    solver = registry.make_solver(run_spec.solver, run_spec.solver_params)
+    payload = {
+        "format": _FORMAT,
+        "solver": run_spec.solver,
+        "params": params.as_dict(solver.params),
+        "case": run_spec.case,
+        "case_params": cases.get_case(run_spec.case).parameters(),
+        "n": run_spec.n,
+        "settings": settings,
+        "harness": harness_fingerprint(),
+        "plugin": plugin,
+        "versions": _versions(),
+    }
+    payload = json.loads(json.dumps(payload, sort_keys=True, default=str))  # as it reads back
+    text = json.dumps(payload, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:32], payload
+
+
+# --- entries --------------------------------------------------------------------------------
+_NUMBER_FIELDS = ("steps", "wall_time", "t_final", "steady_residual", "mass_drift", "well_balance",
+                  "error_unweighted_h", "error_unweighted_q")
+_TEXT_FIELDS = ("label", "case", "status", "message", "stop_reason")
+
+
+def _record_is_sound(record, run_spec):
+    if not isinstance(record, dict):
+        return False
+    if any(not isinstance(record.get(k), str) for k in _TEXT_FIELDS):
+        return False
+    numbers = list(_NUMBER_FIELDS) + [f"error_{v}_{m}" for v in ("h", "q") for m in ("L1", "L2", "Linf")]
+    for k in numbers:
+        value = record.get(k)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            return False
+    if record.get("n") != run_spec.n or record["case"] != run_spec.case:
+        return False
+    return record["status"] in REUSABLE and math.isfinite(record["steps"])
+
+
+def load(cache_dir, run_spec, digest, payload):
+    """The cached (record, profile) of this run, or None when there is no sound entry for it."""
+    if digest is None:
+        return None
+    path = Path(cache_dir) / f"{digest}.npz"
+    if not path.is_file():
+        return None
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            stored_key = json.loads(str(data["key"]))
+            record = json.loads(str(data["record"]))
+            profile = {k: np.array(data[k], dtype=float) for k in PROFILE_FIELDS}
+    except Exception:  # a torn or foreign file: recompute (any exception: numpy, zipfile, json)
+        return None
+    if stored_key != payload or not _record_is_sound(record, run_spec):
+        return None
+    if any(a.shape != (run_spec.n,) for a in profile.values()):
+        return None
+    record["label"] = run_spec.label  # the same physics under another label
+    return record, profile
+
+
+def store(cache_dir, digest, payload, record, profile):
+    """Write the entry atomically (a reader never sees half of it); no-op without a digest."""
+    if digest is None:
+        return None
+    from swbench.results import write_atomic
+
+    def write(tmp):
+        with open(tmp, "wb") as handle:
+            np.savez(handle, key=np.array(json.dumps(payload, sort_keys=True)),
+                     record=np.array(json.dumps(record)), **profile)
+
+    return write_atomic(Path(cache_dir) / f"{digest}.npz", write)

@@ -1,0 +1,15 @@
+"""Run statuses: what each means, which fail a matrix and which runs the cache may keep.
+
+- ``ok``: the run reached its end and its state is what the errors are measured against;
+- ``unconverged``: the exact solution is steady but the last residual is above ``steady_tol``
+  (the state is not that steady state); the gate's rules decide about it, not the matrix;
+- ``diverged``: a non-finite time step or state, a negative or an implausible depth or discharge;
+- ``timeout``: the wall-clock limit; ``error``: the solver plugin raised.
+"""
+
+OK, UNCONVERGED, DIVERGED, TIMEOUT, ERROR = "ok", "unconverged", "diverged", "timeout", "error"
+STATUSES = (OK, UNCONVERGED, DIVERGED, TIMEOUT, ERROR)
+#: statuses that make ``swbench run`` exit 1
+FAILED = (DIVERGED, TIMEOUT, ERROR)
+#: statuses of runs worth caching: the others are computed again on the next run
+REUSABLE = (OK, UNCONVERGED)

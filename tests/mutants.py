@@ -1,0 +1,195 @@
+"""Realistic defects, planted one at a time in-process, for the mutation suite (test_mutants.py).
+
+Each mutant is a function of a ``pytest.MonkeyPatch`` that plants the defect, plus the runs it
+changes: the (solver label, case) rows of the quick matrix to recompute under it (with the numpy
+backend, the only one a monkeypatch reaches; it is bit-identical to the compiled one), and the
+shipped rule that must catch it. A row's every resolution is recomputed, so each verdict on such a
+row is the one the whole quick matrix run under the mutant would give.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+import reference.bump
+import reference.dambreak
+from solvers import fluxes, muscl_hydrostatic
+from solvers.hydrostatic_upwind import HydrostaticUpwindOperator
+from solvers.sph import NaiveOperator, RenormalisedOperator, WellBalancedOperator
+from swbench import boundary
+
+
+@dataclass(frozen=True)
+class Mutant:
+    name: str
+    what: str
+    plant: object  # function(monkeypatch)
+    rows: tuple  # (solver label, case) of the quick matrix that the defect changes
+    caught_by: str  # the shipped rule expected to turn red
+
+
+# --- sph-wb --------------------------------------------------------------------------------
+def _xbar_is_x(mp):
+    mp.setattr(WellBalancedOperator, "_x_bar", lambda self, x_pair, x_i: x_i)
+
+
+def _wb_rhs_without_correction(self, h, q, z):
+    geo, inner, g = self.geometry, self.geometry.inner, self.g
+    big_h, fraction, f_mass, f_mom, x_pair, h_pair = self._pairs(h, q, z)
+    x_i, h_i = fraction[inner], big_h[inner]
+    x_bar = self._x_bar(x_pair, x_i)
+    dry_pair = 1.0 - x_pair
+    source = g * geo.pair_sum(x_pair * h_pair * h_pair * dry_pair) - 2.0 * g * x_bar * h_i * geo.pair_sum(h_pair * dry_pair)
+    dh = -2.0 * geo.pair_sum(x_pair * f_mass)
+    dq = -2.0 * geo.pair_sum(x_pair * f_mom) + source
+    scale = self._scale()
+    return dh * scale, dq * scale
+
+
+def _correction_dropped(mp):
+    mp.setattr(WellBalancedOperator, "rhs", _wb_rhs_without_correction)
+
+
+# --- sph-naive and sph-renormalised --------------------------------------------------------
+def _renormalisation_removed(mp):
+    def init(self, grid, params, g):
+        NaiveOperator.__init__(self, grid, params, g)
+
+    mp.setattr(RenormalisedOperator, "__init__", init)
+
+
+def _naive_rhs(bed_sign, pair_factor):
+    def rhs(self, h, q, z):
+        geo, inner = self.geometry, self.geometry.inner
+        u = fluxes.velocity(h, q)
+        f_mass, f_mom = self.flux(h[geo.a], u[geo.a], h[geo.b], u[geo.b], self.g)
+        dz = geo.pair_sum(z[geo.b] - z[geo.a], symmetric=False)
+        dh = -pair_factor * geo.pair_sum(f_mass)
+        dq = -pair_factor * geo.pair_sum(f_mom) - bed_sign * self.g * h[inner] * dz
+        scale = self._scale()
+        return dh * scale, dq * scale
+
+    return rhs
+
+
+def _sph_bed_sign_flipped(mp):
+    mp.setattr(NaiveOperator, "rhs", _naive_rhs(bed_sign=-1.0, pair_factor=2.0))
+
+
+def _sph_pair_factor_dropped(mp):
+    mp.setattr(NaiveOperator, "rhs", _naive_rhs(bed_sign=1.0, pair_factor=1.0))
+
+
+# --- hydrostatic-upwind, shared fluxes and boundaries --------------------------------------
+def _hll_speeds_halved(h_l, u_l, h_r, u_r, g):
+    c_l, c_r = 0.5 * np.sqrt(g * h_l), 0.5 * np.sqrt(g * h_r)  # the defect: half the sound speed
+    s_l = np.minimum(u_l - c_l, u_r - c_r)
+    s_r = np.maximum(u_l + c_l, u_r + c_r)
+    dry_l, dry_r = h_l <= 0, h_r <= 0
+    s_l = np.where(dry_l, u_r - 2.0 * c_r, s_l)
+    s_r = np.where(dry_r, u_l + 2.0 * c_l, s_r)
+    f1_l, f2_l = fluxes.physical_flux(h_l, u_l, g)
+    f1_r, f2_r = fluxes.physical_flux(h_r, u_r, g)
+    width = s_r - s_l
+    safe = np.where(width > 0, width, 1.0)
+    star1 = (s_r * f1_l - s_l * f1_r + s_l * s_r * (h_r - h_l)) / safe
+    star2 = (s_r * f2_l - s_l * f2_r + s_l * s_r * (h_r * u_r - h_l * u_l)) / safe
+    f1 = np.where(s_l >= 0, f1_l, np.where(s_r <= 0, f1_r, star1))
+    f2 = np.where(s_l >= 0, f2_l, np.where(s_r <= 0, f2_r, star2))
+    both_dry = dry_l & dry_r
+    return np.where(both_dry, 0.0, f1), np.where(both_dry, 0.0, f2)
+
+
+def _wave_speed_halved(mp):
+    mp.setitem(fluxes.FLUXES, "hll", _hll_speeds_halved)
+
+
+def _fv_rhs_source_flipped(self, h, q, z):
+    big_h, fraction, _, f_mass, f_mom, x_face, h_face = self._interfaces(h, q, z)
+    mass, mom = x_face * f_mass, x_face * f_mom
+    inner_h, inner_x = big_h[1:-1], fraction[1:-1]
+    source = 0.5 * self.g * inner_h * (h_face[1:] * (x_face[1:] - inner_x) - h_face[:-1] * (x_face[:-1] - inner_x))
+    return -(mass[1:] - mass[:-1]) / self.w, (-source - (mom[1:] - mom[:-1])) / self.w
+
+
+def _fv_source_sign_flipped(mp):
+    mp.setattr(HydrostaticUpwindOperator, "rhs", _fv_rhs_source_flipped)
+
+
+def _wall_fill_leaky(self, h, q, z, ng, side, g):
+    ghost, mirror, _ = boundary._slices(ng, side, h.size)
+    # the defect: the mirror depth loses 0.1 %, so the HLL mass flux through the wall is not 0
+    h[ghost], q[ghost], z[ghost] = (1.0 - 1e-3) * h[mirror], -q[mirror], z[mirror]
+
+
+def _wall_leaks_mass(mp):
+    mp.setattr(boundary.Wall, "fill", _wall_fill_leaky)
+
+
+# --- MUSCL ------------------------------------------------------------------------------------
+def _muscl_slopes_zero(mp):
+    mp.setitem(muscl_hydrostatic.LIMITERS, "minmod", lambda a, b: np.zeros_like(a))
+
+
+# --- references -------------------------------------------------------------------------------
+def _stoker_middle_off(mp):
+    exact = reference.dambreak.stoker_middle_state
+
+    def off(h_left, h_right, g=9.81):
+        h_m, u_m, s = exact(h_left, h_right, g)
+        return 1.01 * h_m, u_m, s
+
+    mp.setattr(reference.dambreak, "stoker_middle_state", off)
+
+
+def _ritter_front_slow(mp):
+    exact = reference.dambreak.ritter
+
+    def slow(x, t, h_left, x_dam, g=9.81):
+        # the defect: the dry front at 1.8 c_0 instead of 2 c_0, the fan ending there
+        h, q = exact(x, t, h_left, x_dam, g)
+        xi = (np.asarray(x, float) - x_dam) / t
+        beyond = xi > 1.8 * np.sqrt(g * h_left)
+        return np.where(beyond, 0.0, h), np.where(beyond, 0.0, q)
+
+    mp.setattr(reference.dambreak, "ritter", slow)
+
+
+def _jump_shifted(mp):
+    exact = reference.bump.hydraulic_jump
+
+    def shifted(*args, **kwargs):
+        jump = exact(*args, **kwargs)
+        return None if jump is None else type(jump)(jump.x + 0.25, jump.h_upstream, jump.h_downstream)
+
+    mp.setattr(reference.bump, "hydraulic_jump", shifted)
+
+
+MUTANTS = (
+    Mutant("xbar-is-x", "sph-wb: the balancing average Xbar_i replaced by X_i", _xbar_is_x,
+           (("sph-wb", "lake-at-rest"),), "well-balanced-lake-at-rest"),
+    Mutant("wb-correction-dropped", "sph-wb: the source's C_i correction term 2 g H_i^2 Xbar_i (1 - X_i) C_i dropped",
+           _correction_dropped, (("sph-wb-jitter", "lake-at-rest"),), "sph-wb-jittered-lake"),
+    Mutant("renormalisation-removed", "sph-renormalised: the division by B_i removed (it becomes sph-naive)",
+           _renormalisation_removed, (("sph-renormalised", "dam-break-wet"),), "renormalised-sph-consistent-on-stoker"),
+    Mutant("sph-bed-source-sign", "sph-naive: the bed-slope source -g h dZ/dx with its sign flipped",
+           _sph_bed_sign_flipped, (("sph-naive", "lake-at-rest"),), "not-well-balanced-shows-it"),
+    Mutant("sph-pair-factor", "sph-naive: the factor 2 of the hybrid flux sum sum_j 2 w_j F_ij W'_ij dropped",
+           _sph_pair_factor_dropped, (("sph-naive", "dam-break-wet"),), "sph-naive-dam-break-error"),
+    Mutant("hll-wave-speed-halved", "HLL: the sound speed in the wave-speed estimates halved",
+           _wave_speed_halved, (("hydrostatic-upwind", "dam-break-wet"),), "fv-dam-break-error"),
+    Mutant("fv-bed-source-sign", "hydrostatic-upwind: the hydrostatic source term with its sign flipped",
+           _fv_source_sign_flipped, (("hydrostatic-upwind", "lake-at-rest"),), "well-balanced-lake-at-rest"),
+    Mutant("wall-leaks-mass", "walls: the ghost depth 0.1 % below its mirror, so mass crosses the wall",
+           _wall_leaks_mass, (("hydrostatic-upwind", "lake-at-rest"),), "mass-conserved-on-closed-domains"),
+    Mutant("muscl-slopes-zero", "MUSCL: every limited slope set to zero (first order)",
+           _muscl_slopes_zero, (("muscl-hydrostatic", "dam-break-wet"),), "muscl-dam-break-error"),
+    Mutant("stoker-middle-state", "reference: Stoker's middle depth h_m off by 1 %",
+           _stoker_middle_off, (("hydrostatic-upwind", "dam-break-wet"),), "fv-dam-break-error"),
+    Mutant("ritter-front", "reference: Ritter's dry front at 1.8 c_0 t instead of 2 c_0 t",
+           _ritter_front_slow, (("hydrostatic-upwind", "dam-break-dry"),), "fv-dam-break-error"),
+    Mutant("hydraulic-jump-position", "reference: the TFS hydraulic jump 0.25 m downstream of its place",
+           _jump_shifted, (("hydrostatic-upwind", "bump-tfs"),), "fv-bump-height-error"),
+)
