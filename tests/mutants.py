@@ -17,7 +17,7 @@ import reference.bump
 import reference.dambreak
 from solvers import fluxes, muscl_hydrostatic
 from solvers.hydrostatic_upwind import HydrostaticUpwindOperator
-from solvers.sph import NaiveOperator, RenormalisedOperator, WellBalancedOperator
+from solvers.sph import NaiveOperator, RenormalisedOperator, SPHNaive, WellBalancedOperator
 from swbench import boundary
 
 
@@ -72,6 +72,10 @@ def _naive_rhs(bed_sign, pair_factor):
         return dh * scale, dq * scale
 
     return rhs
+
+
+def _naive_wired_to_wb(mp):
+    mp.setattr(SPHNaive, "operator", WellBalancedOperator)
 
 
 def _sph_bed_sign_flipped(mp):
@@ -144,17 +148,18 @@ def _stoker_middle_off(mp):
     mp.setattr(reference.dambreak, "stoker_middle_state", off)
 
 
-def _ritter_front_slow(mp):
+def _ritter_fan_off(mp):
     exact = reference.dambreak.ritter
 
-    def slow(x, t, h_left, x_dam, g=9.81):
-        # the defect: the dry front at 1.8 c_0 instead of 2 c_0, the fan ending there
+    def off(x, t, h_left, x_dam, g=9.81):
+        # the defect: the rarefaction fan's depth (2 c_0 - xi)^2 / (9 g) 1 % too deep
         h, q = exact(x, t, h_left, x_dam, g)
         xi = (np.asarray(x, float) - x_dam) / t
-        beyond = xi > 1.8 * np.sqrt(g * h_left)
-        return np.where(beyond, 0.0, h), np.where(beyond, 0.0, q)
+        c_0 = np.sqrt(g * h_left)
+        fan = (xi >= -c_0) & (xi <= 2.0 * c_0)
+        return np.where(fan, 1.01 * h, h), np.where(fan, 1.01 * q, q)
 
-    mp.setattr(reference.dambreak, "ritter", slow)
+    mp.setattr(reference.dambreak, "ritter", off)
 
 
 def _jump_shifted(mp):
@@ -171,11 +176,13 @@ MUTANTS = (
     Mutant("xbar-is-x", "sph-wb: the balancing average Xbar_i replaced by X_i", _xbar_is_x,
            (("sph-wb", "lake-at-rest"),), "well-balanced-lake-at-rest"),
     Mutant("wb-correction-dropped", "sph-wb: the source's C_i correction term 2 g H_i^2 Xbar_i (1 - X_i) C_i dropped",
-           _correction_dropped, (("sph-wb-jitter", "lake-at-rest"),), "sph-wb-jittered-lake"),
+           _correction_dropped, (("sph-wb-jitter", "lake-at-rest"),), "sph-wb-jittered-stays-bounded"),
     Mutant("renormalisation-removed", "sph-renormalised: the division by B_i removed (it becomes sph-naive)",
            _renormalisation_removed, (("sph-renormalised", "dam-break-wet"),), "renormalised-sph-consistent-on-stoker"),
     Mutant("sph-bed-source-sign", "sph-naive: the bed-slope source -g h dZ/dx with its sign flipped",
-           _sph_bed_sign_flipped, (("sph-naive", "lake-at-rest"),), "not-well-balanced-shows-it"),
+           _sph_bed_sign_flipped, (("sph-naive", "lake-at-rest"),), "naive-sph-lake-surface-bounded"),
+    Mutant("naive-wired-to-wb", "sph-naive: its class bound to the well-balanced operator (a wiring slip)",
+           _naive_wired_to_wb, (("sph-naive", "lake-at-rest"),), "not-well-balanced-shows-it"),
     Mutant("sph-pair-factor", "sph-naive: the factor 2 of the hybrid flux sum sum_j 2 w_j F_ij W'_ij dropped",
            _sph_pair_factor_dropped, (("sph-naive", "dam-break-wet"),), "sph-naive-dam-break-error"),
     Mutant("hll-wave-speed-halved", "HLL: the sound speed in the wave-speed estimates halved",
@@ -187,9 +194,11 @@ MUTANTS = (
     Mutant("muscl-slopes-zero", "MUSCL: every limited slope set to zero (first order)",
            _muscl_slopes_zero, (("muscl-hydrostatic", "dam-break-wet"),), "muscl-dam-break-error"),
     Mutant("stoker-middle-state", "reference: Stoker's middle depth h_m off by 1 %",
-           _stoker_middle_off, (("hydrostatic-upwind", "dam-break-wet"),), "fv-dam-break-error"),
-    Mutant("ritter-front", "reference: Ritter's dry front at 1.8 c_0 t instead of 2 c_0 t",
-           _ritter_front_slow, (("hydrostatic-upwind", "dam-break-dry"),), "fv-dam-break-error"),
+           _stoker_middle_off, (("hydrostatic-upwind", "dam-break-wet"), ("muscl-hydrostatic", "dam-break-wet")),
+           "muscl-dam-break-error"),
+    Mutant("ritter-fan-depth", "reference: Ritter's rarefaction fan 1 % too deep",
+           _ritter_fan_off, (("hydrostatic-upwind", "dam-break-dry"), ("muscl-hydrostatic", "dam-break-dry")),
+           "muscl-ritter-depth-linf"),
     Mutant("hydraulic-jump-position", "reference: the TFS hydraulic jump 0.25 m downstream of its place",
-           _jump_shifted, (("hydrostatic-upwind", "bump-tfs"),), "fv-bump-height-error"),
+           _jump_shifted, (("hydrostatic-upwind", "bump-tfs"),), "fv-jump-height-error"),
 )
