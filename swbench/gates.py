@@ -135,8 +135,8 @@ def parse_rules(text, source="<rules>"):
     if extra:
         raise SpecError(f"{source}: unknown top-level key {extra[0]!r}; rules are [[rule]] tables")
     entries = data.get("rule")
-    if not isinstance(entries, list) or not entries:
-        raise SpecError(f"{source}: no [[rule]] tables")
+    if not isinstance(entries, list) or not entries or not all(isinstance(e, dict) for e in entries):
+        raise SpecError(f"{source}: rules must be [[rule]] tables, got rule = {entries!r}"[:200])
     rules, names = [], set()
     for k, entry in enumerate(entries, start=1):
         known = SELECTORS + BOUNDS + OTHER

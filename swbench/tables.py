@@ -75,22 +75,33 @@ def summary_frame(ds):
 
 def summary_markdown(ds):
     frame = summary_frame(ds)
-    failed = frame[frame.status != "ok"]
+    failed = frame[~frame.status.isin(["ok", "unconverged"])]
+    unconverged = frame[frame.status == "unconverged"]
     stalled = frame[frame.stop == "stalled"]
+    counts = (f"{len(frame)} runs: {int((frame.status == 'ok').sum())} ok, {len(unconverged)} unconverged, "
+              f"{len(failed)} failed (diverged, timeout, error or missing).")
     lines = [
         "# Summary of every run",
+        "",
+        counts,
         "",
         "Errors against the exact solution at the final time: L1 = sum dx |e_i| (dx-weighted), "
         "Linf = max |e_i|; h in m, q in m^2/s. Mass drift: relative change of sum dx h on closed "
         "domains (walls), – on open ones. max abs q at rest: the well-balance residual on the lake cases. "
-        "stop: t_end, steady (residual max|dq/dt| / max|q| below steady_tol), stalled (the residual "
-        "stopped falling, see the runner's stall_window); residual: the last one recorded.",
+        "stop: t_end, steady (residual max|dq/dt| / max(max|q|, sqrt(g H^3)) below steady_tol), stalled "
+        "(the residual stopped falling, see the runner's stall_window); residual: the last one recorded. "
+        "status unconverged: the exact solution is steady but the last residual is above steady_tol, so "
+        "the errors are of a state that is not the steady state.",
         "",
         markdown(frame),
     ]
     if len(failed):
         lines += ["", f"**{len(failed)} runs failed:**", ""]
         lines += [f"- {r.solver} on {r.case}, n = {r.n}: {r.status}" for r in failed.itertuples()]
+    if len(unconverged):
+        lines += ["", f"**{len(unconverged)} runs unconverged:**", ""]
+        lines += [f"- {r['solver']} on {r['case']}, n = {r['n']}: residual {r['residual']:.2g} at t = {r['t final (s)']:.4g} s"
+                  f" ({r['stop']})" for _, r in unconverged.iterrows()]
     if len(stalled):
         lines += ["", f"**{len(stalled)} steady runs stalled** (their errors are of a state that is not steady):", ""]
         lines += [f"- {r['solver']} on {r['case']}, n = {r['n']}: residual {r['residual']:.2g} at t = {r['t final (s)']:.4g} s"

@@ -1,0 +1,410 @@
+"""Verdicts a researcher can trust, through the real CLI: a cache that knows the code, statuses
+that do not flatter, one meaning per flag, an output folder that is the program's own, exit 2
+for every bad input before any run, and workers that die with their parent."""
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from swbench import cli, matrix, runner
+
+ROOT = Path(__file__).resolve().parents[1]
+COMMITTED = ROOT / "reports" / "results.nc"
+
+
+def swbench(*args, cwd=None, env=None):
+    return subprocess.run([sys.executable, "-m", "swbench.cli", *args], capture_output=True, text=True,
+                          timeout=600, cwd=cwd, env=env)
+
+
+def one_line_exit_2(done, named):
+    lines = done.stderr.strip().splitlines()
+    assert done.returncode == 2, done.stdout + done.stderr
+    assert len(lines) == 1 and named in lines[0], lines
+    assert "Traceback" not in done.stderr and "internal error" not in done.stderr
+
+
+def spec_file(path, cases, resolutions, solvers, run=None):
+    text = f"[matrix]\ncases = {json.dumps(cases)}\nresolutions = {json.dumps(resolutions)}\n"
+    for name, extra in solvers:
+        text += f'[[matrix.solver]]\nname = "{name}"\n{extra}'
+    if run:
+        text += "[matrix.run]\n" + "".join(f"{k} = {v}\n" for k, v in run.items())
+    path.write_text(text)
+    return path
+
+
+# --- a result knows the code that made it -------------------------------------------------
+PLUGIN = '''
+"""A plugin solver in a folder of its own (an in-tree or editable plugin): the FV scheme with a
+tunable numerical diffusion."""
+from solvers.hydrostatic_upwind import HydrostaticUpwind, HydrostaticUpwindOperator
+
+DIFFUSION = {diffusion}
+
+
+class Operator(HydrostaticUpwindOperator):
+    compiled = None
+
+    def rhs(self, h, q, z):
+        dh, dq = super().rhs(h, q, z)
+        inner = slice(1, -1)
+        lap = (h[2:] - 2 * h[inner] + h[:-2]) / self.w
+        return dh + DIFFUSION * lap, dq
+
+
+class EditedSolver(HydrostaticUpwind):
+    name = "test-edited"
+
+    def bind(self, grid, g=9.81):
+        return Operator(grid, self.params, g)
+'''
+
+RUN_WITH_PLUGIN = """
+import sys
+from swbench import cli, registry
+import edited_plugin
+registry.register(edited_plugin.EditedSolver)
+sys.exit(cli.main(sys.argv[1:]))
+"""
+
+
+def _plugin_matrix(tmp_path, diffusion):
+    (tmp_path / "edited_plugin.py").write_text(PLUGIN.format(diffusion=diffusion))
+    (tmp_path / "launch.py").write_text(RUN_WITH_PLUGIN)
+    spec = spec_file(tmp_path / "plugin.toml", ["dam-break-wet"], [50], [("test-edited", "")])
+    env = {**os.environ, "PYTHONPATH": str(tmp_path) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    done = subprocess.run([sys.executable, str(tmp_path / "launch.py"), "run", "--matrix", str(spec), "--out",
+                           str(tmp_path / "out"), "--quiet"], capture_output=True, text=True, env=env, timeout=600)
+    assert done.returncode == 0, done.stdout + done.stderr
+    with xr.open_dataset(tmp_path / "out" / "results.nc") as ds:
+        return done.stdout, float(ds.error.sel(variable="h", norm="L1").values.ravel()[0])
+
+
+def test_an_edited_plugin_is_run_again_not_served_from_the_cache(tmp_path):
+    first_out, first = _plugin_matrix(tmp_path, 0.0)
+    assert "(1 computed, 0 from cache)" in first_out
+    again_out, again = _plugin_matrix(tmp_path, 0.0)
+    assert "(0 computed, 1 from cache)" in again_out and again == first
+    edited_out, edited = _plugin_matrix(tmp_path, 0.05)  # the edit changes the result
+    assert "(1 computed, 0 from cache)" in edited_out
+    assert edited != first
+
+
+def test_a_swapped_or_foreign_cache_entry_is_recomputed(tmp_path):
+    spec = spec_file(tmp_path / "two.toml", ["dam-break-wet", "dam-break-dry"], [40], [("hydrostatic-upwind", "")])
+    out = tmp_path / "out"
+    assert swbench("run", "--matrix", str(spec), "--out", str(out), "--quiet").returncode == 0
+    with xr.open_dataset(out / "results.nc") as ds:
+        clean = ds.error.values.copy()
+    first, second = sorted((out / ".cache").glob("*.npz"))
+    shutil.copy(first, second)  # one run's numbers under the other's name
+    done = swbench("run", "--matrix", str(spec), "--out", str(out), "--quiet")
+    assert done.returncode == 0 and "(1 computed, 1 from cache)" in done.stdout, done.stdout + done.stderr
+    with xr.open_dataset(out / "results.nc") as ds:
+        assert np.array_equal(ds.error.values, clean)
+    second.write_bytes(b"not an npz")  # torn
+    done = swbench("run", "--matrix", str(spec), "--out", str(out), "--quiet")
+    assert done.returncode == 0 and "(1 computed, 1 from cache)" in done.stdout
+
+
+def test_a_failed_run_is_not_cached(tmp_path, capsys):
+    spec = spec_file(tmp_path / "wall.toml", ["bump-sf"], [40], [("hydrostatic-upwind", 'params = { backend = "numpy" }\n')],
+                     run={"max_wall": 1e-3})
+    out = tmp_path / "out"
+    assert cli.main(["run", "--matrix", str(spec), "--out", str(out), "--quiet"]) == 1
+    assert "timeout" in capsys.readouterr().out
+    assert not list((out / ".cache").glob("*.npz"))
+    assert cli.main(["run", "--matrix", str(spec), "--out", str(out), "--quiet"]) == 1
+    assert "(1 computed, 0 from cache)" in capsys.readouterr().out
+
+
+# --- statuses that do not flatter -------------------------------------------------------------
+def test_a_cfl_beyond_the_stability_bound_is_refused():
+    one_line_exit_2(swbench("run", "--case", "bump-tf", "--solver", "hydrostatic-upwind", "--n", "100", "--cfl", "1e5"),
+                    "cfl")
+
+
+def test_a_vanishing_gravity_is_diverged_not_ok():
+    done = swbench("run", "--case", "bump-tf", "--solver", "hydrostatic-upwind", "--n", "100", "--param", "case.g=1e-300")
+    assert done.returncode in (1, 2), done.stdout + done.stderr
+    if done.returncode == 1:
+        assert "status diverged (implausible)" in done.stdout
+
+
+def test_a_jittered_steady_run_is_unconverged_and_the_shipped_rule_fails_on_it(tmp_path):
+    done = swbench("run", "--case", "bump-sf", "--solver", "sph-wb", "--n", "100", "--param", "jitter=0.2")
+    assert done.returncode == 0 and "status unconverged" in done.stdout, done.stdout
+    spec = spec_file(tmp_path / "jitter.toml", ["bump-sf"], [100], [("sph-wb", "params = { jitter = 0.2 }\n")])
+    assert swbench("run", "--matrix", str(spec), "--out", str(tmp_path / "out"), "--quiet").returncode == 0
+    shipped = (ROOT / "reference" / "gates.toml").read_text()
+    start = shipped.index('[[rule]]\nname = "first-order-schemes-converge-on-steady-flows"')
+    rules = tmp_path / "rules.toml"
+    rules.write_text(shipped[start:shipped.index("[[rule]]", start + 1)].replace(
+        'solver = ["hydrostatic-upwind", "hydrostatic-upwind-wet-side", "sph-naive", "sph-renormalised", "sph-wb"]',
+        'solver = "sph-wb"'))
+    gate = swbench("gate", str(tmp_path / "out" / "results.nc"), "--rules", str(rules))
+    assert gate.returncode == 1 and "first-order-schemes-converge-on-steady-flows" in gate.stderr
+    assert "unconverged" in gate.stdout
+
+
+def test_the_residual_means_something_on_a_lake():
+    wb = runner.run(matrix.cases.get_case("lake-at-rest"), matrix.registry.make_solver("sph-wb"), 100)
+    naive = runner.run(matrix.cases.get_case("lake-at-rest"), matrix.registry.make_solver("sph-naive"), 100)
+    jittered = runner.run(matrix.cases.get_case("lake-at-rest"), matrix.registry.make_solver("sph-wb", {"jitter": 0.2}), 100)
+    assert wb.status == "ok" and wb.steady_residual < 1e-14  # round-off over sqrt(g H^3) ~ 1.1 m2/s
+    assert naive.status == "unconverged" and naive.steady_residual > 1e-5
+    assert jittered.status == "unconverged" and np.max(np.abs(jittered.q)) > 0.1
+
+
+# --- one meaning per flag --------------------------------------------------------------------
+def test_runner_flags_override_the_spec_for_every_run_and_are_recorded(tmp_path):
+    spec = spec_file(tmp_path / "s.toml", ["bump-tf", "dam-break-wet"], [40],
+                     [("hydrostatic-upwind", "run = { cfl = 0.9 }\n"), ("sph-wb", "")], run={"cfl": 0.5})
+    out = tmp_path / "out"
+    done = swbench("run", "--matrix", str(spec), "--out", str(out), "--quiet", "--cfl", "0.25", "--max-steps", "7")
+    assert done.returncode == 0, done.stderr
+    with xr.open_dataset(out / "results.nc") as ds:
+        assert np.all(ds.steps.values == 7)
+        settings = json.loads(ds.attrs["run_settings"])
+        assert {s["cfl"] for s in settings.values()} == {0.25}
+        assert json.loads(ds.attrs["runner_overrides"]) == {"cfl": "0.25", "max_steps": "7"}
+    # the overrides are part of the cache key: without them the runs are computed again
+    done = swbench("run", "--matrix", str(spec), "--out", str(out), "--quiet", "--max-steps", "5")
+    assert "(4 computed, 0 from cache)" in done.stdout
+
+
+@pytest.mark.parametrize("flags, named", [
+    (["--case", "bump-tf"], "--case"), (["--solver", "sph-wb"], "--solver"), (["--n", "-3"], "--n"),
+    (["--param", "flux=bogus"], "--param"), (["--out", "{tmp}/run.nc"], ".nc"),
+    (["--cfl", "5"], "cfl"), (["--max-steps", "-1"], "max_steps"),
+])
+def test_single_run_flags_and_bad_runner_flags_with_matrix_exit_2(flags, named, tmp_path):
+    spec = spec_file(tmp_path / "s.toml", ["bump-tf"], [40], [("hydrostatic-upwind", "")])
+    done = swbench("run", "--matrix", str(spec), "--out", str(tmp_path / "o"), *[f.replace("{tmp}", str(tmp_path)) for f in flags])
+    one_line_exit_2(done, named)
+    assert not (tmp_path / "o" / "results.nc").exists()
+
+
+@pytest.mark.parametrize("flags", [["--jobs", "2"], ["--gate"], ["--fresh"], ["--executor", "dask"], ["--quiet"]])
+def test_matrix_flags_without_matrix_exit_2(flags):
+    done = swbench("run", "--case", "bump-tf", "--solver", "hydrostatic-upwind", "--n", "10", *flags)
+    one_line_exit_2(done, flags[0])
+
+
+def test_a_param_value_never_switches_debug_mode(capsys):
+    code = cli.main(["run", "--case", "bump-tf", "--solver", "sph-wb", "--n", "10", "--param=--debug"])
+    assert code == 2 and "not KEY=VALUE" in capsys.readouterr().err
+
+
+# --- the output folder is the program's own -------------------------------------------------
+@pytest.mark.parametrize("name", ["..toml", ".toml"])
+def test_a_spec_name_that_is_no_folder_label_asks_for_out(name, tmp_path):
+    spec_file(tmp_path / name, ["bump-tf"], [20], [("hydrostatic-upwind", "")])
+    done = swbench("run", "--matrix", name, "--max-steps", "2", cwd=tmp_path)
+    one_line_exit_2(done, "--out")
+    assert sorted(p.name for p in tmp_path.iterdir()) == [name]  # nothing written
+
+
+SLOW = """
+[matrix]
+cases = ["bump-sf", "bump-tf", "bump-tfs"]
+resolutions = [200, 300]
+[[matrix.solver]]
+name = "hydrostatic-upwind"
+params = { backend = "numpy" }
+"""
+
+
+def _start_slow(tmp_path, jobs="1"):
+    spec = tmp_path / "slow.toml"
+    spec.write_text(SLOW)
+    return subprocess.Popen([sys.executable, "-m", "swbench.cli", "run", "--matrix", str(spec), "--out",
+                             str(tmp_path / "out"), "--jobs", jobs, "--quiet"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _wait_for(predicate, seconds=120):
+    deadline = time.time() + seconds
+    while time.time() < deadline:
+        if predicate():
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def test_a_second_matrix_into_a_locked_folder_exits_2_naming_the_holder(tmp_path):
+    first = _start_slow(tmp_path)
+    try:
+        lock = tmp_path / "out" / ".swbench.lock"
+        assert _wait_for(lambda: lock.is_file() and lock.read_text().strip() == str(first.pid))
+        done = swbench("run", "--matrix", str(tmp_path / "slow.toml"), "--out", str(tmp_path / "out"), "--quiet")
+        one_line_exit_2(done, f"pid {first.pid}")
+        assert first.poll() is None  # the holder goes on
+    finally:
+        first.kill()
+        first.wait()
+
+
+def _children(pid):
+    found = []
+    for status in Path("/proc").glob("[0-9]*/status"):
+        try:
+            fields = dict(line.split(":\t", 1) for line in status.read_text().splitlines() if ":\t" in line)
+        except OSError:
+            continue
+        if fields.get("PPid", "").strip() == str(pid):
+            found.append(int(status.parent.name))
+    return found
+
+
+def _alive(pid):
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="PR_SET_PDEATHSIG is Linux's")
+def test_sigkill_of_the_matrix_leaves_no_worker(tmp_path):
+    parent = _start_slow(tmp_path, jobs="2")
+    try:
+        assert _wait_for(lambda: len(_children(parent.pid)) >= 2)
+        time.sleep(1.0)  # the workers have started their runs
+        workers = [pid for pid in _children(parent.pid)]
+    finally:
+        parent.send_signal(signal.SIGKILL)
+        parent.wait()
+    assert _wait_for(lambda: not any(_alive(pid) for pid in workers), seconds=5), workers
+
+
+def test_never_more_workers_than_runs(tmp_path, monkeypatch):
+    seen = []
+
+    class Recording(matrix.ProcessPoolExecutor):
+        def __init__(self, max_workers=None, **kwargs):
+            seen.append(max_workers)
+            super().__init__(max_workers=max_workers, **kwargs)
+
+    monkeypatch.setattr(matrix, "ProcessPoolExecutor", Recording)
+    spec = spec_file(tmp_path / "s.toml", ["dam-break-wet", "dam-break-dry"], [20], [("hydrostatic-upwind", "")])
+    assert cli.main(["run", "--matrix", str(spec), "--out", str(tmp_path / "o"), "--jobs", "48", "--quiet"]) == 0
+    assert seen == [2]
+
+
+def test_temporaries_of_others_and_user_files_are_left_alone(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    notes = out / ".notes.tmp"
+    notes.write_text("mine")
+    alive = out / f".swbench.{os.getppid()}.results.nc.abc.tmp"  # a live writer's temporary
+    alive.write_text("in progress")
+    dead = out / ".swbench.999999999.results.nc.abc.tmp"  # a killed writer's (no such pid)
+    dead.write_text("stale")
+    spec = spec_file(tmp_path / "s.toml", ["dam-break-wet"], [20], [("hydrostatic-upwind", "")])
+    assert swbench("run", "--matrix", str(spec), "--out", str(out), "--quiet").returncode == 0
+    assert notes.read_text() == "mine" and alive.is_file() and not dead.exists()
+
+
+def test_outputs_of_an_earlier_matrix_are_removed(tmp_path):
+    out = tmp_path / "out"
+    bumps = spec_file(tmp_path / "bumps.toml", ["bump-tf"], [20], [("hydrostatic-upwind", "")], run={"max_steps": 5})
+    assert swbench("run", "--matrix", str(bumps), "--out", str(out), "--quiet").returncode == 0
+    assert (out / "figures" / "bump-profiles.png").is_file()
+    (out / "mine.txt").write_text("a user's file")
+    dams = spec_file(tmp_path / "dams.toml", ["dam-break-wet"], [20], [("hydrostatic-upwind", "")])
+    done = swbench("run", "--matrix", str(dams), "--out", str(out), "--quiet")
+    assert done.returncode == 0 and "removed" in done.stdout
+    assert not (out / "figures" / "bump-profiles.png").exists()
+    assert (out / "figures" / "dam-break.png").is_file() and (out / "mine.txt").is_file()
+
+
+# --- exit 2 for every bad input, before any run -------------------------------------------
+def _bad_files(tmp_path):
+    good = '[matrix]\ncases = ["dam-break-wet"]\nresolutions = [20]\n[[matrix.solver]]\nname = "hydrostatic-upwind"\n'
+    (tmp_path / "dup-case.toml").write_text(good.replace('["dam-break-wet"]', '["dam-break-wet", "dam-break-wet"]'))
+    (tmp_path / "dup-n.toml").write_text(good.replace("[20]", "[20, 20]"))
+    (tmp_path / "tiny-n.toml").write_text(good.replace("[20]", "[1]").replace("hydrostatic-upwind", "sph-wb"))
+    (tmp_path / "huge-n.toml").write_text(good.replace("[20]", "[1000000000]"))
+    (tmp_path / "good.toml").write_text(good)
+    rule = '[[rule]]\nsolver = "*"\nstatus = "ok"\n'
+    for name, text in {
+        "atol": rule + 'atol = "x"\n', "name": rule + "name = 5\n", "list": "rule = [1, 2]\n",
+        "wb": rule + 'well_balanced = "false"\n', "neg-atol": rule + "atol = -1.0\n",
+        "status": '[[rule]]\nsolver = "*"\nstatus = "fine"\n',
+    }.items():
+        (tmp_path / f"rules-{name}.toml").write_text(text)
+    xr.Dataset({"h": ("x", np.zeros(3))}, attrs={"case": "bump-tf", "solver": "sph-wb"}).to_netcdf(tmp_path / "single.nc")
+    xr.Dataset({"error": ("x", np.zeros(3))}).to_netcdf(tmp_path / "foreign.nc")
+    (tmp_path / "folder").mkdir()
+
+
+BAD = [
+    (["run", "--matrix", "{tmp}/dup-case.toml", "--out", "{tmp}/o"], "appears twice"),
+    (["run", "--matrix", "{tmp}/dup-n.toml", "--out", "{tmp}/o"], "appears twice"),
+    (["run", "--matrix", "{tmp}/tiny-n.toml", "--out", "{tmp}/o"], "ghost layers"),
+    (["run", "--matrix", "{tmp}/huge-n.toml", "--out", "{tmp}/o"], "GiB"),
+    (["run", "--case", "bump-tf", "--solver", "sph-wb", "--n", "1000000000"], "GiB"),
+    (["run", "--case", "bump-tf", "--solver", "sph-wb", "--n", "1"], "ghost layers"),
+    (["run", "--case", "bump-tf", "--solver", "sph-wb", "--n", "10", "--out", "{tmp}/folder"], "folder"),
+    (["run", "--matrix", "{tmp}/good.toml", "--out", "{tmp}/o", "--gate", "{tmp}/missing.toml"], "missing.toml"),
+    (["gate", "{tmp}/single.nc"], "single run"),
+    (["gate", "{tmp}/foreign.nc"], "not a swbench matrix results file"),
+    (["report", "{tmp}/single.nc"], "single run"),
+    (["gate", "reports/results.nc", "--rules", "{tmp}/rules-atol.toml"], "atol"),
+    (["gate", "reports/results.nc", "--rules", "{tmp}/rules-name.toml"], "name"),
+    (["gate", "reports/results.nc", "--rules", "{tmp}/rules-list.toml"], "[[rule]]"),
+    (["gate", "reports/results.nc", "--rules", "{tmp}/rules-wb.toml"], "well_balanced"),
+    (["gate", "reports/results.nc", "--rules", "{tmp}/rules-neg-atol.toml"], "atol"),
+    (["gate", "reports/results.nc", "--rules", "{tmp}/rules-status.toml"], "'fine'"),
+    (["gate", "reports/results.nc", "--junit", "{tmp}/folder"], "folder"),
+    (["gate", "reports/results.nc", "--baseline", "{tmp}/single.nc"], "--baseline"),
+]
+
+
+@pytest.mark.parametrize("args, named", BAD, ids=[" ".join(a[:1] + a[-2:]).replace("{tmp}/", "") for a, _ in BAD])
+def test_bad_input_exits_2_in_one_line_before_any_run(args, named, tmp_path):
+    _bad_files(tmp_path)
+    done = swbench(*[a.replace("{tmp}", str(tmp_path)) for a in args], cwd=ROOT)
+    one_line_exit_2(done, named)
+    assert not (tmp_path / "o").exists()  # found before the matrix made its folder
+
+
+def test_a_rule_needing_a_baseline_is_skipped_and_counted_apart(tmp_path):
+    rules = tmp_path / "rules.toml"
+    rules.write_text('[[rule]]\nname = "ok"\nsolver = "*"\nstatus = ["ok", "unconverged"]\n'
+                     '[[rule]]\nname = "growth"\nsolver = "*"\nmax_growth = 0.02\n')
+    done = swbench("gate", str(COMMITTED), "--rules", str(rules))
+    assert done.returncode == 0 and "1 passed, 0 failed, 1 skipped of 2 rules" in done.stdout, done.stdout
+
+
+def test_junit_is_valid_xml_for_any_rule_name(tmp_path):
+    rules = tmp_path / "rules.toml"
+    rules.write_text('[[rule]]\nname = "bell\\u0007 <&> \\"quoted\\""\nsolver = "*"\nstatus = "diverged"\n'
+                     'why = "form\\ffeed"\n')
+    junit = tmp_path / "gates.xml"
+    done = swbench("gate", str(COMMITTED), "--rules", str(rules), "--junit", str(junit))
+    assert done.returncode == 1
+    suite = ET.parse(junit).getroot()
+    case = suite.find("testcase")
+    assert case.get("name") == 'bell\\x07 <&> "quoted"' and suite.get("failures") == "1"
+    assert case.find("failure").text == "form\\x0cfeed"
+
+
+def test_gate_exit_codes_tell_a_broken_file_from_a_worse_scheme(tmp_path):
+    rules = tmp_path / "rules.toml"
+    rules.write_text('[[rule]]\nsolver = "*"\nstatus = "diverged"\n')
+    assert swbench("gate", str(COMMITTED), "--rules", str(rules)).returncode == 1
+    (tmp_path / "torn.nc").write_bytes(COMMITTED.read_bytes()[:1000])
+    assert swbench("gate", str(tmp_path / "torn.nc")).returncode == 2
