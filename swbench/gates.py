@@ -21,7 +21,10 @@ A rule is a ``[[rule]]`` table with selectors, exactly one bound and a one-line 
 
 Every field is type-checked (``well_balanced`` is a boolean, ``status`` a known status, ``atol``
 a non-negative number, ``name`` and ``why`` strings, ``n`` integers): a bad rules file is an
-``SpecError`` (exit 2). A rule that matches nothing in the results is an error (exit 2), not a pass.
+``SpecError`` (exit 2). A rule of a user's rules file that matches nothing in the results is an error (exit 2, the
+typo guard), not a pass; a rule of the shipped file (``reference/gates.toml``, written for the
+quick and paper matrices) that matches nothing in a matrix is *not applicable*: listed and
+counted apart, never passed.
 """
 
 from __future__ import annotations
@@ -69,10 +72,11 @@ class Verdict:
     measured: str
     where: str
     skipped: bool = False  # the rule could not be checked (no baseline): neither passed nor failed
+    not_applicable: bool = False  # a shipped rule about solvers or cases these results do not hold
 
     @property
     def failed(self):
-        return not self.passed and not self.skipped
+        return not self.passed and not self.skipped and not self.not_applicable
 
 
 def _is_number(value):
@@ -249,8 +253,12 @@ def _worst(pairs, larger_is_worse=True):
     return max(pairs, key=badness)
 
 
+class NothingMatched(SpecError):
+    """A rule selects no run of the results."""
+
+
 def _nothing(rule):
-    raise SpecError(f"rule {rule.name!r} matches nothing in the results ({rule.selectors})")
+    raise NothingMatched(f"rule {rule.name!r} matches nothing in the results ({rule.selectors})")
 
 
 def _check_bound(ds, rule, picked):
@@ -306,7 +314,7 @@ def _check_ratio(ds, rule, picked):
 def _check_order(ds, rule, picked):
     solvers, case_names, ns, variables, norms = picked
     if len(ns) < 2:
-        raise SpecError(f"rule {rule.name!r} needs at least two resolutions, the results hold {ns}")
+        raise NothingMatched(f"rule {rule.name!r} needs at least two resolutions, the results hold {ns}")
     first, last = min(ns), max(ns)
     pairs = []
     for s in solvers:
@@ -341,35 +349,46 @@ def _check_growth(ds, rule, picked, baseline):
                         excess = ours - (base * (1.0 + rule.bound) + rule.atol)
                         pairs.append((excess, f"{s}/{c}/n={n}/{v}/{m}: {ours:.3g} vs {base:.3g}"))
     if not pairs:
-        raise SpecError(f"rule {rule.name!r} matches no run that the baseline also holds")
+        raise NothingMatched(f"rule {rule.name!r} matches no run that the baseline also holds")
     value, where = _worst(pairs)
     return Verdict(rule, not math.isnan(value) and value <= 0, f"excess {_fmt(value)}", where)
 
 
-def gate_dataset(ds, rules, baseline=None):
+def gate_dataset(ds, rules, baseline=None, strict=True):
+    """One verdict per rule; ``strict``: a rule matching nothing is a SpecError, else it is
+    listed as not applicable (for the shipped rules on another matrix)."""
     verdicts = []
     for rule in rules:
-        picked = _select(ds, rule)
-        if rule.kind in ("max", "min", "status", "min_order", "max_growth") and not all(picked[:3]):
-            _nothing(rule)
-        if rule.kind in ("max", "min"):
-            verdicts.append(_check_bound(ds, rule, picked))
-        elif rule.kind == "status":
-            verdicts.append(_check_status(ds, rule, picked))
-        elif rule.kind in ("max_ratio", "min_ratio"):
-            verdicts.append(_check_ratio(ds, rule, picked))
-        elif rule.kind == "min_order":
-            verdicts.append(_check_order(ds, rule, picked))
-        else:
-            verdicts.append(_check_growth(ds, rule, picked, baseline))
+        if strict:
+            verdicts.append(_verdict(ds, rule, baseline))
+            continue
+        try:
+            verdicts.append(_verdict(ds, rule, baseline))
+        except NothingMatched as exc:
+            verdicts.append(Verdict(rule, False, f"not applicable: {exc}", "", not_applicable=True))
     return verdicts
+
+
+def _verdict(ds, rule, baseline):
+    picked = _select(ds, rule)
+    if rule.kind in ("max", "min", "status", "min_order", "max_growth") and not all(picked[:3]):
+        _nothing(rule)
+    if rule.kind in ("max", "min"):
+        return _check_bound(ds, rule, picked)
+    if rule.kind == "status":
+        return _check_status(ds, rule, picked)
+    if rule.kind in ("max_ratio", "min_ratio"):
+        return _check_ratio(ds, rule, picked)
+    if rule.kind == "min_order":
+        return _check_order(ds, rule, picked)
+    return _check_growth(ds, rule, picked, baseline)
 
 
 def gate_file(results_path, rules_path=None, baseline_path=None):
     rules = load_rules(rules_path)
     ds = results.read_matrix_dataset(results_path)
     baseline = results.read_matrix_dataset(baseline_path, "--baseline") if baseline_path else None
-    return gate_dataset(ds, rules, baseline)
+    return gate_dataset(ds, rules, baseline, strict=rules_path is not None)
 
 
 def _bound_text(rule):
@@ -384,13 +403,15 @@ def counts_line(verdicts):
     passed = sum(v.passed for v in verdicts)
     failed = sum(v.failed for v in verdicts)
     skipped = sum(v.skipped for v in verdicts)
-    return f"{passed} passed, {failed} failed" + (f", {skipped} skipped" if skipped else "") + f" of {len(verdicts)} rules"
+    idle = sum(v.not_applicable for v in verdicts)
+    return (f"{passed} passed, {failed} failed" + (f", {skipped} skipped" if skipped else "")
+            + (f", {idle} not applicable" if idle else "") + f" of {len(verdicts)} rules")
 
 
 def verdict_table(verdicts):
     lines = ["| rule | measured | bound | where (worst) | verdict |", "|---|---|---|---|---|"]
     for v in verdicts:
-        word = "skipped" if v.skipped else ("pass" if v.passed else "**FAIL**")
+        word = "skipped" if v.skipped else "n/a" if v.not_applicable else ("pass" if v.passed else "**FAIL**")
         lines.append(f"| {v.rule.name} | {v.measured} | {_bound_text(v.rule)} | {v.where} | {word} |")
     lines.append("")
     lines.append(counts_line(verdicts))
@@ -409,10 +430,10 @@ def junit_xml(verdicts):
     """JUnit XML (what CI services display), valid for any rule name: characters XML cannot
     hold are written as ``\\xNN``."""
     suite = ET.Element("testsuite", name="swbench-gates", tests=str(len(verdicts)),
-                       failures=str(sum(v.failed for v in verdicts)), skipped=str(sum(v.skipped for v in verdicts)))
+                       failures=str(sum(v.failed for v in verdicts)), skipped=str(sum(v.skipped or v.not_applicable for v in verdicts)))
     for v in verdicts:
         case = ET.SubElement(suite, "testcase", classname="swbench.gates", name=_xml_text(v.rule.name))
-        if v.skipped:
+        if v.skipped or v.not_applicable:
             ET.SubElement(case, "skipped", message=_xml_text(v.measured))
         elif v.failed:
             message = f"measured {v.measured}, bound {_bound_text(v.rule)} at {v.where}"

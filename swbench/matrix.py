@@ -436,7 +436,7 @@ def run_from_cli(args, out, err, overrides=None):
         out.write(f"  removed {path} (an earlier matrix's output)\n")
     code = 1 if failed else 0
     if rules is not None:
-        verdicts = gates.gate_dataset(dataset, rules, None)
+        verdicts = gates.gate_dataset(dataset, rules, None, strict=bool(args.gate))
         out.write(gates.verdict_table(verdicts))
         failed_rules = [v for v in verdicts if v.failed]
         if failed_rules:

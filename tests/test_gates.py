@@ -39,7 +39,7 @@ def test_committed_results_pass_every_rule_and_the_cli_says_so(tmp_path):
     junit = tmp_path / "gates.xml"
     done = swbench("gate", str(COMMITTED), "--baseline", str(COMMITTED), "--junit", str(junit))
     assert done.returncode == 0, done.stdout + done.stderr
-    assert "every-run-ok" in done.stdout and "**FAIL**" not in done.stdout
+    assert "no-run-fails" in done.stdout and "**FAIL**" not in done.stdout
     text = junit.read_text()
     assert 'failures="0"' in text and text.count("<testcase") == len(gates.load_rules())
 
@@ -64,7 +64,7 @@ ALTERATIONS = {
     ),
     "status-diverged": (
         lambda ds: _set(ds, "status", dict(solver="sph-naive", case="dam-break-dry", n=400), "diverged"),
-        {"every-run-ok"},
+        {"no-run-fails"},
     ),
     "order-too-low": (
         lambda ds: _set(ds, "error", dict(solver="hydrostatic-upwind", case="bump-sf", n=800, variable="h", norm="L1"),
@@ -185,7 +185,8 @@ def test_a_broken_source_term_turns_exactly_the_right_rules_red(tmp_path, capsys
     # the shipped rules, less those about solvers this matrix does not hold
     table = tomllib.loads(RULES.read_text())
     kept = [r for r in table["rule"]
-            if any(fnmatch.fnmatchcase(label, r.get("solver", "*")) for label in present)
+            if any(fnmatch.fnmatchcase(label, pattern) for label in present
+                   for pattern in (r.get("solver", "*") if isinstance(r.get("solver", "*"), list) else [r.get("solver", "*")]))
             and r.get("well_balanced", True)]  # both solvers present claim well-balance
     rules = tmp_path / "rules.toml"
     rules.write_text("\n".join(
@@ -203,6 +204,8 @@ def test_a_broken_source_term_turns_exactly_the_right_rules_red(tmp_path, capsys
     # flows is *smaller* than the seed's (ratios ~0.1-0.6) while the depth is wrong by ~1 m:
     # the lower ratio bound and the depth rule catch what the seed's q-only table would not.
     assert failing(verdicts) == {
+        "well-balanced-lakes-converge",  # its lake sloshes: the residual stays above steady_tol
+        "fv-jump-height-error",
         "well-balanced-lake-at-rest",
         "lake-free-surface-unchanged",
         "hydrostatic-upwind-not-too-good",

@@ -74,6 +74,9 @@ def test_results_file_has_the_schema_with_units(quick):
         # unconverged exactly where the scheme cannot keep the lake at rest: the schemes that are
         # not well balanced, and at the emerged lake's shoreline the as-written FV scheme and sph-wb
         for label in ds.solver.values:
+            if label == "sph-wb-jitter":  # irregular particles: steady states are not reached
+                assert set(ds.status.sel(solver=label).values.ravel()) <= {"ok", "unconverged"}
+                continue
             for case in ds.case.values:
                 wb = bool(ds.well_balanced.sel(solver=label))
                 expected = "ok"

@@ -25,9 +25,13 @@ def test_second_order_on_the_smooth_subcritical_flow(limiter):
     # measured L1(h) orders: minmod 1.97, 1.96, 1.95; van Leer 2.24, 2.16, 2.07 (n = 100..800)
     resolutions = [100, 200, 400]
     runs = [run_case(registry.make_solver(SOLVER, {"limiter": limiter}), "bump-sf", n) for n in resolutions]
-    # minmod at n = 400 ends in a limiter limit cycle (residual ~1e-2 at t_end, "unconverged");
-    # its amplitude is far below the error, so the order is still measured on the final state
-    assert all(r.status == "ok" for r in runs[:2]) and runs[2].status in ("ok", "unconverged")
+    # Neither limiter reaches steady_tol everywhere: minmod at n = 400 ends in a limit cycle
+    # (residual ~1e-2), van Leer decays too slowly to get below 1e-8 by t_end (residuals 5.6e-5,
+    # 4.9e-6, 6.6e-7 at n = 100, 200, 400: "unconverged"). The order is measured on those states.
+    if limiter == "minmod":
+        assert [r.status for r in runs] == ["ok", "ok", "unconverged"]
+    else:
+        assert all(r.status == "unconverged" and r.steady_residual < 1e-4 for r in runs)
     orders = metrics.observed_orders(resolutions, [r.errors()["h"]["L1"] for r in runs])[1:]
     assert np.all(orders >= 1.7), orders
 
