@@ -170,7 +170,8 @@ def parse_spec(text, source="<matrix>"):
 
 
 #: a generous upper bound of the memory one point of a run takes (state, ghosts, SPH pair
-#: arrays and scratch, profiles), for refusing sizes up front rather than failing mid-matrix
+#: arrays and scratch, profiles), for refusing sizes up front rather than failing mid-matrix;
+#: measured at n = 1e6 (peak RSS less the interpreter's): sph-wb ~400 B, MUSCL ~190 B
 BYTES_PER_POINT = 1024
 
 
