@@ -31,6 +31,8 @@ class Case:
 
     #: stop when the flow is steady (the runner's residual test)
     steady = False
+    #: the exact solution is water at rest (the well-balance residual max|q| applies)
+    at_rest = False
     #: stop the run once that steady state is reached (a lake at rest runs to ``t_end`` instead:
     #: the point is to watch it stay at rest)
     stop_when_steady = False
@@ -82,6 +84,7 @@ class LakeAtRest(Case):
     t_end: float = field(default=100.0, metadata=_POSITIVE)
 
     steady = True
+    at_rest = True
     domain = bump.DOMAIN
     left = right = Wall()
 

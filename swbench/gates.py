@@ -216,18 +216,21 @@ def _select(ds, rule):
 def _values(ds, rule, picked):
     """(value, where) for every matched cell of the rule's quantity.
 
-    A per-run scalar that is NaN for a run that finished (``ok`` or ``unconverged``) does not
-    apply to that case (no drift on an open domain, no well-balance residual away from a lake,
-    no residual of a transient case) and is left out; for a failed run NaN stays, and fails."""
+    ``mass_drift`` applies to closed domains only and ``well_balance`` to water at rest (the
+    results' ``closed_domain`` and ``at_rest`` flags of each case): other cases are left out. Where
+    a quantity applies, NaN (a run that failed before it could be measured) stays, and fails."""
     solvers, case_names, ns, variables, norms = picked
     out = []
     for s in solvers:
         for c in case_names:
+            if not _applies(ds, rule.quantity, c):
+                continue
             for n in ns:
                 if rule.quantity in SCALARS:
                     value = float(ds[rule.quantity].sel(solver=s, case=c, n=n))
-                    if math.isnan(value) and str(ds.status.sel(solver=s, case=c, n=n).values) in REUSABLE:
-                        continue
+                    if math.isnan(value) and _flag(ds, rule.quantity, c) is None \
+                            and str(ds.status.sel(solver=s, case=c, n=n).values) in REUSABLE:
+                        continue  # a file without the flags: NaN of a finished run means "not this case"
                     out.append((value, f"{s}/{c}/n={n}"))
                     continue
                 for v in variables:
@@ -237,6 +240,21 @@ def _values(ds, rule, picked):
                     for m in norms:
                         out.append((float(ds.error.sel(solver=s, case=c, n=n, variable=v, norm=m)), f"{s}/{c}/n={n}/{v}/{m}"))
     return out
+
+
+_APPLIES = {"mass_drift": "closed_domain", "well_balance": "at_rest"}
+
+
+def _flag(ds, quantity, case):
+    """The case's flag for ``quantity`` (True/False), or None when it has none or the file predates it."""
+    name = _APPLIES.get(quantity)
+    if name is None or name not in ds.variables:
+        return None
+    return bool(ds[name].sel(case=case).item())
+
+
+def _applies(ds, quantity, case):
+    return _flag(ds, quantity, case) is not False
 
 
 def _fmt(value):

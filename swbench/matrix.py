@@ -235,7 +235,7 @@ def execute_run(run_spec):
         "mass_drift": metrics.relative_mass_drift(result.mass_initial, result.mass_final)
         if case.closed else float("nan"),
         "well_balance": metrics.well_balance_residual(result.q)
-        if isinstance(case, cases.LakeAtRest) else float("nan"),
+        if case.at_rest else float("nan"),
     }
     finite = np.all(np.isfinite(result.h)) and np.all(np.isfinite(result.q))
     for var, norms in result.errors().items():

@@ -215,6 +215,10 @@ def matrix_dataset(records, spec):
                                                   for e in spec.solvers]),
                               {"long_name": "solver claims well-balance (1) or not (0) with these parameters"}),
             "case": ("case", case_names),
+            "closed_domain": ("case", np.array([int(_case(c).closed) for c in case_names]),
+                              {"long_name": "both boundaries are walls (1): mass_drift applies"}),
+            "at_rest": ("case", np.array([int(_case(c).at_rest) for c in case_names]),
+                        {"long_name": "the exact solution is water at rest (1): well_balance applies"}),
             "n": ("n", np.array(resolutions), {"long_name": "number of cells or particles"}),
             "variable": ("variable", list(VARIABLES), {"long_name": "h: depth (m), q: discharge (m2 s-1)"}),
             "norm": ("norm", list(NORMS)),
@@ -251,6 +255,12 @@ def _run_settings(spec):
 
     return {entry.label: params.as_dict(params.build(runner.RunSettings, {**spec.run, **entry.run, **spec.overrides}, "run"))
             for entry in spec.solvers}
+
+
+def _case(name):
+    from swbench import cases
+
+    return cases.get_case(name)
 
 
 def _case_params(name):

@@ -9,6 +9,7 @@ row is the one the whole quick matrix run under the mutant would give.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -82,6 +83,10 @@ def _sph_bed_sign_flipped(mp):
     mp.setattr(NaiveOperator, "rhs", _naive_rhs(bed_sign=-1.0, pair_factor=2.0))
 
 
+def _sph_bed_source_twice(mp):
+    mp.setattr(NaiveOperator, "rhs", _naive_rhs(bed_sign=2.0, pair_factor=2.0))
+
+
 def _sph_pair_factor_dropped(mp):
     mp.setattr(NaiveOperator, "rhs", _naive_rhs(bed_sign=1.0, pair_factor=1.0))
 
@@ -120,6 +125,31 @@ def _fv_rhs_source_flipped(self, h, q, z):
 
 def _fv_source_sign_flipped(mp):
     mp.setattr(HydrostaticUpwindOperator, "rhs", _fv_rhs_source_flipped)
+
+
+def _wet_side_ignored(mp):
+    interfaces = HydrostaticUpwindOperator._interfaces
+
+    def as_written(self, h, q, z):
+        # the defect: the shoreline parameter is read but never acts
+        chosen = self.params
+        self.params = dataclasses.replace(chosen, shoreline="as-written")
+        try:
+            return interfaces(self, h, q, z)
+        finally:
+            self.params = chosen
+
+    mp.setattr(HydrostaticUpwindOperator, "_interfaces", as_written)
+
+
+def _outlet_height_off(mp):
+    fill = boundary.OutletHeight.fill
+
+    def off(self, h, q, z, ng, side, g):
+        # the defect: the imposed outlet depth 2 % too high
+        return fill(boundary.OutletHeight(1.02 * self.height), h, q, z, ng, side, g)
+
+    mp.setattr(boundary.OutletHeight, "fill", off)
 
 
 def _wall_fill_leaky(self, h, q, z, ng, side, g):
@@ -183,12 +213,18 @@ MUTANTS = (
            _sph_bed_sign_flipped, (("sph-naive", "lake-at-rest"),), "naive-sph-lake-surface-bounded"),
     Mutant("naive-wired-to-wb", "sph-naive: its class bound to the well-balanced operator (a wiring slip)",
            _naive_wired_to_wb, (("sph-naive", "lake-at-rest"),), "not-well-balanced-shows-it"),
+    Mutant("sph-bed-source-twice", "sph-naive: the bed-slope source counted twice",
+           _sph_bed_source_twice, (("sph-naive", "lake-at-rest"),), "naive-sph-currents-bounded"),
     Mutant("sph-pair-factor", "sph-naive: the factor 2 of the hybrid flux sum sum_j 2 w_j F_ij W'_ij dropped",
            _sph_pair_factor_dropped, (("sph-naive", "dam-break-wet"),), "sph-naive-dam-break-error"),
     Mutant("hll-wave-speed-halved", "HLL: the sound speed in the wave-speed estimates halved",
            _wave_speed_halved, (("hydrostatic-upwind", "dam-break-wet"),), "fv-dam-break-error"),
     Mutant("fv-bed-source-sign", "hydrostatic-upwind: the hydrostatic source term with its sign flipped",
            _fv_source_sign_flipped, (("hydrostatic-upwind", "lake-at-rest"),), "well-balanced-lake-at-rest"),
+    Mutant("wet-side-ignored", "hydrostatic-upwind: the wet-side shoreline option read but never applied",
+           _wet_side_ignored, (("hydrostatic-upwind-wet-side", "lake-at-rest-emerged"),), "wet-side-shoreline-at-rest"),
+    Mutant("outlet-height-off", "boundaries: the imposed outlet depth 2 % too high",
+           _outlet_height_off, (("hydrostatic-upwind", "bump-sf"),), "fv-bump-height-error"),
     Mutant("wall-leaks-mass", "walls: the ghost depth 0.1 % below its mirror, so mass crosses the wall",
            _wall_leaks_mass, (("hydrostatic-upwind", "lake-at-rest"),), "mass-conserved-on-closed-domains"),
     Mutant("muscl-slopes-zero", "MUSCL: every limited slope set to zero (first order)",

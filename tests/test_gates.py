@@ -89,6 +89,51 @@ ALTERATIONS = {
         lambda ds: _set(ds, "mass_drift", dict(solver="sph-renormalised", case="dam-break-wet", n=800), 1e-9),
         {"mass-conserved-on-closed-domains"},
     ),
+    "sph-wb-too-good": (
+        lambda ds: _set(ds, "error", dict(solver="sph-wb", case="bump-sf", n=200, variable="q", norm="Linf"),
+                        0.5 * ds.error.sel(solver="sph-wb", case="bump-sf", n=200, variable="q", norm="Linf")),
+        {"sph-wb-not-too-good"},
+    ),
+    "fv-above-published": (
+        lambda ds: _set(ds, "error_unweighted_l2", dict(solver="hydrostatic-upwind", case="bump-sf", n=200, variable="q"),
+                        1.5 * ds.error_unweighted_l2.sel(solver="hydrostatic-upwind", case="bump-sf", n=200, variable="q")),
+        {"hydrostatic-upwind-matches-the-seed"},
+    ),
+    "sph-wb-depth": (
+        lambda ds: _set(ds, "error", dict(solver="sph-wb", case="bump-tf", n=200, variable="h", norm="L1"),
+                        2 * ds.error.sel(solver="sph-wb", case="bump-tf", n=200, variable="h", norm="L1")),
+        {"sph-wb-bump-height-error"},
+    ),
+    "sph-wb-order": (
+        lambda ds: _set(ds, "error", dict(solver="sph-wb", case="bump-sf", n=800, variable="h", norm="L1"),
+                        ds.error.sel(solver="sph-wb", case="bump-sf", n=100, variable="h", norm="L1")),
+        {"first-order-sph-wb-smooth-flows"},
+    ),
+    "muscl-order": (
+        lambda ds: _set(ds, "error", dict(solver="muscl-hydrostatic", case="bump-sf", n=800, variable="h", norm="L1"),
+                        ds.error.sel(solver="muscl-hydrostatic", case="bump-sf", n=100, variable="h", norm="L1")),
+        {"muscl-second-order"},
+    ),
+    "muscl-unconverged-coarse": (
+        lambda ds: _set(ds, "status", dict(solver="muscl-hydrostatic", case="bump-tf", n=200), "unconverged"),
+        {"muscl-converges-on-coarse-grids"},
+    ),
+    "muscl-diverged": (
+        lambda ds: _set(ds, "status", dict(solver="muscl-hydrostatic", case="bump-sf", n=800), "diverged"),
+        {"no-run-fails", "muscl-limit-cycles"},
+    ),
+    "fv-unconverged": (
+        lambda ds: _set(ds, "status", dict(solver="hydrostatic-upwind", case="bump-tfs", n=400), "unconverged"),
+        {"first-order-schemes-converge-on-steady-flows"},
+    ),
+    "muscl-shoreline": (
+        lambda ds: _set(ds, "well_balance", dict(solver="muscl-hydrostatic", case="lake-at-rest-emerged", n=100), 1e-6),
+        {"muscl-emerged-lake-at-rest"},
+    ),
+    "sph-wb-shoreline": (
+        lambda ds: _set(ds, "well_balance", dict(solver="sph-wb", case="lake-at-rest-emerged", n=400), 0.01),
+        {"sph-wb-shoreline-residual"},
+    ),
 }
 
 

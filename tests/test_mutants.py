@@ -16,7 +16,10 @@ from mutants import MUTANTS
 from swbench import gates, matrix, results
 from swbench.matrix import RunSpec
 
-from test_gates import COMMITTED, needs_committed
+from test_gates import ALTERATIONS, COMMITTED, needs_committed
+
+#: mutant name -> the rules its gate failed (filled by test_every_planted_defect_turns_the_gate_red)
+TRIPPED = {}
 
 
 @pytest.fixture(scope="module")
@@ -70,6 +73,7 @@ def test_every_planted_defect_turns_the_gate_red(mutant, quick_spec, clean_recor
     assert changed, "the mutant's rows are not in the quick matrix"
     verdicts = _gate(quick_spec, records, baseline)
     failed = {v.rule.name for v in verdicts if v.failed}
+    TRIPPED[mutant.name] = failed
     assert mutant.caught_by in failed, (mutant.name, sorted(failed))
 
 
@@ -95,3 +99,14 @@ def test_a_mutant_leaves_the_code_as_it_was(quick_spec, clean_records, tmp_path)
     clean = next(r for r in clean_records if (r["label"], r["case"], r["n"]) == (label, case, run.n))
     assert again["status"] == clean["status"] and again["steps"] == clean["steps"]
     assert np.isclose(again["well_balance"], clean["well_balance"], rtol=0, atol=1e-15)
+
+
+@needs_committed
+def test_every_shipped_rule_is_tripped_by_a_planted_defect():
+    # "a rule that no planted defect has ever tripped is not yet a rule": the mutants above (real
+    # defects in code) and test_gates.py's alterations of the results (each asserted there to
+    # fail exactly its rules) together turn every shipped rule red at least once
+    if set(TRIPPED) != {m.name for m in MUTANTS}:
+        pytest.skip("needs every mutant of this module run first (run the whole file)")
+    tripped = set().union(*TRIPPED.values(), *(expected for _, expected in ALTERATIONS.values()))
+    assert {rule.name for rule in gates.load_rules()} - tripped == set()
