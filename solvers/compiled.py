@@ -184,14 +184,16 @@ def hydrostatic_upwind_kernel(h, q, z, dh, dq, args):
 
 
 # --- SPH family -------------------------------------------------------------------------
-NAIVE, WELL_BALANCED = 0, 1
+#: NAIVE: the hybrid sum sum_j 2 w_j F_ij W'_ij; DIFFERENCE: the seed's renormalisation's
+#: difference form sum_j 2 w_j (F_ij - F_i) W'_ij (the same pair sums, minus 2 F_i C_i)
+NAIVE, WELL_BALANCED, DIFFERENCE = 0, 1, 2
 
 
 @njit(cache=True)
 def _pair_contributions(variant, wi, wj, f1, f2, i, j, z, fraction, big_h, tie):
     """What one pair adds to each pair sum at its two points: (to i, to j), six sums each
     (the naive variant uses the first three: mass flux, momentum flux, bed difference)."""
-    if variant == NAIVE:
+    if variant != WELL_BALANCED:
         dz = z[j] - z[i]  # odd in the pair: w_a W'_ba (z_a - z_b) = (-w_a W'_ab) (-dz) at b
         return (wi * f1, wi * f2, wi * dz, 0.0, 0.0, 0.0), (wj * f1, wj * f2, -wj * dz, 0.0, 0.0, 0.0)
     if f1 > tie:
@@ -206,10 +208,14 @@ def _pair_contributions(variant, wi, wj, f1, f2, i, j, z, fraction, big_h, tie):
 
 
 @njit(cache=True)
-def _finish(variant, sums, k, i, h, fraction, big_h, c_sum, g):
+def _finish(variant, sums, k, i, h, u, fraction, big_h, c_sum, g):
     """(dh/dt, dq/dt) at interior point i (index k with ghosts) from its pair sums."""
     if variant == NAIVE:
         return -2.0 * sums[0], -2.0 * sums[1] - g * h[k] * sums[2]
+    if variant == DIFFERENCE:
+        f1 = h[k] * u[k]  # the physical flux F_i, as solvers.fluxes.physical_flux
+        f2 = f1 * u[k] + 0.5 * g * h[k] * h[k]
+        return -2.0 * (sums[0] - f1 * c_sum[i]), -2.0 * (sums[1] - f2 * c_sum[i]) - g * h[k] * sums[2]
     mass, mom, A, B, P1, P2 = sums
     x_i, h_i = fraction[k], big_h[k]
     denominator = 2.0 * (B + (1.0 - x_i) * c_sum[i])
@@ -238,7 +244,7 @@ def _sph_pair_sums(flux_code, variant, geometry, points, tie, g, acc):
         acc[3, j] += to_j[1]
         acc[4, i] += to_i[2]
         acc[5, j] += to_j[2]
-        if variant != NAIVE:
+        if variant == WELL_BALANCED:
             acc[6, i] += to_i[3]
             acc[7, j] += to_j[3]
             acc[8, i] += to_i[4]
@@ -268,11 +274,11 @@ def _sph_chain(flux_code, variant, geometry, points, tie, g, start, stop, h, c_s
         sums = (carry[0] + to_i[0], carry[1] + to_i[1], carry[2] + to_i[2],
                 carry[3] + to_i[3], carry[4] + to_i[4], carry[5] + to_i[5])
         if start <= i < stop:
-            dh[i - start], dq[i - start] = _finish(variant, sums, i, i - start, h, fraction, big_h, c_sum, g)
+            dh[i - start], dq[i - start] = _finish(variant, sums, i, i - start, h, u, fraction, big_h, c_sum, g)
         carry = (0.0 + to_j[0], 0.0 + to_j[1], 0.0 + to_j[2], 0.0 + to_j[3], 0.0 + to_j[4], 0.0 + to_j[5])
     last = b[a.size - 1]
     if start <= last < stop:
-        dh[last - start], dq[last - start] = _finish(variant, carry, last, last - start, h, fraction, big_h, c_sum, g)
+        dh[last - start], dq[last - start] = _finish(variant, carry, last, last - start, h, u, fraction, big_h, c_sum, g)
 
 
 @njit(cache=True)
@@ -312,19 +318,19 @@ def sph_kernel(h, q, z, dh, dq, args):
         else:
             _sph_chain(RUSANOV, variant, geometry, points, tie, g, start, stop, h, c_sum, dh, dq)
     else:
-        acc[: 6 if variant == NAIVE else 12, :] = 0.0  # the naive variant has three sums
+        acc[: 12 if variant == WELL_BALANCED else 6, :] = 0.0  # the other variants have three sums
         if flux_code == HLL:
             _sph_pair_sums(HLL, variant, geometry, points, tie, g, acc)
         else:
             _sph_pair_sums(RUSANOV, variant, geometry, points, tie, g, acc)
         for i in range(stop - start):
             k = start + i
-            if variant == NAIVE:
+            if variant != WELL_BALANCED:
                 sums = (acc[0, k] + acc[1, k], acc[2, k] + acc[3, k], acc[4, k] + acc[5, k], 0.0, 0.0, 0.0)
             else:
                 sums = (acc[0, k] + acc[1, k], acc[2, k] + acc[3, k], acc[4, k] + acc[5, k],
                         acc[6, k] + acc[7, k], acc[8, k] + acc[9, k], acc[10, k] + acc[11, k])
-            dh[i], dq[i] = _finish(variant, sums, k, i, h, fraction, big_h, c_sum, g)
+            dh[i], dq[i] = _finish(variant, sums, k, i, h, u, fraction, big_h, c_sum, g)
     if renormalise:
         rates = np.empty(stop - start)
         for i in range(stop - start):

@@ -8,20 +8,31 @@ computed once, in ``bind``. Each unordered pair ``(a, b)``, ``x_a < x_b``, is st
 value ``v_ab`` that is symmetric (a flux between ``a`` on the left and ``b`` on the right, an
 upwinded average) adds ``w_b v_ab W'_ab`` to ``a`` and ``w_a v_ab W'_ba = -w_a v_ab W'_ab`` to
 ``b``, so interior–interior contributions cancel in ``sum_i w_i (...)``: the discrete
-conservation identity holds by construction.
+conservation identity holds by construction for the conservative sums (``sph-naive``,
+``sph-wb``), not for the difference form of ``sph-renormalised``.
 
 Hybrid flux divergence (Vila 1999; the seed talk): ``d_x F ~ sum_j 2 w_j F_ij W'_ij`` with
 ``F_ij = F(Phi_left, Phi_right)`` any conservative FV flux. On a uniform grid with the cubic
 spline and ``h = dx`` only the nearest neighbours interact, with ``2 w_j W'_ij = +-1/dx``: the sum
 is the FV flux difference. For a linear ``F`` the sum gives ``B_i F'`` with
 ``B_i = sum_j w_j (x_j - x_i) W'_ij``; ``B_i != 1`` (Wendland at ``h = dx``: ``B = 0.9375``) scales
-every wave speed. Renormalisation divides particle ``i``'s sums by ``B_i``: consistent again,
-but ``B_i`` varies on non-uniform particles and the pair contributions no longer cancel.
+every wave speed. A constant state gives ``2 F C_i`` with ``C_i = sum_j w_j W'_ij``: zero on uniform
+particles (by symmetry, to round-off), not on irregular ones, where the conservative sum is
+inconsistent at zeroth order and a uniform flow does not stay put.
 
 Variants:
 
 - ``sph-naive``: the hybrid sum on ``Phi = (h, q)``, source ``-g h_i sum_j w_j (Z_j - Z_i) W'_ij``;
-- ``sph-renormalised``: the same divided by ``B_i``;
+- ``sph-renormalised``: the seed's renormalised operator ``D_{h,r}(f)_i = B_i^{-1} sum_j w_j (f_j -
+  f_i) W'_ij`` in hybrid form, ``B_i^{-1} sum_j 2 w_j (F_ij - F_i) W'_ij`` for the flux divergence
+  (``F_i`` the physical flux at ``i``) and ``-g h_i B_i^{-1} sum_j w_j (Z_j - Z_i) W'_ij`` for the
+  bed. It is exact for constant states and linear functions on any particle set (each term of a
+  constant state vanishes: ``F_ij = F_i`` for a consistent flux), first order on smooth flows, and
+  not conservative where ``C_i != 0``: the pair terms ``-F_i`` do not cancel in ``sum_i w_i (...)``
+  (the trade the seed names). ``form = "conservative"`` keeps the earlier variant, the conservative
+  sum divided by ``B_i``: conservative on uniform particles only (``B_i`` varies on irregular
+  ones) and inconsistent there (it keeps ``2 F C_i / B_i``). On uniform particles both forms are
+  the same to round-off;
 - ``sph-wb``: the well-balanced conservative scheme of the seed, on ``V = (H, Hu)`` with the water
   fraction ``X = h / H`` and the source (averages: ``Htilde_i = H_i``, ``Xtilde_i = X_i``,
   ``H_ij, X_ij`` upwinded by the sign of ``(Hu)_ij``)
@@ -37,10 +48,41 @@ and the consistent flux gives ``(Hu^2 + g H^2/2)_ij = g H^2 / 2``, ``H_ij = H``.
     q_i' = g H^2 [ -(B + C) + (B + C) - A - 2 Xbar_i C + 2 Xbar_i (B + C) + 2 Xbar_i (1 - X_i) C ]
          = g H^2 [ -A + 2 Xbar_i (B + (1 - X_i) C) ],
 
-which vanishes for every ``Z`` and any particle set iff ``Xbar_i = A / (2 (B + (1 - X_i) C))``.
-It is consistent with ``X``: ``A ~ d_x X^2 / 2``, ``B ~ d_x X / 2``, ``C ~ 0``. Where the denominator
-is zero (then ``A = B = C = 0`` on a symmetric support) ``Xbar_i = X_i``. ``renormalise`` divides
-both momentum terms by ``B_i``, which keeps that balance.
+which vanishes when ``Xbar_i = A / (2 (B + (1 - X_i) C))``. On uniform particles ``C = 0`` and this
+is ``A / (2 B)``: the lake is at rest to round-off for every bed, and ``Xbar_i`` is consistent
+with ``X`` (``A ~ X d_x X``, ``B ~ d_x X / 2`` up to the factor ``B_i``). On irregular particles
+the formula still balances wherever its denominator is not zero (a bed rough at every particle,
+``tests/test_sph.py``), but a lake needs it everywhere and the seed's theorem needs ``C_i = 0``:
+where the bed is flat inside a support, ``X_ij = X_i = 1``,
+so ``A = C`` and ``B = 0`` and the update is ``g H^2 (-C)`` whatever ``Xbar_i``; and where the bed
+is gentle the denominator ``2 (B + (1 - X_i) C)`` is small while ``A ~ C`` is not, so ``Xbar_i`` is
+far from ``X_i`` (measured: max ``|Xbar|`` 57 on a gentle slope at jitter 0.3, 1.5e7 on a 1e-6
+slope). Where the denominator is exactly zero the code takes ``Xbar_i = X_i``. The term
+``2 g H_i^2 Xbar_i (1 - X_i) C_i`` vanishes on uniform particles: only irregular particles show it,
+and without it the jittered scheme blows up within steps (``tests/mutants.py``). So ``sph-wb``
+claims well-balance for ``jitter = 0`` only; with jitter its ``well_balanced`` is false, and the
+lake at rest with 2 % jitter carries ``|q| ~ 0.5`` at n = 200. ``renormalise`` divides both
+momentum terms by ``B_i``: it keeps the balance where there is one (uniform particles), and
+repairs nothing on irregular ones.
+
+What a renormalised ``sph-wb`` must be to be both (ours, not implemented yet). Take every pair
+sum in difference form, ``sum_j w_j (v_ij - v_i) W'_ij`` with ``v_i`` the pair value at ``j = i``
+(``X_i``, ``H_i``), then divide by ``B_i``. At rest the flux term is
+``-g H^2 sum_j w_j (X_ij - X_i) W'_ij``, the second source term (a constant pair value) drops,
+and the first gives ``g H^2 sum_j w_j [(X_ij - 2 Xbar_i)(1 - X_ij) - (X_i - 2 Xbar_i)(1 - X_i)]
+W'_ij``, so
+
+    q_i' B_i / (g H^2) = -A' + 2 Xbar_i B',   A' = sum_j w_j (X_ij^2 - X_i^2) W'_ij,
+                                              B' = sum_j w_j (X_ij - X_i) W'_ij,
+
+with no ``C`` at all: ``Xbar_i = A' / (2 B')`` balances the lake on any particle set. Where ``X``
+is constant in the support (a flat bed) ``A' = B' = 0`` exactly and any ``Xbar_i`` balances
+(take ``X_i``). Writing ``A' = sum_j c_j (X_ij + X_i)`` with ``c_j = w_j (X_ij - X_i) W'_ij`` and
+``B' = sum_j c_j``: where ``X`` is monotone in the support the ``c_j`` share a sign and ``Xbar_i``
+is a weighted mean of ``(X_ij + X_i) / 2``, inside the range of ``X`` there: consistent. At an
+extremum of ``X`` (the crest) ``B'`` can vanish while ``A'`` does not, as for the seed's ``A / 2B``
+on uniform particles. Every sum is exact for constant states; the price is conservation (the
+``-v_i`` terms do not cancel between particles), as for ``sph-renormalised``.
 
 Stability bound (derivation). Write the update of a monotone flux in incremental form: the
 pair ``(i, j)`` contributes ``dt 2 w_j |W'_ij| c_ij (Phi_j - Phi_i)`` with ``0 <= c_ij <= s``, the
@@ -52,7 +94,11 @@ bound. Speeds are ``|u| + sqrt(g h)`` (naive) or ``|u| + sqrt(g H)`` (well-balan
 
 Defaults: the Wendland kernel with ``h_over_dx = 1``, for which ``B = 0.9375``: naive SPH then
 shows the seed's inconsistency (wave speeds 3 % slow, the dam-break error stops converging),
-renormalisation removes it, and the well-balanced scheme keeps the lake at rest whatever ``B``.
+renormalisation removes it, and the well-balanced scheme keeps the lake at rest on uniform
+particles whatever ``B``. On particles jittered by 30 % of dx (seed 1), the Stoker dam break at
+n = 100..800: naive L1(h) 1.72e-3 -> 1.51e-3 (stalled), the seed's renormalisation 5.72e-4 ->
+1.34e-4 (order 0.70) with a relative mass drift of 3-5e-4, the conservative form 1.58e-3 ->
+1.33e-3 (stalled) with a drift of 1-2e-3.
 """
 
 from __future__ import annotations
@@ -63,7 +109,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from solvers import compiled
-from solvers.fluxes import FLUXES, velocity
+from solvers.fluxes import FLUXES, physical_flux, velocity
 from solvers.kernels import SUPPORT, kernel
 
 GRAVITY = 9.81
@@ -85,6 +131,14 @@ class SPHParams:
 @dataclass(frozen=True)
 class SPHWellBalancedParams(SPHParams):
     renormalise: bool = False
+
+
+@dataclass(frozen=True)
+class SPHRenormalisedParams(SPHParams):
+    # "difference": the seed's operator B_i^-1 sum_j 2 w_j (F_ij - F_i) W'_ij, exact for constant
+    # states on any particle set, not conservative; "conservative": B_i^-1 sum_j 2 w_j F_ij W'_ij,
+    # conservative on uniform particles only and not exact for constants where C_i != 0
+    form: str = field(default="difference", metadata={"choices": ("difference", "conservative")})
 
 
 def jittered_layout(x_min, x_max, n, jitter, seed):
@@ -210,6 +264,22 @@ class RenormalisedOperator(NaiveOperator):
     def __init__(self, grid, params, g):
         super().__init__(grid, params, g)
         self.renormalise = True
+        self.form = params.form
+        self.variant = compiled.DIFFERENCE if self.form == "difference" else compiled.NAIVE
+
+    def rhs(self, h, q, z):
+        if self.form != "difference":
+            return super().rhs(h, q, z)
+        geo, inner, g = self.geometry, self.geometry.inner, self.g
+        u = velocity(h, q)
+        f_mass, f_mom = self.flux(h[geo.a], u[geo.a], h[geo.b], u[geo.b], g)
+        dz = geo.pair_sum(z[geo.b] - z[geo.a], symmetric=False)
+        # sum_j w_j (F_ij - F_i) W'_ij = sum_j w_j F_ij W'_ij - F_i C_i (the seed's difference form)
+        f1, f2 = physical_flux(h[inner], u[inner], g)
+        dh = -2.0 * (geo.pair_sum(f_mass) - f1 * geo.C)
+        dq = -2.0 * (geo.pair_sum(f_mom) - f2 * geo.C) - g * h[inner] * dz
+        scale = self._scale()
+        return dh * scale, dq * scale
 
 
 class WellBalancedOperator(_SPHOperator):
@@ -301,6 +371,7 @@ class SPHRenormalised(_SPHSolver):
 
     name = "sph-renormalised"
     well_balanced = False
+    Params = SPHRenormalisedParams
     operator = RenormalisedOperator
 
 

@@ -12,7 +12,7 @@ pytestmark = pytest.mark.skipif(not compiled.AVAILABLE, reason="numba is not ins
 SOLVERS = {
     "hydrostatic-upwind": [{}, {"flux": "rusanov", "shoreline": "wet-side"}, {"datum_offset": 0.01}],
     "sph-naive": [{}, {"kernel": "cubic-spline", "h_over_dx": 1.7, "flux": "rusanov"}],
-    "sph-renormalised": [{"jitter": 0.4, "h_over_dx": 1.3}],
+    "sph-renormalised": [{}, {"jitter": 0.4, "h_over_dx": 1.3}, {"jitter": 0.4, "form": "conservative"}],
     "sph-wb": [{}, {"jitter": 0.4, "h_over_dx": 1.3, "renormalise": True}],
     "muscl-hydrostatic": [{}, {"limiter": "van-leer", "flux": "rusanov"}],
 }

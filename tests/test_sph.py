@@ -188,3 +188,59 @@ def test_ghost_layers_cover_the_kernel_support():
         radius = 2 * params.h_over_dx * grid.dx
         inner = grid.x[grid.interior]
         assert grid.x[0] < inner[0] - radius and grid.x[-1] > inner[-1] + radius
+
+
+# --- the seed's renormalisation: the difference form ------------------------------------------
+def _uniform_flow_rates(name, params, seed):
+    solver = registry.make_solver(name, {"jitter": 0.3, "seed": seed, "backend": "numpy", **params})
+    grid, op = _bound(solver, 120, None, seed)
+    h = np.full(grid.x.size, 0.7)
+    q = np.full(grid.x.size, 0.9)  # a uniform flow over a flat bed: an exact steady solution
+    z = np.zeros_like(h)
+    dh, dq = op.rhs(h, q, z)
+    flux_scale = (0.9 + 0.9**2 / 0.7 + 0.5 * G * 0.7**2) / grid.dx  # |F| / dx, the size of one pair's term
+    return dh / flux_scale, dq / flux_scale, op.geometry
+
+
+@pytest.mark.parametrize("kernel", ["wendland", "cubic-spline"])
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_the_seeds_renormalisation_keeps_a_uniform_flow_on_jittered_particles(kernel, seed):
+    # F_ij = F_i = F_j for a constant state (a consistent flux), so every term of
+    # sum_j w_j (F_ij - F_i) W'_ij vanishes on any particle set: exact, not only to first order
+    dh, dq, geometry = _uniform_flow_rates("sph-renormalised", {"kernel": kernel}, seed)
+    assert np.max(np.abs(geometry.C)) * geometry.B.size > 0  # C_i != 0 here: the test is not empty
+    assert np.max(np.abs(dh)) <= 1e-12 and np.max(np.abs(dq)) <= 1e-12
+
+
+@pytest.mark.parametrize("name, params", [("sph-naive", {}), ("sph-renormalised", {"form": "conservative"})])
+@pytest.mark.parametrize("kernel", ["wendland", "cubic-spline"])
+def test_the_conservative_sums_move_a_uniform_flow_on_jittered_particles(name, params, kernel):
+    # sum_j 2 w_j F_ij W'_ij = 2 F C_i for a constant state: the zeroth-order error C_i != 0
+    dh, dq, geometry = _uniform_flow_rates(name, {"kernel": kernel, **params}, 1)
+    scale = 1.0 / geometry.B if name == "sph-renormalised" else 1.0
+    expected = -2.0 * 0.9 * geometry.C * scale / ((0.9 + 0.9**2 / 0.7 + 0.5 * G * 0.7**2) / (25.0 / 120))
+    assert np.allclose(dh, expected, rtol=1e-10, atol=1e-14)
+    assert np.max(np.abs(dh)) > 1e-2  # a 30 % jitter makes C_i dx of order 0.1
+
+
+def test_the_difference_form_is_the_conservative_one_on_uniform_particles():
+    case = cases.get_case("dam-break-wet")
+    seed = run_case(registry.make_solver("sph-renormalised"), case, 200)
+    old = run_case(registry.make_solver("sph-renormalised", {"form": "conservative"}), case, 200)
+    # C_i = 0 up to round-off on uniform particles: the forms agree to round-off
+    assert seed.steps == old.steps and np.max(np.abs(seed.h - old.h)) <= 1e-14
+
+
+def test_the_difference_form_converges_on_jittered_particles_where_naive_sph_stalls():
+    resolutions = (100, 200, 400, 800)
+    errors = {}
+    for name in ("sph-naive", "sph-renormalised"):
+        errors[name] = [run_case(registry.make_solver(name, {"jitter": 0.3, "seed": 1}), "dam-break-wet", n).errors()["h"]["L1"]
+                        for n in resolutions]
+    renorm, naive = np.array(errors["sph-renormalised"]), np.array(errors["sph-naive"])
+    # measured (seed 1): renormalised 5.72e-4, 3.23e-4, 1.92e-4, 1.34e-4 (orders 0.82, 0.75, 0.52);
+    # naive 1.72e-3, 1.53e-3, 1.55e-3, 1.51e-3 (stalled at the C_i error)
+    assert np.all(renorm[1:] < renorm[:-1]), renorm
+    assert np.log(renorm[0] / renorm[-1]) / np.log(8) > 0.6  # ~first order over the whole range (0.70)
+    assert np.log(naive[0] / naive[-1]) / np.log(8) < 0.1  # naive SPH does not converge (0.03)
+    assert renorm[-1] < 0.2 * naive[-1], (renorm, naive)
