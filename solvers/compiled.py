@@ -371,8 +371,20 @@ def _reconstruct(values, code, right, left):
 
 
 @njit(cache=True)
+def _reconstruct_spaced(values, code, spacing, right, left):
+    """``_reconstruct`` with slopes per unit length on a non-uniform mesh, as
+    ``solvers.muscl_hydrostatic.reconstruct`` with ``spacing``."""
+    for r in range(values.size - 2):
+        k = r + 1
+        left_gap, right_gap = spacing[k - 1], spacing[k]
+        slope = _limit(code, (values[k] - values[k - 1]) / left_gap, (values[k + 1] - values[k]) / right_gap)
+        right[r] = values[k] + 0.5 * slope * right_gap
+        left[r] = values[k] - 0.5 * slope * left_gap
+
+
+@njit(cache=True)
 def muscl_kernel(h, q, z, dh, dq, args):
-    w, g, flux_code, limiter = args
+    w, g, flux_code, limiter, spacing, uniform = args
     n_all = h.size
     u = np.empty(n_all)
     eta = np.empty(n_all)
@@ -387,9 +399,14 @@ def muscl_kernel(h, q, z, dh, dq, args):
     h_right, h_left = np.empty(m), np.empty(m)
     eta_right, eta_left = np.empty(m), np.empty(m)
     u_right, u_left = np.empty(m), np.empty(m)
-    _reconstruct(h, limiter, h_right, h_left)
-    _reconstruct(eta, limiter, eta_right, eta_left)
-    _reconstruct(u, limiter, u_right, u_left)
+    if uniform:
+        _reconstruct(h, limiter, h_right, h_left)
+        _reconstruct(eta, limiter, eta_right, eta_left)
+        _reconstruct(u, limiter, u_right, u_left)
+    else:
+        _reconstruct_spaced(h, limiter, spacing, h_right, h_left)
+        _reconstruct_spaced(eta, limiter, spacing, eta_right, eta_left)
+        _reconstruct_spaced(u, limiter, spacing, u_right, u_left)
     n_face = m - 1
     f_mass, minus, plus = np.empty(n_face), np.empty(n_face), np.empty(n_face)
     speed_m, speed_p = np.empty(n_face), np.empty(n_face)

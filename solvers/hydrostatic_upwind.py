@@ -30,6 +30,12 @@ points into the wet cell, the upwind side is dry (``X = 0``) and the source term
 dry cell's ``H = Z``, which does not balance the pressure: (F1)–(F2) as written move the lake at
 rest there. ``shoreline = "wet-side"`` takes ``H_{i+1/2}`` of the wet side at such an interface
 (the dry bank then acts as a wall, ``-(g/2) H_i^2``); every other interface is unchanged.
+
+Non-uniform cells (``jitter > 0``): the cells are the Voronoi cells of jittered points
+(``solvers.layout``), ``dx`` above becomes each cell's width ``w_i``, and the point value is the
+cell's value. The update stays conservative (fluxes cancel between neighbours) and the lake at
+rest is kept (the balance is face by face); the exact solution is compared at the points,
+which are not the cells' centroids: a first-order difference, of the scheme's own order.
 """
 
 from __future__ import annotations
@@ -40,6 +46,7 @@ import numpy as np
 
 from solvers import compiled
 from solvers.fluxes import FLUXES, velocity
+from solvers.layout import JITTER_FIELD, SEED_FIELD, jittered_layout
 
 GRAVITY = 9.81
 
@@ -49,6 +56,9 @@ class HydrostaticUpwindParams:
     flux: str = field(default="hll", metadata={"choices": ("hll", "rusanov")})
     datum_offset: float = field(default=0.0, metadata={"minimum": 0.0})
     shoreline: str = field(default="as-written", metadata={"choices": ("as-written", "wet-side")})
+    # the Voronoi cells of jittered points as a non-uniform mesh (solvers.layout), 0: uniform
+    jitter: float = field(default=0.0, metadata=JITTER_FIELD)
+    seed: int = field(default=0, metadata=SEED_FIELD)
     backend: str = field(default=compiled.DEFAULT_BACKEND, metadata=compiled.BACKEND_FIELD)
 
 
@@ -118,6 +128,12 @@ class HydrostaticUpwind:
 
     def __init__(self, params=None):
         self.params = params or HydrostaticUpwindParams()
+
+    def layout(self, x_min, x_max, n):
+        """Uniform cells (None: the harness's own) or the Voronoi cells of jittered points."""
+        if self.params.jitter == 0:
+            return None
+        return jittered_layout(x_min, x_max, n, self.params.jitter, self.params.seed)
 
     def bind(self, grid, g=GRAVITY):
         return HydrostaticUpwindOperator(grid, self.params, g)

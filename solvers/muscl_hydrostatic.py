@@ -19,6 +19,15 @@ At rest (``eta`` constant, ``u = 0``) the two reconstructed sides see the same `
 source ``-g/2 (h_{i-1/2+}^2 - h_{i+1/2-}^2)`` cancels the flux difference: the lake at rest is
 kept, wet or dry. Forward in time with SSP-RK2 (``integrator``, which the runner uses unless told
 otherwise); ``max_dt = dx / max(|u| + sqrt(g h))`` over cells and reconstructed states.
+
+Non-uniform cells (``jitter > 0``: the Voronoi cells of jittered points, ``solvers.layout``, whose
+faces are the midpoints between points): the slope is per unit length,
+``sigma_i = limiter((v_i - v_{i-1}) / (x_i - x_{i-1}), (v_{i+1} - v_i) / (x_{i+1} - x_i))``, and the
+face values ``v_i + sigma_i (x_{i+1} - x_i) / 2``, ``v_i - sigma_i (x_i - x_{i-1}) / 2`` (both
+limiters are homogeneous of degree one, so on a uniform mesh this is the formula above; the
+uniform mesh keeps its own arithmetic). The balance at rest is face by face, so it holds on any
+mesh; ``dx`` becomes each cell's width. Second order needs the slope at the cell's centroid,
+which the point is not (the exact solution is compared at the points): measured orders below.
 """
 
 from __future__ import annotations
@@ -29,6 +38,7 @@ import numpy as np
 
 from solvers import compiled
 from solvers.fluxes import FLUXES, velocity
+from solvers.layout import JITTER_FIELD, SEED_FIELD, jittered_layout
 
 GRAVITY = 9.81
 
@@ -37,6 +47,8 @@ GRAVITY = 9.81
 class MUSCLParams:
     limiter: str = field(default="minmod", metadata={"choices": ("minmod", "van-leer")})
     flux: str = field(default="hll", metadata={"choices": ("hll", "rusanov")})
+    jitter: float = field(default=0.0, metadata=JITTER_FIELD)
+    seed: int = field(default=0, metadata=SEED_FIELD)
     backend: str = field(default=compiled.DEFAULT_BACKEND, metadata=compiled.BACKEND_FIELD)
 
 
@@ -54,10 +66,15 @@ def van_leer(a, b):
 LIMITERS = {"minmod": minmod, "van-leer": van_leer}
 
 
-def reconstruct(values, limiter):
-    """Right and left interface values of cells 1 .. N-2 from limited slopes."""
-    slope = limiter(values[1:-1] - values[:-2], values[2:] - values[1:-1])
-    return values[1:-1] + 0.5 * slope, values[1:-1] - 0.5 * slope
+def reconstruct(values, limiter, spacing=None):
+    """Right and left interface values of cells 1 .. N-2 from limited slopes; ``spacing``
+    (``x[1:] - x[:-1]``, None on a uniform mesh) for slopes per unit length."""
+    if spacing is None:
+        slope = limiter(values[1:-1] - values[:-2], values[2:] - values[1:-1])
+        return values[1:-1] + 0.5 * slope, values[1:-1] - 0.5 * slope
+    left_gap, right_gap = spacing[:-1], spacing[1:]
+    slope = limiter((values[1:-1] - values[:-2]) / left_gap, (values[2:] - values[1:-1]) / right_gap)
+    return values[1:-1] + 0.5 * slope * right_gap, values[1:-1] - 0.5 * slope * left_gap
 
 
 class MUSCLOperator:
@@ -67,15 +84,16 @@ class MUSCLOperator:
         self.flux = FLUXES[params.flux]
         self.limiter = LIMITERS[params.limiter]
         self.w = grid.w[grid.interior]
+        self.spacing = np.diff(grid.x) if params.jitter > 0 else None
 
     def _faces(self, h, q, z):
         g = self.g
         u = velocity(h, q)
         eta = h + z
         # reconstructed values of cells 1 .. N-2 (the two ghost layers feed the outer slopes)
-        h_right, h_left = reconstruct(h, self.limiter)
-        eta_right, eta_left = reconstruct(eta, self.limiter)
-        u_right, u_left = reconstruct(u, self.limiter)
+        h_right, h_left = reconstruct(h, self.limiter, self.spacing)
+        eta_right, eta_left = reconstruct(eta, self.limiter, self.spacing)
+        u_right, u_left = reconstruct(u, self.limiter, self.spacing)
         z_right, z_left = eta_right - h_right, eta_left - h_left
         # face k joins reconstructed cell k (its right side) and cell k + 1 (its left side)
         hm, hp = h_right[:-1], h_left[1:]
@@ -109,8 +127,10 @@ class MUSCLOperator:
     def compiled(self):
         if self.params.backend != "numba":
             return None
+        uniform = self.spacing is None
+        spacing = np.ones(0) if uniform else self.spacing
         args = (self.w, float(self.g), compiled.FLUX_CODES[self.params.flux],
-                compiled.LIMITER_CODES[self.params.limiter])
+                compiled.LIMITER_CODES[self.params.limiter], spacing, uniform)
         return compiled.muscl_kernel, args
 
 
@@ -126,6 +146,12 @@ class MUSCLHydrostatic:
 
     def __init__(self, params=None):
         self.params = params or MUSCLParams()
+
+    def layout(self, x_min, x_max, n):
+        """Uniform cells (None: the harness's own) or the Voronoi cells of jittered points."""
+        if self.params.jitter == 0:
+            return None
+        return jittered_layout(x_min, x_max, n, self.params.jitter, self.params.seed)
 
     def bind(self, grid, g=GRAVITY):
         return MUSCLOperator(grid, self.params, g)

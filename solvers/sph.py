@@ -93,7 +93,7 @@ combination when ``dt s sum_j w_j |W'_ij| <= 1``, so ``max_dt = 1 / (s max_i sum
 bound. Speeds are ``|u| + sqrt(g h)`` (naive) or ``|u| + sqrt(g H)`` (well-balanced, fluxes on V).
 
 Defaults: the Wendland kernel with ``h_over_dx = 1``, for which ``B = 0.9375``: naive SPH then
-shows the seed's inconsistency (wave speeds 3 % slow, the dam-break error stops converging),
+shows the seed's inconsistency (wave speeds 6 % slow, the dam-break error stops converging),
 renormalisation removes it, and the well-balanced scheme keeps the lake at rest on uniform
 particles whatever ``B``. On particles jittered by 30 % of dx (seed 1), the Stoker dam break at
 n = 100..800: naive L1(h) 1.72e-3 -> 1.51e-3 (stalled), the seed's renormalisation 5.72e-4 ->
@@ -111,6 +111,7 @@ import numpy as np
 from solvers import compiled
 from solvers.fluxes import FLUXES, physical_flux, velocity
 from solvers.kernels import SUPPORT, kernel
+from solvers.layout import JITTER_FIELD, SEED_FIELD, jittered_layout
 
 GRAVITY = 9.81
 _KERNEL = {"choices": ("wendland", "cubic-spline")}
@@ -123,8 +124,8 @@ class SPHParams:
     kernel: str = field(default="wendland", metadata=_KERNEL)
     h_over_dx: float = field(default=1.0, metadata={"exclusive_minimum": 0.5, "maximum": 4.0})
     flux: str = field(default="hll", metadata=_FLUX)
-    jitter: float = field(default=0.0, metadata={"minimum": 0.0, "maximum": 0.8})
-    seed: int = field(default=0, metadata={"minimum": 0})
+    jitter: float = field(default=0.0, metadata=JITTER_FIELD)
+    seed: int = field(default=0, metadata=SEED_FIELD)
     backend: str = field(default=compiled.DEFAULT_BACKEND, metadata=compiled.BACKEND_FIELD)
 
 
@@ -139,17 +140,6 @@ class SPHRenormalisedParams(SPHParams):
     # states on any particle set, not conservative; "conservative": B_i^-1 sum_j 2 w_j F_ij W'_ij,
     # conservative on uniform particles only and not exact for constants where C_i != 0
     form: str = field(default="difference", metadata={"choices": ("difference", "conservative")})
-
-
-def jittered_layout(x_min, x_max, n, jitter, seed):
-    """Cell centres moved by up to ``jitter * dx / 2``, with Voronoi volumes."""
-    dx = (x_max - x_min) / n
-    x = x_min + (np.arange(n) + 0.5) * dx
-    if jitter > 0:
-        x = x + jitter * dx * (np.random.default_rng(seed).random(n) - 0.5)
-    mid = 0.5 * (x[1:] + x[:-1])
-    edges = np.concatenate([[x_min], mid, [x_max]])
-    return x, np.diff(edges)
 
 
 class PairGeometry:

@@ -11,7 +11,8 @@ A solver plugin is a class (named by an entry point of the group ``swbench.solve
 - ``bind(grid, g) -> operator`` where the operator has ``max_dt(h, q, z)`` (its stability bound,
   which the runner scales by the CFL number) and ``rhs(h, q, z) -> (dh/dt, dq/dt)`` on arrays that
   carry the ghost layers, returning interior values only;
-- optionally ``layout(x_min, x_max, n) -> (x, w)``, its own interior points and volumes;
+- optionally ``layout(x_min, x_max, n) -> (x, w)``, its own interior points and volumes (or
+  None for the default uniform cell centres);
   a class attribute ``integrator`` (``"euler"`` or ``"ssp-rk2"``) the runner uses unless told
   otherwise; an operator method ``compiled() -> (kernel, args)`` with a numba kernel
   ``kernel(h, q, z, dh, dq, args) -> max_dt`` for the compiled time loop (the loop calls it as

@@ -101,10 +101,9 @@ class RunResult:
 
 def _discretise(case, solver, n):
     x_min, x_max = case.domain
-    if hasattr(solver, "layout"):
-        x, w = solver.layout(x_min, x_max, n)
-    else:
-        x, w = uniform_points(x_min, x_max, n)
+    layout = getattr(solver, "layout", None)
+    points = layout(x_min, x_max, n) if layout is not None else None
+    x, w = points if points is not None else uniform_points(x_min, x_max, n)
     return with_ghosts(np.asarray(x, float), np.asarray(w, float), int(solver.ghost_layers), x_min, x_max)
 
 

@@ -183,7 +183,10 @@ def _paper_caption(ds, n):
     return (
         f"Discharge errors after the steady state (or 600 s) at n = {n}{missing}. L2 is the "
         f"seed's unweighted norm sqrt(sum_i e_i^2), Linf = max_i |e_i|, in m^2/s. 'seed': "
-        f"published in \"{source['title']}\" ({source['kind']}); ratio = ours / seed."
+        f"published in \"{source['title']}\" ({source['kind']}); ratio = ours / seed. The seed states "
+        f"neither the resolution nor the norm's weighting: n = {source['n']} and the unweighted norm were "
+        f"inferred by fitting a first-order well-balanced FV run to its values. The seed's SPH column is "
+        f"sph-wb with its defaults; sph-wb-renormalised (its consistent variant) has no published column."
     )
 
 

@@ -10,11 +10,11 @@ from swbench import cases, registry, runner
 pytestmark = pytest.mark.skipif(not compiled.AVAILABLE, reason="numba is not installed")
 
 SOLVERS = {
-    "hydrostatic-upwind": [{}, {"flux": "rusanov", "shoreline": "wet-side"}, {"datum_offset": 0.01}],
+    "hydrostatic-upwind": [{}, {"flux": "rusanov", "shoreline": "wet-side"}, {"datum_offset": 0.01}, {"jitter": 0.3}],
     "sph-naive": [{}, {"kernel": "cubic-spline", "h_over_dx": 1.7, "flux": "rusanov"}],
     "sph-renormalised": [{}, {"jitter": 0.4, "h_over_dx": 1.3}, {"jitter": 0.4, "form": "conservative"}],
     "sph-wb": [{}, {"jitter": 0.4, "h_over_dx": 1.3, "renormalise": True}],
-    "muscl-hydrostatic": [{}, {"limiter": "van-leer", "flux": "rusanov"}],
+    "muscl-hydrostatic": [{}, {"limiter": "van-leer", "flux": "rusanov"}, {"jitter": 0.3}, {"jitter": 0.3, "limiter": "van-leer"}],
 }
 CASES = list(cases.CATALOGUE)
 
