@@ -142,12 +142,47 @@ def work_precision(results, variable="h", norm="L1"):
     return fig
 
 
+def particle_dam_break(results, profiles):
+    """The seed's figure on irregular particles: naive and renormalised SPH beside the exact
+    Stoker solution, on the most jittered particles of a particle study."""
+    from swbench.tables import jitter_of, solver_parameters
+
+    if "dam-break-wet" not in profiles.case.values:
+        return None
+    jitters, params = jitter_of(results), solver_parameters(results)
+    top = max(jitters.values(), default=0.0)
+    chosen = [label for label in results.solver.values if jitters.get(str(label)) == top and top > 0
+              and params[str(label)]["name"] in ("sph-naive", "sph-renormalised")
+              and params[str(label)].get("form", "difference") == "difference"]
+    if not chosen:
+        return None
+    n = _n_for(profiles)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    exact = _profile(profiles, chosen[0], "dam-break-wet", n)
+    for ax, window in zip(axes, (None, (6.0, 7.5))):
+        ax.plot(exact["x"], exact["h_exact"], "k-", lw=2.5, label="exact (Stoker)")
+        for label, style in zip(chosen, ("C3o-", "C0s-")):
+            p = _profile(profiles, label, "dam-break-wet", n)
+            ax.plot(p["x"], p["h"], style, ms=2.5, lw=1.0, label=_label(results, label, "dam-break-wet", n))
+        if window:
+            ax.set_xlim(*window)
+            ax.set_title("the shock and the middle state")
+        else:
+            ax.set_title(f"dam-break-wet, n = {n}, particles jittered by {top:g} dx")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("h (m)")
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
 FIGURES = {
     "bump-profiles.png": lambda r, p: bump_profiles(r, p),
     "lake-at-rest-velocity.png": lambda r, p: lake_at_rest_velocity(r, p),
     "dam-break.png": lambda r, p: dam_break(r, p),
     "convergence.png": lambda r, p: convergence(r),
     "work-precision.png": lambda r, p: work_precision(r),
+    "particle-dam-break.png": lambda r, p: particle_dam_break(r, p),
 }
 
 

@@ -20,6 +20,8 @@ def write_tables(ds, out_dir):
         "paper-table.md": tables.paper_markdown(ds),
         "paper-table.tex": tables.paper_latex(ds),
     }
+    if len(set(tables.jitter_of(ds).values())) > 1:  # a particle study: uniform and jittered points
+        texts["particles.md"] = tables.particle_markdown(ds)
     return [results.write_text(out_dir / name, text) for name, text in texts.items()]
 
 

@@ -197,3 +197,72 @@ def paper_markdown(ds, n=PAPER_N):
 
 def paper_latex(ds, n=PAPER_N):
     return latex(paper_frame(ds, n), _paper_caption(ds, n).replace("_", r"\_").replace("^2", "$^2$"))
+
+
+# --- the particle study ---------------------------------------------------------------------------
+def solver_parameters(ds):
+    """label -> {"name": registry name, parameter: value, ...} as the results file recorded them."""
+    import json
+
+    return json.loads(ds.attrs.get("solver_parameters", "{}"))
+
+
+def jitter_of(ds):
+    """label -> the jitter its solver ran with (0 when the solver has no such parameter)."""
+    return {label: float(p.get("jitter", 0.0)) for label, p in solver_parameters(ds).items()}
+
+
+def _order(ds, label, case, variable):
+    n = ds.n.values
+    first, last = ds.error.sel(solver=label, case=case, variable=variable, norm="L1").values[[0, -1]]
+    if not (first > 0 and last > 0):
+        return float("nan")
+    return float(np.log(first / last) / np.log(n[-1] / n[0]))
+
+
+def particle_frame(ds):
+    """Per scheme and jitter: keeps the lake at rest? converges? conserves mass? (finest n)."""
+    jitters = jitter_of(ds)
+    n_last = int(ds.n.values[-1])
+    rows = []
+    for label in ds.solver.values:
+        label = str(label)
+        scheme = label.rsplit("-j", 1)[0] if "-j" in label else label
+        sel = ds.sel(solver=label, n=n_last)
+        row = {"scheme": scheme, "jitter": jitters.get(label, 0.0)}
+        if "lake-at-rest" in ds.case.values:
+            lake = sel.sel(case="lake-at-rest")
+            residual = float(lake.well_balance)
+            row["lake: max abs q"] = residual
+            row["lake at rest"] = "yes" if residual <= 1e-12 else "no"
+        for case, short in (("dam-break-wet", "Stoker"), ("bump-sf", "SF")):
+            if case in ds.case.values:
+                row[f"{short}: L1 h"] = float(sel.error.sel(case=case, variable="h", norm="L1"))
+                row[f"{short}: order"] = _order(ds, label, case, "h")
+        closed = [c for c in ds.case.values if "closed_domain" in ds and bool(ds.closed_domain.sel(case=c))]
+        drifts = ds.mass_drift.sel(solver=label, case=closed).values if closed else np.array([np.nan])
+        row["mass drift (max)"] = float(np.nanmax(drifts)) if np.any(np.isfinite(drifts)) else float("nan")
+        statuses = [str(s) for s in ds.status.sel(solver=label).values.ravel()]
+        bad = {s: statuses.count(s) for s in sorted(set(statuses)) if s != "ok"}
+        row["not ok"] = ", ".join(f"{k} {v}" for k, v in bad.items()) or "–"
+        rows.append(row)
+    frame = pd.DataFrame(rows)
+    return frame.sort_values(["scheme", "jitter"], kind="stable")
+
+
+def particle_markdown(ds):
+    n = ds.n.values
+    lines = [
+        "# The particle study",
+        "",
+        f"Each scheme on uniform and jittered points (jitter = the largest displacement over dx/2; "
+        f"fixed seed), the FV schemes on the Voronoi cells of the same points. Errors and the lake's "
+        f"residual at n = {int(n[-1])}; order = log(E_{int(n[0])} / E_{int(n[-1])}) / "
+        f"log({int(n[-1])} / {int(n[0])}) of L1(h) (Stoker: wet dam break; SF: subcritical bump "
+        "flow); lake at rest = max|q| at t = 100 s below 1e-12 (round-off); mass drift: the "
+        "largest relative change of the water volume on the closed cases; not ok: run statuses "
+        "other than ok, over all resolutions and cases.",
+        "",
+        markdown(particle_frame(ds)),
+    ]
+    return "\n".join(lines) + "\n"

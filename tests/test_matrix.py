@@ -179,3 +179,31 @@ def test_report_reproduces_the_committed_tables(tmp_path):
     for path in written:
         if path.suffix in (".md", ".tex"):
             assert path.read_text() == (committed / path.name).read_text(), path.name
+
+
+def test_the_particle_study_report_is_regenerated_from_its_committed_results(tmp_path):
+    committed = ROOT / "reports" / "particles"
+    written = report.report_from_file(committed / "results.nc", tmp_path)
+    names = {path.name for path in written}
+    assert "particles.md" in names and "particle-dam-break.png" in names
+    for path in written:
+        if path.suffix in (".md", ".tex"):
+            assert path.read_text() == (committed / path.name).read_text(), path.name
+    # the spec that made it is the shipped one
+    with xr.open_dataset(committed / "results.nc") as ds:
+        assert ds.attrs["matrix_spec"] == matrix.spec_path("particles").read_text()
+
+
+def test_the_particle_table_says_who_keeps_the_lake_converges_and_conserves():
+    with xr.open_dataset(ROOT / "reports" / "particles" / "results.nc") as ds:
+        frame = tables.particle_frame(ds.load()).set_index(["scheme", "jitter"])
+    # FV on the Voronoi cells keeps every property at every jitter
+    for jitter in (0.0, 0.1, 0.3):
+        row = frame.loc[("hydrostatic-upwind", jitter)]
+        assert row["lake at rest"] == "yes" and row["Stoker: order"] > 0.75 and row["mass drift (max)"] < 1e-13
+    # the seed's well-balanced scheme keeps the lake on uniform particles only (C_i = 0 there)
+    assert frame.loc[("sph-wb", 0.0), "lake at rest"] == "yes"
+    assert frame.loc[("sph-wb", 0.1), "lake at rest"] == "no" and frame.loc[("sph-wb", 0.3), "lake at rest"] == "no"
+    # the seed's renormalisation converges on jittered particles where naive SPH stalls
+    assert frame.loc[("sph-renormalised", 0.3), "Stoker: order"] > 0.6
+    assert frame.loc[("sph-naive", 0.3), "Stoker: order"] < 0.2
