@@ -151,7 +151,7 @@ def test_a_jittered_steady_run_is_unconverged_and_the_shipped_rule_fails_on_it(t
     start = shipped.index('[[rule]]\nname = "first-order-schemes-converge-on-steady-flows"')
     rules = tmp_path / "rules.toml"
     rules.write_text(shipped[start:shipped.index("[[rule]]", start + 1)].replace(
-        'solver = ["hydrostatic-upwind", "hydrostatic-upwind-wet-side", "sph-naive", "sph-renormalised", "sph-wb"]',
+        'solver = ["hydrostatic-upwind", "hydrostatic-upwind-wet-side", "sph-naive", "sph-renormalised", "sph-wb", "sph-wb-renormalised"]',
         'solver = "sph-wb"'))
     gate = swbench("gate", str(tmp_path / "out" / "results.nc"), "--rules", str(rules))
     assert gate.returncode == 1 and "first-order-schemes-converge-on-steady-flows" in gate.stderr
