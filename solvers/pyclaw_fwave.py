@@ -22,10 +22,23 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+
+class _NoLogFile(logging.NullHandler):
+    def __init__(self, *args, **kwargs):
+        super().__init__()
+
+
+# PyClaw's package configures logging at import with a FileHandler opening pyclaw.log in the
+# working directory (clawpack/pyclaw/log.config); swbench writes nothing outside the folder it
+# is given, so the file handler is a null one while clawpack imports.
+_file_handler = logging.FileHandler
+logging.FileHandler = _NoLogFile
 try:
     from clawpack import pyclaw, riemann
 except ImportError as exc:  # the registry lists the plugin as unavailable with this message
     raise ImportError(f"clawpack is not installed ({exc}); pip install 'swbench[pyclaw]' (needs gfortran)") from None
+finally:
+    logging.FileHandler = _file_handler
 
 GRAVITY = 9.81
 LIMITERS = {"van-leer": pyclaw.limiters.tvd.vanleer, "mc": pyclaw.limiters.tvd.MC,

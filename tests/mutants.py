@@ -55,10 +55,7 @@ def _correction_dropped(mp):
 
 # --- sph-naive and sph-renormalised --------------------------------------------------------
 def _renormalisation_removed(mp):
-    def init(self, grid, params, g):
-        NaiveOperator.__init__(self, grid, params, g)
-
-    mp.setattr(RenormalisedOperator, "__init__", init)
+    mp.setattr(RenormalisedOperator, "_scale", lambda self: 1.0)  # the division by B_i forgotten
 
 
 def _naive_rhs(bed_sign, pair_factor):

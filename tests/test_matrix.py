@@ -48,6 +48,9 @@ def test_quick_matrix_writes_every_output(quick):
     for name in ("results.nc", "profiles.nc", "summary.md", "convergence.md", "paper-table.md", "paper-table.tex"):
         assert (quick / name).is_file(), name
     for name in matrix_figures():
+        if name == "particle-dam-break.png":  # drawn for a particle study only
+            assert not (quick / "figures" / name).exists()
+            continue
         assert (quick / "figures" / name).stat().st_size > 10_000
     assert not list(quick.glob(".*.tmp"))
 
