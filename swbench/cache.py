@@ -44,7 +44,7 @@ PROFILE_FIELDS = ("x", "h", "q", "z", "h_exact", "q_exact")
 #: swbench modules whose code changes a run's numbers (reporting, gating and the CLI do not)
 RUN_MODULES = ("__init__", "boundary", "cache", "cases", "errors", "grid", "matrix", "metrics", "params",
                "registry", "runner", "status", "stepping")
-_FORMAT = 2  # bump when the entry layout changes
+_FORMAT = 3  # bump when the entry layout changes
 
 
 @functools.lru_cache(maxsize=None)
@@ -156,7 +156,7 @@ def run_key(run_spec, settings):
 
 # --- entries --------------------------------------------------------------------------------
 _NUMBER_FIELDS = ("steps", "wall_time", "t_final", "steady_residual", "mass_drift", "well_balance",
-                  "error_unweighted_h", "error_unweighted_q")
+                  "shoreline_error", "error_unweighted_h", "error_unweighted_q")
 _TEXT_FIELDS = ("label", "case", "status", "message", "stop_reason")
 
 

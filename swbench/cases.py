@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from reference import bump, dambreak
+from reference import bump, dambreak, thacker
 from swbench import GRAVITY, params
 from swbench.boundary import InflowDischarge, OutletHeight, Wall
 from swbench.errors import InputError
@@ -46,6 +46,14 @@ class Case:
     def closed(self):
         """True when no mass crosses the boundaries (both are walls)."""
         return self.left.closed and self.right.closed
+
+    @property
+    def duration(self):
+        """The simulated time a run covers (``t_end``; a case may derive it from its data)."""
+        return self.t_end
+
+    #: the case's moving shorelines: ``shorelines(t) -> (x_left, x_right)``, or None
+    shorelines = None
 
     @property
     def depth_scale(self):
@@ -166,6 +174,50 @@ class DamBreak(Case):
         return dambreak.stoker(x, t, self.h_left, self.h_right, self.x_dam, self.g)
 
 
+@dataclass(frozen=True, kw_only=True)
+class Thacker(Case):
+    """Thacker's planar surface oscillating in a parabolic bowl without friction (SWASHES 4.2.1),
+    between walls the water never reaches; moving shorelines at both ends of the lake."""
+
+    length: float = field(default=thacker.LENGTH, metadata=_POSITIVE)
+    h0: float = field(default=thacker.DEPTH, metadata=_POSITIVE)
+    a: float = field(default=thacker.HALF_WIDTH, metadata=_POSITIVE)
+    amplitude: float = field(default=0.5 * thacker.HALF_WIDTH, metadata={"minimum": 0.0})
+    periods: float = field(default=5.0, metadata=_POSITIVE)  # SWASHES' end time: 5 periods
+    t_end: float = field(default=0.0, metadata={"minimum": 0.0})  # 0: ``periods`` periods
+
+    left = right = Wall()
+
+    def __post_init__(self):
+        if self.amplitude + self.a > 0.5 * self.length:
+            raise InputError(f"amplitude={self.amplitude!r} plus a={self.a!r} must not exceed length/2="
+                             f"{0.5 * self.length!r}: the water would reach the walls")
+
+    @property
+    def domain(self):
+        return (0.0, self.length)
+
+    @property
+    def period(self):
+        return thacker.period(self.h0, self.a, self.g)
+
+    @property
+    def duration(self):
+        return self.t_end if self.t_end > 0 else self.periods * self.period
+
+    def topography(self, x):
+        return thacker.topography(x, self.length, self.h0, self.a)
+
+    def initial(self, x):
+        return self.exact(x, 0.0)
+
+    def exact(self, x, t):
+        return thacker.thacker(x, t, self.length, self.h0, self.a, self.amplitude, self.g)
+
+    def shorelines(self, t):
+        return thacker.shorelines(t, self.length, self.h0, self.a, self.amplitude, self.g)
+
+
 CATALOGUE = {
     case.name: case
     for case in (
@@ -176,6 +228,7 @@ CATALOGUE = {
         BumpFlow(name="bump-sf", q_in=4.42, h_out=2.0),
         BumpFlow(name="bump-tf", q_in=1.53, h_out=0.66),
         BumpFlow(name="bump-tfs", q_in=0.18, h_out=0.33),
+        Thacker(name="thacker"),
     )
 }
 

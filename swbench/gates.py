@@ -47,9 +47,9 @@ from swbench.status import REUSABLE, STATUSES
 SELECTORS = ("solver", "family", "well_balanced", "case", "n", "variable", "norm")
 BOUNDS = ("max", "min", "max_ratio", "min_ratio", "min_order", "status", "max_growth")
 OTHER = ("name", "why", "quantity", "atol")
-QUANTITIES = ("error", "error_unweighted_l2", "well_balance", "mass_drift", "steady_residual")
+QUANTITIES = ("error", "error_unweighted_l2", "well_balance", "mass_drift", "steady_residual", "shoreline_error")
 #: per-run scalars (no variable or norm); NaN where the quantity does not apply to the case
-SCALARS = ("well_balance", "mass_drift", "steady_residual")
+SCALARS = ("well_balance", "mass_drift", "steady_residual", "shoreline_error")
 KNOWN_STATUSES = STATUSES + ("missing",)
 FAMILIES = ("fv", "sph")
 
@@ -242,7 +242,7 @@ def _values(ds, rule, picked):
     return out
 
 
-_APPLIES = {"mass_drift": "closed_domain", "well_balance": "at_rest"}
+_APPLIES = {"mass_drift": "closed_domain", "well_balance": "at_rest", "shoreline_error": "moving_shoreline"}
 
 
 def _flag(ds, quantity, case):

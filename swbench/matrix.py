@@ -236,6 +236,10 @@ def execute_run(run_spec):
         if case.closed else float("nan"),
         "well_balance": metrics.well_balance_residual(result.q)
         if case.at_rest else float("nan"),
+        # the wet region is h above 1e-3 of the case's depth scale
+        "shoreline_error": metrics.shoreline_error(result.x, result.h, *case.shorelines(result.t),
+                                                   1e-3 * case.depth_scale)
+        if case.shorelines is not None and result.status in ("ok", "unconverged") else float("nan"),
     }
     finite = np.all(np.isfinite(result.h)) and np.all(np.isfinite(result.q))
     for var, norms in result.errors().items():

@@ -5,6 +5,11 @@ norms of SWASHES (Delestre et al. 2013): ``L1 = sum w_i |e_i|``, ``L2 = sqrt(sum
 ``Linf = max |e_i|``. The seed's table uses the unweighted ``sqrt(sum e_i^2)``
 (``unweighted_l2``). The observed order between resolutions ``n_a < n_b`` is
 ``log(E_a / E_b) / log(n_b / n_a)`` (``log2(E_n / E_2n)`` for doubling).
+
+Shorelines (ours): where a lake ends on a bed that rises, ``h`` falls linearly to 0 (``h ~
+h'(x_s) (x - x_s)``), so the shoreline is extrapolated from the outermost wet point ``w`` (depth
+above ``threshold``) and its wet neighbour ``v`` inside: ``x_s = x_w - h_w (x_v - x_w) / (h_v -
+h_w)``, kept within one spacing of ``x_w`` (a flat or noisy edge extrapolates nowhere useful).
 """
 
 from __future__ import annotations
@@ -50,3 +55,26 @@ def relative_mass_drift(mass_initial, mass_final):
 def well_balance_residual(q):
     """Largest discharge left in a flow that should stay at rest."""
     return float(np.max(np.abs(q)))
+
+
+def shoreline_positions(x, h, threshold):
+    """(left, right) shorelines of the wet region ``h > threshold`` (NaN when nothing is wet)."""
+    x, h = np.asarray(x, dtype=float), np.asarray(h, dtype=float)
+    wet = np.flatnonzero(h > threshold)
+    if wet.size == 0:
+        return float("nan"), float("nan")
+
+    def edge(w, v):
+        x_w, h_w = x[w], h[w]
+        if v < 0 or v >= x.size or not h[v] > h_w:
+            return float(x_w)
+        step = x[v] - x_w
+        return float(x_w - np.clip(h_w / (h[v] - h_w), 0.0, 1.0) * step)
+
+    return edge(wet[0], wet[0] + 1), edge(wet[-1], wet[-1] - 1)
+
+
+def shoreline_error(x, h, exact_left, exact_right, threshold):
+    """The larger distance between the numerical and the exact shorelines."""
+    left, right = shoreline_positions(x, h, threshold)
+    return float(max(abs(left - exact_left), abs(right - exact_right)))

@@ -34,6 +34,7 @@ MATRIX_ATTRS = {
     "steady_residual": ("s-1", "last steady residual max|dq/dt| / max(max|q|, sqrt(g H^3))"),
     "mass_drift": ("1", "relative change of total water volume (closed domains only)"),
     "well_balance": ("m2 s-1", "max |q| at the end of a lake-at-rest run"),
+    "shoreline_error": ("m", "largest distance between the numerical and exact shorelines at the final time"),
     "status": ("", "run status: ok, unconverged, diverged, timeout, error, missing"),
     "stop_reason": ("", "why the run stopped: t_end, steady, stalled, max_steps, wall, non-finite, "
                         "negative-depth, implausible, exception"),
@@ -180,7 +181,8 @@ def matrix_dataset(records, spec):
     error = np.full(shape + (len(VARIABLES), len(NORMS)), np.nan)
     unweighted = np.full(shape + (len(VARIABLES),), np.nan)
     scalars = {k: np.full(shape, np.nan)
-               for k in ("steps", "wall_time", "t_final", "steady_residual", "mass_drift", "well_balance")}
+               for k in ("steps", "wall_time", "t_final", "steady_residual", "mass_drift", "well_balance",
+                         "shoreline_error")}
     status = np.full(shape, "missing", dtype=object)
     stop_reason = np.full(shape, "", dtype=object)
     message = np.full(shape, "", dtype=object)
@@ -219,6 +221,8 @@ def matrix_dataset(records, spec):
                               {"long_name": "both boundaries are walls (1): mass_drift applies"}),
             "at_rest": ("case", np.array([int(_case(c).at_rest) for c in case_names]),
                         {"long_name": "the exact solution is water at rest (1): well_balance applies"}),
+            "moving_shoreline": ("case", np.array([int(_case(c).shorelines is not None) for c in case_names]),
+                                 {"long_name": "the case has moving shorelines (1): shoreline_error applies"}),
             "n": ("n", np.array(resolutions), {"long_name": "number of cells or particles"}),
             "variable": ("variable", list(VARIABLES), {"long_name": "h: depth (m), q: discharge (m2 s-1)"}),
             "norm": ("norm", list(NORMS)),

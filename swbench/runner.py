@@ -113,7 +113,7 @@ class _Loop:
     def __init__(self, case, settings, started, integrator):
         self.case, self.settings, self.started = case, settings, started
         self.integrator = integrator
-        self.t_end = settings.t_end or case.t_end
+        self.t_end = settings.t_end or case.duration
         self.check_steady = case.stop_when_steady and settings.steady_stop
         self.q_scale = case.discharge_scale
         self.t, self.steps, self.status, self.reason, self.message = 0.0, 0, OK, "t_end", ""

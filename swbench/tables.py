@@ -67,6 +67,7 @@ def summary_frame(ds):
                     "L1 h": err.sel(variable="h", norm="L1").item(), "Linf h": err.sel(variable="h", norm="Linf").item(),
                     "L1 q": err.sel(variable="q", norm="L1").item(), "Linf q": err.sel(variable="q", norm="Linf").item(),
                     "mass drift": sel.mass_drift.item(), "max abs q at rest": sel.well_balance.item(),
+                    "shoreline error (m)": sel.shoreline_error.item() if "shoreline_error" in sel else float("nan"),
                 })
     frame = pd.DataFrame(rows)
     frame["steps"] = frame["steps"].astype("Int64")
