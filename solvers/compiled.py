@@ -186,14 +186,21 @@ def hydrostatic_upwind_kernel(h, q, z, dh, dq, args):
 # --- SPH family -------------------------------------------------------------------------
 #: NAIVE: the hybrid sum sum_j 2 w_j F_ij W'_ij; DIFFERENCE: the seed's renormalisation's
 #: difference form sum_j 2 w_j (F_ij - F_i) W'_ij (the same pair sums, minus 2 F_i C_i)
-NAIVE, WELL_BALANCED, DIFFERENCE = 0, 1, 2
+#: WELL_BALANCED_DIFFERENCE: sph-wb with every pair sum in difference form (solvers.sph)
+NAIVE, WELL_BALANCED, DIFFERENCE, WELL_BALANCED_DIFFERENCE = 0, 1, 2, 3
+
+
+@njit(cache=True)
+def _on_free_surface(variant):
+    """The well-balanced variants work on V = (H, Hu) with six pair sums."""
+    return variant == WELL_BALANCED or variant == WELL_BALANCED_DIFFERENCE
 
 
 @njit(cache=True)
 def _pair_contributions(variant, wi, wj, f1, f2, i, j, z, fraction, big_h, tie):
     """What one pair adds to each pair sum at its two points: (to i, to j), six sums each
     (the naive variant uses the first three: mass flux, momentum flux, bed difference)."""
-    if variant != WELL_BALANCED:
+    if not _on_free_surface(variant):
         dz = z[j] - z[i]  # odd in the pair: w_a W'_ba (z_a - z_b) = (-w_a W'_ab) (-dz) at b
         return (wi * f1, wi * f2, wi * dz, 0.0, 0.0, 0.0), (wj * f1, wj * f2, -wj * dz, 0.0, 0.0, 0.0)
     if f1 > tie:
@@ -218,6 +225,19 @@ def _finish(variant, sums, k, i, h, u, fraction, big_h, c_sum, g):
         return -2.0 * (sums[0] - f1 * c_sum[i]), -2.0 * (sums[1] - f2 * c_sum[i]) - g * h[k] * sums[2]
     mass, mom, A, B, P1, P2 = sums
     x_i, h_i = fraction[k], big_h[k]
+    if variant == WELL_BALANCED_DIFFERENCE:
+        c = c_sum[i]
+        f1 = h_i * u[k]  # the physical flux of V_i = (H_i, H_i u_i), as solvers.fluxes.physical_flux
+        f2 = f1 * u[k] + 0.5 * g * h_i * h_i
+        mass_d = mass - x_i * f1 * c
+        mom_d = mom - x_i * f2 * c
+        a_d = A - x_i * x_i * c
+        b_d = B + (1.0 - x_i) * c
+        p1_d = P1 - x_i * h_i * h_i * (1.0 - x_i) * c
+        p2_d = P2 - h_i * (1.0 - x_i) * c
+        x_bar = a_d / (2.0 * b_d) if b_d != 0 else x_i
+        source = g * p1_d - 2.0 * g * x_bar * h_i * p2_d
+        return -2.0 * mass_d, -2.0 * mom_d + source
     denominator = 2.0 * (B + (1.0 - x_i) * c_sum[i])
     x_bar = A / denominator if denominator != 0 else x_i
     source = g * P1 - 2.0 * g * x_bar * h_i * P2 + 2.0 * g * h_i * h_i * x_bar * (1.0 - x_i) * c_sum[i]
@@ -244,7 +264,7 @@ def _sph_pair_sums(flux_code, variant, geometry, points, tie, g, acc):
         acc[3, j] += to_j[1]
         acc[4, i] += to_i[2]
         acc[5, j] += to_j[2]
-        if variant == WELL_BALANCED:
+        if _on_free_surface(variant):
             acc[6, i] += to_i[3]
             acc[7, j] += to_j[3]
             acc[8, i] += to_i[4]
@@ -294,7 +314,7 @@ def sph_kernel(h, q, z, dh, dq, args):
     wave_speed = np.empty(n_all)
     for k in range(n_all):
         u[k] = _velocity(h[k], q[k])
-        if variant == WELL_BALANCED:
+        if _on_free_surface(variant):
             big_h[k] = h[k] + z[k]
             fraction[k] = h[k] / big_h[k] if big_h[k] > 0 else 0.0
             wave[k] = big_h[k]
@@ -305,7 +325,7 @@ def sph_kernel(h, q, z, dh, dq, args):
     # reductions apart, so that the loop above vectorises
     speed = _largest(wave_speed, 0.0)
     tie = 0.0
-    if variant == WELL_BALANCED:
+    if _on_free_surface(variant):
         flux_scale = np.empty(n_all)
         for k in range(n_all):
             flux_scale[k] = big_h[k] * c[k]  # H sqrt(g H): c = sqrt(g H) in this variant
@@ -318,14 +338,14 @@ def sph_kernel(h, q, z, dh, dq, args):
         else:
             _sph_chain(RUSANOV, variant, geometry, points, tie, g, start, stop, h, c_sum, dh, dq)
     else:
-        acc[: 12 if variant == WELL_BALANCED else 6, :] = 0.0  # the other variants have three sums
+        acc[: 12 if _on_free_surface(variant) else 6, :] = 0.0  # the other variants have three sums
         if flux_code == HLL:
             _sph_pair_sums(HLL, variant, geometry, points, tie, g, acc)
         else:
             _sph_pair_sums(RUSANOV, variant, geometry, points, tie, g, acc)
         for i in range(stop - start):
             k = start + i
-            if variant != WELL_BALANCED:
+            if not _on_free_surface(variant):
                 sums = (acc[0, k] + acc[1, k], acc[2, k] + acc[3, k], acc[4, k] + acc[5, k], 0.0, 0.0, 0.0)
             else:
                 sums = (acc[0, k] + acc[1, k], acc[2, k] + acc[3, k], acc[4, k] + acc[5, k],

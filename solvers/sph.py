@@ -65,7 +65,8 @@ lake at rest with 2 % jitter carries ``|q| ~ 0.5`` at n = 200. ``renormalise`` d
 momentum terms by ``B_i``: it keeps the balance where there is one (uniform particles), and
 repairs nothing on irregular ones.
 
-What a renormalised ``sph-wb`` must be to be both (ours, not implemented yet). Take every pair
+What a renormalised ``sph-wb`` must be to be both (ours; ``form = "difference"``, with
+``renormalise`` for first-order consistency). Take every pair
 sum in difference form, ``sum_j w_j (v_ij - v_i) W'_ij`` with ``v_i`` the pair value at ``j = i``
 (``X_i``, ``H_i``), then divide by ``B_i``. At rest the flux term is
 ``-g H^2 sum_j w_j (X_ij - X_i) W'_ij``, the second source term (a constant pair value) drops,
@@ -82,7 +83,13 @@ is constant in the support (a flat bed) ``A' = B' = 0`` exactly and any ``Xbar_i
 is a weighted mean of ``(X_ij + X_i) / 2``, inside the range of ``X`` there: consistent. At an
 extremum of ``X`` (the crest) ``B'`` can vanish while ``A'`` does not, as for the seed's ``A / 2B``
 on uniform particles. Every sum is exact for constant states; the price is conservation (the
-``-v_i`` terms do not cancel between particles), as for ``sph-renormalised``.
+``-v_i`` terms do not cancel between particles), as for ``sph-renormalised``. In code each
+difference-form sum is the seed's pair sum minus ``v_i C_i``, so ``A' = A - X_i^2 C_i`` and
+``B' = B + (1 - X_i) C_i`` (the seed's denominator): the two forms differ by terms in ``C_i``
+alone and agree to round-off on uniform particles. Measured (the particle study, seed 1): the
+lake at rest stays at rest to ~1e-15 at jitter 0.1 and 0.3, where the seed's form diverges; the
+Stoker and SF errors are those of ``sph-renormalised``, with a mass drift of 3-5e-4 (Stoker,
+jitter 0.3).
 
 Stability bound (derivation). Write the update of a monotone flux in incremental form: the
 pair ``(i, j)`` contributes ``dt 2 w_j |W'_ij| c_ij (Phi_j - Phi_i)`` with ``0 <= c_ij <= s``, the
@@ -132,6 +139,9 @@ class SPHParams:
 @dataclass(frozen=True)
 class SPHWellBalancedParams(SPHParams):
     renormalise: bool = False
+    # "conservative": the seed's scheme; "difference": every pair sum in difference form (the
+    # module docstring's derivation), well balanced on any particle set and not conservative
+    form: str = field(default="conservative", metadata={"choices": ("conservative", "difference")})
 
 
 @dataclass(frozen=True)
@@ -278,6 +288,9 @@ class WellBalancedOperator(_SPHOperator):
     def __init__(self, grid, params, g):
         super().__init__(grid, params, g)
         self.renormalise = params.renormalise
+        self.form = params.form
+        if self.form == "difference":
+            self.variant = compiled.WELL_BALANCED_DIFFERENCE
 
     def _pairs(self, h, q, z):
         geo = self.geometry
@@ -308,7 +321,28 @@ class WellBalancedOperator(_SPHOperator):
         _, fraction, _, _, x_pair, _ = self._pairs(h, q, z)
         return self._x_bar(x_pair, fraction[self.geometry.inner])
 
+    def _rhs_difference(self, h, q, z):
+        """Every pair sum as sum_j w_j (v_ij - v_i) W'_ij = sum_j w_j v_ij W'_ij - v_i C_i, with
+        Xbar_i = A' / (2 B') (module docstring); the same sums as the seed's form."""
+        geo, inner, g = self.geometry, self.geometry.inner, self.g
+        big_h, fraction, f_mass, f_mom, x_pair, h_pair = self._pairs(h, q, z)
+        x_i, h_i, c = fraction[inner], big_h[inner], geo.C
+        f1, f2 = physical_flux(h_i, velocity(h, q)[inner], g)
+        dry_pair = 1.0 - x_pair
+        mass = geo.pair_sum(x_pair * f_mass) - x_i * f1 * c
+        mom = geo.pair_sum(x_pair * f_mom) - x_i * f2 * c
+        a_d = geo.pair_sum(x_pair * x_pair) - x_i * x_i * c
+        b_d = geo.pair_sum(x_pair - 1.0) + (1.0 - x_i) * c
+        p1_d = geo.pair_sum(x_pair * h_pair * h_pair * dry_pair) - x_i * h_i * h_i * (1.0 - x_i) * c
+        p2_d = geo.pair_sum(h_pair * dry_pair) - h_i * (1.0 - x_i) * c
+        x_bar = np.where(b_d != 0, a_d / (2.0 * np.where(b_d != 0, b_d, 1.0)), x_i)
+        source = g * p1_d - 2.0 * g * x_bar * h_i * p2_d
+        scale = self._scale()
+        return -2.0 * mass * scale, (-2.0 * mom + source) * scale
+
     def rhs(self, h, q, z):
+        if self.form == "difference":
+            return self._rhs_difference(h, q, z)
         geo, inner, g = self.geometry, self.geometry.inner, self.g
         big_h, fraction, f_mass, f_mom, x_pair, h_pair = self._pairs(h, q, z)
         x_i, h_i = fraction[inner], big_h[inner]
@@ -375,7 +409,8 @@ class SPHWellBalanced(_SPHSolver):
 
     def __init__(self, params=None):
         super().__init__(params)
-        # The balance needs C_i = sum_j w_j W'_ij = 0, which holds on uniform particles only:
-        # where the bed is flat inside a support, A = C and B = 0, so no Xbar_i solves
-        # -A + 2 Xbar_i (B + (1 - X_i) C) = 0 when C_i != 0. Jittered, the scheme claims nothing.
-        self.well_balanced = self.params.jitter == 0
+        # The seed's balance needs C_i = sum_j w_j W'_ij = 0, which holds on uniform particles
+        # only: where the bed is flat inside a support, A = C and B = 0, so no Xbar_i solves
+        # -A + 2 Xbar_i (B + (1 - X_i) C) = 0 when C_i != 0. Jittered, the seed's form claims
+        # nothing; the difference form balances on any particle set (module docstring).
+        self.well_balanced = self.params.jitter == 0 or self.params.form == "difference"

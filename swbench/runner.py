@@ -24,7 +24,8 @@ Verdicts (a verdict never flatters):
 
 - ``diverged``: a non-finite time step or state, a negative depth, or an implausible one: a depth
   above ``Case.implausible_depth`` (100 ``H``) or a discharge above ``implausible_discharge``
-  (``sqrt(g (100 H)^3)``), checked after every step (numpy loop) or chunk of steps (compiled);
+  (``sqrt(g (100 H)^3)``), checked after every step (numpy and compiled loops alike, so the
+  verdict does not depend on how the compiled loop's chunks fall);
 - ``unconverged``: the exact solution is steady (``Case.steady``) and the last residual is above
   ``steady_tol``, whatever stopped the run (``t_end``, a stall, ``max_steps``): the state is not
   the steady state the errors are measured against;
@@ -248,6 +249,7 @@ def _compiled_loop(loop, kernel, args, h, q, z, grid):
             kernel, args, h, q, z, grid.ng, left.code, float(left.value), right.code, float(right.value),
             case.g, settings.cfl, loop.t, loop.t_end, steps, settings.steady_tol, loop.check_steady,
             loop.integrator == "ssp-rk2", loop.steps, history, loop.next_stall_check, loop.q_scale,
+            case.implausible_depth, case.implausible_discharge,
         )
         if time.perf_counter() - began < _CHUNK_SECONDS:
             chunk = min(2 * chunk, _CHUNK_MAX)
@@ -263,7 +265,8 @@ def _compiled_loop(loop, kernel, args, h, q, z, grid):
             inner = h[grid.interior]
             loop.diverged("negative-depth", f"negative depth {np.min(inner):.3g}")
             break
-        if loop.implausible(h[grid.interior], q[grid.interior]):
+        if code == stepping.IMPLAUSIBLE:
+            loop.implausible(h[grid.interior], q[grid.interior])  # says which bound, and by how much
             break
         if code == stepping.STEADY:
             loop.reason = "steady"

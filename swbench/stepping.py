@@ -23,7 +23,7 @@ try:
 except ImportError:  # pragma: no cover
     AVAILABLE = False
 
-RUNNING, STEADY, BAD_STEP, NON_FINITE, NEGATIVE = 0, 1, 2, 3, 4
+RUNNING, STEADY, BAD_STEP, NON_FINITE, NEGATIVE, IMPLAUSIBLE = 0, 1, 2, 3, 4, 5
 #: the loop records the steady residual after every HISTORY_EVERY-th step
 HISTORY_EVERY = 10
 
@@ -72,7 +72,7 @@ if AVAILABLE:
     def _update_and_check(h, q, x_h, x_q, x_offset, c0, c1, dq, ng):
         """Interior update ``U = c0 (U + c1 X)`` (forward Euler: c0 = 1, c1 = dt, X = dU/dt;
         the SSP-RK2 average: c0 = 1/2, c1 = 1, X = the second stage; multiplying by 1 is exact)
-        and, in the same pass, (bad, min h, max|q|, max|dq|) in two independent chains.
+        and, in the same pass, (bad, min h, max h, max|q|, max|dq|) in two independent chains.
 
         ``x - x`` is 0 for a finite x and NaN for an infinite or NaN one, so ``bad`` stays exactly 0
         unless the state is not finite. min and max are exact, so the two chains give the serial
@@ -81,6 +81,7 @@ if AVAILABLE:
         n = dq.size
         bad0 = bad1 = 0.0
         low0 = low1 = np.inf
+        high0 = high1 = -np.inf
         scale0 = scale1 = largest0 = largest1 = 0.0
         i = 0
         while i + 2 <= n:
@@ -91,6 +92,7 @@ if AVAILABLE:
             bad0 += (h0 - h0) + (q0 - q0)
             bad1 += (h1 - h1) + (q1 - q1)
             low0, low1 = min(low0, h0), min(low1, h1)
+            high0, high1 = max(high0, h0), max(high1, h1)
             scale0, scale1 = max(scale0, abs(q0)), max(scale1, abs(q1))
             largest0, largest1 = max(largest0, abs(dq[i])), max(largest1, abs(dq[i + 1]))
             i += 2
@@ -100,16 +102,19 @@ if AVAILABLE:
             h[k], q[k] = h0, q0
             bad0 += (h0 - h0) + (q0 - q0)
             low0, scale0, largest0 = min(low0, h0), max(scale0, abs(q0)), max(largest0, abs(dq[i]))
-        return bad0 + bad1, min(low0, low1), max(scale0, scale1), max(largest0, largest1)
+            high0 = max(high0, h0)
+        return bad0 + bad1, min(low0, low1), max(high0, high1), max(scale0, scale1), max(largest0, largest1)
 
 
 def _advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right_value, g,
-             cfl, t, t_end, max_steps, steady_tol, check_steady, rk2, step0, history, t_pause, q_scale):
+             cfl, t, t_end, max_steps, steady_tol, check_steady, rk2, step0, history, t_pause, q_scale,
+             depth_bound, discharge_bound):
     """Up to ``max_steps`` steps in place, returning after the first step that reaches
     ``t_pause`` (the runner's next check); returns (t, steps, status, residual, rows).
 
     The steady residual is ``max|dq/dt| / max(max|q|, q_scale)``, ``q_scale`` the case's discharge
-    scale (``swbench.runner``). Writes ``(step, t, residual)`` into ``history`` after every step whose number (counted
+    scale (``swbench.runner``); a depth above ``depth_bound`` or a discharge above
+    ``discharge_bound`` after any step stops the loop as IMPLAUSIBLE, as the numpy loop checks. Writes ``(step, t, residual)`` into ``history`` after every step whose number (counted
     from ``step0``) is a multiple of ``HISTORY_EVERY``; ``rows`` is how many it wrote.
     """
     n_all = h.size
@@ -143,9 +148,9 @@ def _advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right
                 h1[ng + i] += dt * dh2[i]
                 q1[ng + i] += dt * dq2[i]
             # the ghost layers are left: the next step fills them from the interior
-            bad, lowest, scale, largest = _update_and_check(h, q, h1, q1, ng, 0.5, 1.0, dq, ng)
+            bad, lowest, highest, scale, largest = _update_and_check(h, q, h1, q1, ng, 0.5, 1.0, dq, ng)
         else:
-            bad, lowest, scale, largest = _update_and_check(h, q, dh, dq, 0, 1.0, dt, dq, ng)
+            bad, lowest, highest, scale, largest = _update_and_check(h, q, dh, dq, 0, 1.0, dt, dq, ng)
         steps += 1
         t = t + dt if t_end - t > dt else t_end
         if bad != 0.0:
@@ -153,6 +158,9 @@ def _advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right
             break
         if lowest < 0:
             status = NEGATIVE
+            break
+        if highest > depth_bound or scale > discharge_bound:
+            status = IMPLAUSIBLE
             break
         scale = max(scale, q_scale)
         residual = largest / scale if scale > 0 else largest
@@ -188,16 +196,17 @@ def compiled_loop(args):
         signature = (kernel_type, args_type, vector, vector, vector, types.int64, types.int64, types.float64,
                      types.int64, types.float64, types.float64, types.float64, types.float64, types.float64,
                      types.int64, types.float64, types.boolean, types.boolean, types.int64, types.float64[:, ::1],
-                     types.float64, types.float64)
+                     types.float64, types.float64, types.float64, types.float64)
         loop = _compiled_loops[args_type] = njit(signature, cache=True)(_advance)
     return loop
 
 
 def advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right_value, g, cfl, t, t_end,
-            max_steps, steady_tol, check_steady, rk2, step0=0, history=None, t_pause=math.inf, q_scale=0.0):
+            max_steps, steady_tol, check_steady, rk2, step0=0, history=None, t_pause=math.inf, q_scale=0.0,
+            depth_bound=math.inf, discharge_bound=math.inf):
     """``_advance`` through the compiled loop for ``args``' type (see ``compiled_loop``)."""
     if history is None:
         history = np.empty((0, 3))
     return compiled_loop(args)(kernel, args, h, q, z, ng, left_code, left_value, right_code, right_value, g,
                                cfl, t, t_end, max_steps, steady_tol, check_steady, rk2, step0, history, t_pause,
-                               q_scale)
+                               q_scale, depth_bound, discharge_bound)

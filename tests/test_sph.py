@@ -244,3 +244,31 @@ def test_the_difference_form_converges_on_jittered_particles_where_naive_sph_sta
     assert np.log(renorm[0] / renorm[-1]) / np.log(8) > 0.6  # ~first order over the whole range (0.70)
     assert np.log(naive[0] / naive[-1]) / np.log(8) < 0.1  # naive SPH does not converge (0.03)
     assert renorm[-1] < 0.2 * naive[-1], (renorm, naive)
+
+
+
+# --- sph-wb in difference form: well balanced on any particle set -----------------------------
+@pytest.mark.parametrize("jitter", [0.1, 0.3, 0.6])
+@pytest.mark.parametrize("relief", [0.0, 0.4])
+@pytest.mark.parametrize("kernel", ["wendland", "cubic-spline"])
+def test_sph_wb_in_difference_form_keeps_the_lake_at_rest_on_jittered_particles(jitter, relief, kernel):
+    # where the seed's form leaves -g H^2 C_i (a flat bed in a support), every difference-form sum
+    # of the lake vanishes term by term or balances through Xbar_i = A' / (2 B'): round-off only
+    for renormalise in (False, True):
+        params = sph.SPHWellBalancedParams(kernel=kernel, h_over_dx=1.3, jitter=jitter, seed=5,
+                                           renormalise=renormalise, form="difference")
+        solver = sph.SPHWellBalanced(params)
+        grid, op = _bound(solver, 60, None, 5)
+        x = grid.x
+        z = relief * np.exp(-((x - 12.5) / 3.0) ** 2)  # flat far from the bump, smooth on it
+        h = np.maximum(1.0 - z, 0.0)
+        q = np.zeros_like(h)
+        dh, dq = op.rhs(h, q, z)
+        scale = G * 1.0**2 / grid.dx  # g H^2 / dx, the size of one pair's pressure term
+        assert np.max(np.abs(dh)) <= 1e-13 * scale and np.max(np.abs(dq)) <= 1e-12 * scale
+        assert solver.well_balanced
+
+
+def test_sph_wb_in_difference_form_keeps_a_uniform_flow_on_jittered_particles():
+    dh, dq, _ = _uniform_flow_rates("sph-wb", {"form": "difference", "renormalise": True}, 2)
+    assert np.max(np.abs(dh)) <= 1e-12 and np.max(np.abs(dq)) <= 1e-12

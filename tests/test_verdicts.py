@@ -142,11 +142,13 @@ def test_a_vanishing_gravity_is_diverged_not_ok():
         assert "status diverged (implausible)" in done.stdout
 
 
-def test_a_jittered_steady_run_is_unconverged_and_the_shipped_rule_fails_on_it(tmp_path):
+def test_a_jittered_steady_run_is_not_ok_and_the_shipped_rule_fails_on_it(tmp_path):
+    # it used to end "ok" at t_end with residual 150 and q Linf 15; its discharge passes 1.4e4
+    # m2/s at t = 232 s (above sqrt(g (100 H)^3) = 8.9e3): diverged, on either backend
     done = swbench("run", "--case", "bump-sf", "--solver", "sph-wb", "--n", "100", "--param", "jitter=0.2")
-    assert done.returncode == 0 and "status unconverged" in done.stdout, done.stdout
+    assert done.returncode == 1 and "status diverged (implausible)" in done.stdout, done.stdout
     spec = spec_file(tmp_path / "jitter.toml", ["bump-sf"], [100], [("sph-wb", "params = { jitter = 0.2 }\n")])
-    assert swbench("run", "--matrix", str(spec), "--out", str(tmp_path / "out"), "--quiet").returncode == 0
+    assert swbench("run", "--matrix", str(spec), "--out", str(tmp_path / "out"), "--quiet").returncode == 1
     shipped = (ROOT / "reference" / "gates.toml").read_text()
     start = shipped.index('[[rule]]\nname = "first-order-schemes-converge-on-steady-flows"')
     rules = tmp_path / "rules.toml"
@@ -155,7 +157,7 @@ def test_a_jittered_steady_run_is_unconverged_and_the_shipped_rule_fails_on_it(t
         'solver = "sph-wb"'))
     gate = swbench("gate", str(tmp_path / "out" / "results.nc"), "--rules", str(rules))
     assert gate.returncode == 1 and "first-order-schemes-converge-on-steady-flows" in gate.stderr
-    assert "unconverged" in gate.stdout
+    assert "diverged" in gate.stdout
 
 
 def test_the_residual_means_something_on_a_lake():
@@ -408,3 +410,17 @@ def test_gate_exit_codes_tell_a_broken_file_from_a_worse_scheme(tmp_path):
     assert swbench("gate", str(COMMITTED), "--rules", str(rules)).returncode == 1
     (tmp_path / "torn.nc").write_bytes(COMMITTED.read_bytes()[:1000])
     assert swbench("gate", str(tmp_path / "torn.nc")).returncode == 2
+
+
+def test_an_implausible_state_is_caught_at_its_step_whatever_the_backend_or_chunking(monkeypatch):
+    # the compiled loop checks the bounds after every step, as the numpy loop does: a state that
+    # passes through |q| > sqrt(g (100 H)^3) and comes back is diverged on every machine
+    case = matrix.cases.get_case("bump-sf")
+    params = {"renormalise": True, "jitter": 0.1, "seed": 1}
+    outcomes = []
+    for backend, chunk_seconds in (("numpy", None), ("numba", 0.0), ("numba", 1e9)):
+        if chunk_seconds is not None:
+            monkeypatch.setattr(runner, "_CHUNK_SECONDS", chunk_seconds)
+        result = runner.run(case, matrix.registry.make_solver("sph-wb", {**params, "backend": backend}), 200)
+        outcomes.append((result.status, result.stop_reason, result.steps, result.t))
+    assert outcomes[0][:2] == ("diverged", "implausible") and len(set(outcomes)) == 1, outcomes
