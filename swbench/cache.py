@@ -14,8 +14,9 @@ the run:
 
 A plugin whose source cannot be read (a class defined in a notebook) has no fingerprint: its
 runs are never cached, since nothing could tell a stale entry from a fresh one. Code planted in a
-running process (monkeypatching) is invisible to the fingerprint: such callers pass
-``fresh=True``.
+running process (monkeypatching) is invisible to the fingerprint: such callers of the Python
+API run into a scratch folder of their own (``fresh=True`` only skips reading: it still writes
+entries under the on-disk code's key).
 
 Each entry (``<out>/.cache/<digest>.npz``) stores its full key beside the record and the
 profiles, and ``load`` checks all of it: the stored key equals the expected one, the record has

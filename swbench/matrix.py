@@ -304,8 +304,9 @@ def _dask(todo, on_done, jobs, scheduler):
 def execute(spec, out_dir, jobs=1, executor="local", scheduler=None, fresh=False, progress=None):
     """Run every entry of ``spec`` without a sound cache entry; returns (records, profiles, computed).
 
-    ``fresh`` ignores the cache (the entries are still rewritten): for callers that changed
-    code in the running process, which the cache's fingerprint cannot see."""
+    ``fresh`` reads no entry and rewrites every one. Code changed inside the running process
+    (monkeypatching) is invisible to the cache's fingerprint, so such a caller must not pass a
+    folder whose cache others read: its entries would carry the on-disk code's key."""
     runs = expand(spec)
     cache_dir = Path(out_dir) / ".cache"
     keys = {id(r): cache.run_key(r, r.run_settings()) for r in runs}

@@ -268,9 +268,7 @@ def _case(name):
 
 
 def _case_params(name):
-    from swbench import cases
-
-    return cases.get_case(name).parameters()
+    return _case(name).parameters()
 
 
 def profiles_dataset(records, profiles):

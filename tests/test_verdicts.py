@@ -288,6 +288,8 @@ def test_sigkill_of_the_matrix_leaves_no_worker(tmp_path):
     finally:
         parent.send_signal(signal.SIGKILL)
         parent.wait()
+    # not a speed measurement: the liveness bound ("no orphan 5 s after SIGKILL");
+    # PR_SET_PDEATHSIG kills the workers as the parent dies, so any margin would do
     assert _wait_for(lambda: not any(_alive(pid) for pid in workers), seconds=5), workers
 
 
