@@ -82,39 +82,41 @@ def _smallest(values, initial):
 
 @njit(cache=True)
 def _velocity(h, q):
-    return q / h if h > DRY else 0.0
+    """``swbench.solvers.fluxes.velocity``: both sides of the select computed (the division
+    guarded), so that a loop of it vectorises."""
+    wet = h > DRY
+    return q / (h if wet else 1.0) if wet else 0.0
 
 
 @njit(cache=True)
 def _desingularised_velocity(h, q):
     """``swbench.solvers.fluxes.desingularised_velocity``, the same operations in the same order."""
-    if h >= _DESINGULARISATION_DEPTH:
-        return q / h
-    return math.sqrt(2.0) * h * q / math.sqrt((h * h) * (h * h) + _DESINGULARISATION_DEPTH4)
+    wet = h >= _DESINGULARISATION_DEPTH
+    damped = math.sqrt(2.0) * h * q / math.sqrt((h * h) * (h * h) + _DESINGULARISATION_DEPTH4)
+    return q / (h if wet else 1.0) if wet else damped
 
 
 @njit(cache=True)
 def _hll(h_l, u_l, c_l, h_r, u_r, c_r, g):
+    """``swbench.solvers.fluxes.hll`` operation for operation, its ``np.where`` as selects
+    (every branch computed, the division guarded): no branch, so that a loop of it vectorises."""
     s_l = min(u_l - c_l, u_r - c_r)
     s_r = max(u_l + c_l, u_r + c_r)
-    if h_l <= 0:
-        s_l = u_r - 2.0 * c_r
-    if h_r <= 0:
-        s_r = u_l + 2.0 * c_l
-    if h_l <= 0 and h_r <= 0:
-        return 0.0, 0.0
+    dry_l, dry_r = h_l <= 0, h_r <= 0
+    s_l = u_r - 2.0 * c_r if dry_l else s_l
+    s_r = u_l + 2.0 * c_l if dry_r else s_r
     hu_l = h_l * u_l
     hu_r = h_r * u_r
     f1_l, f2_l = hu_l, hu_l * u_l + 0.5 * g * h_l * h_l
     f1_r, f2_r = hu_r, hu_r * u_r + 0.5 * g * h_r * h_r
-    if s_l >= 0:
-        return f1_l, f2_l
-    if s_r <= 0:
-        return f1_r, f2_r
     width = s_r - s_l
-    star1 = (s_r * f1_l - s_l * f1_r + s_l * s_r * (h_r - h_l)) / width
-    star2 = (s_r * f2_l - s_l * f2_r + s_l * s_r * (h_r * u_r - h_l * u_l)) / width
-    return star1, star2
+    safe = width if width > 0 else 1.0
+    star1 = (s_r * f1_l - s_l * f1_r + s_l * s_r * (h_r - h_l)) / safe
+    star2 = (s_r * f2_l - s_l * f2_r + s_l * s_r * (h_r * u_r - h_l * u_l)) / safe
+    f1 = f1_l if s_l >= 0 else (f1_r if s_r <= 0 else star1)
+    f2 = f2_l if s_l >= 0 else (f2_r if s_r <= 0 else star2)
+    both_dry = dry_l and dry_r
+    return (0.0 if both_dry else f1), (0.0 if both_dry else f2)
 
 
 @njit(cache=True)
@@ -200,6 +202,17 @@ def hydrostatic_upwind_kernel(h, q, z, dh, dq, args):
 #: difference form sum_j 2 w_j (F_ij - F_i) W'_ij (the same pair sums, minus 2 F_i C_i)
 #: WELL_BALANCED_DIFFERENCE: sph-wb with every pair sum in difference form (swbench.solvers.sph)
 NAIVE, WELL_BALANCED, DIFFERENCE, WELL_BALANCED_DIFFERENCE = 0, 1, 2, 3
+#: rows of the point scratch array of ``sph_kernel``
+_U, _WAVE, _C, _BIG_H, _FRACTION, _SCRATCH = range(6)
+
+
+def sph_workspace(n_points, n_pairs, n_inner, chain):
+    """Scratch arrays of ``sph_kernel``, allocated once per bound operator: per point (velocity,
+    wave height, celerity, H, X, one spare), per pair (the six pair sums' a-side and b-side
+    contributions), the six sums per interior point, and the accumulators of the general pair
+    loop (none for a chain)."""
+    return (np.empty((6, n_points)), np.empty((12, n_pairs)), np.empty((6, n_inner)),
+            np.empty((12, 0 if chain else n_points)))
 
 
 @njit(cache=True)
@@ -209,181 +222,219 @@ def _on_free_surface(variant):
 
 
 @njit(cache=True)
-def _pair_contributions(variant, wi, wj, f1, f2, i, j, z, fraction, big_h, tie, wet_side):
-    """What one pair adds to each pair sum at its two points: (to i, to j), six sums each
-    (the naive variant uses the first three: mass flux, momentum flux, bed difference);
-    ``wet_side``: a dry upwind side takes the wet side's ``H`` (``swbench.solvers.sph``, shorelines)."""
-    if not _on_free_surface(variant):
-        dz = z[j] - z[i]  # odd in the pair: w_a W'_ba (z_a - z_b) = (-w_a W'_ab) (-dz) at b
-        return (wi * f1, wi * f2, wi * dz, 0.0, 0.0, 0.0), (wj * f1, wj * f2, -wj * dz, 0.0, 0.0, 0.0)
-    if f1 > tie:
-        xp, hp = fraction[i], big_h[i]
-    elif f1 < -tie:
-        xp, hp = fraction[j], big_h[j]
-    else:
-        xp, hp = 0.5 * (fraction[i] + fraction[j]), 0.5 * (big_h[i] + big_h[j])
-    if wet_side and xp == 0:
-        if fraction[i] > 0:
-            hp = big_h[i]
-        if fraction[j] > 0:
-            hp = big_h[j]
-    dry = 1.0 - xp
-    v0, v1, v2, v3, v4, v5 = xp * f1, xp * f2, xp * xp, xp - 1.0, xp * hp * hp * dry, hp * dry
-    return (wi * v0, wi * v1, wi * v2, wi * v3, wi * v4, wi * v5), (wj * v0, wj * v1, wj * v2, wj * v3, wj * v4, wj * v5)
+def _upwind(f1, tie, left, right):
+    """``swbench.solvers.sph._upwind``: by the sign of the mass flux, the mean where it is a tie."""
+    return left if f1 > tie else (right if f1 < -tie else 0.5 * (left + right))
 
 
 @njit(cache=True)
-def _finish(variant, sums, k, i, h, u, fraction, big_h, c_sum, g):
-    """(dh/dt, dq/dt) at interior point i (index k with ghosts) from its pair sums."""
-    if variant == NAIVE:
-        return -2.0 * sums[0], -2.0 * sums[1] - g * h[k] * sums[2]
-    if variant == DIFFERENCE:
+def _sph_points(h, q, z, g, free_surface, u, wave, c, big_h, fraction, flux_scale):
+    """Velocity, the height the fluxes see (h, or H on the free surface), its celerity, and
+    the largest wave speed; the free-surface variants also H, X, and the largest flux scale
+    ``H sqrt(g H)`` (their tie threshold). Branch-free selects in one loop per quantity, the
+    reductions apart, so that every loop vectorises."""
+    n_all = h.size
+    if free_surface:  # as swbench.solvers.sph: the well-balanced variants desingularise u
+        for k in range(n_all):
+            u[k] = _desingularised_velocity(h[k], q[k])
+        for k in range(n_all):
+            big_h[k] = h[k] + z[k]
+            positive = big_h[k] > 0
+            fraction[k] = h[k] / (big_h[k] if positive else 1.0) if positive else 0.0
+            wave[k] = big_h[k]
+    else:
+        for k in range(n_all):
+            u[k] = _velocity(h[k], q[k])
+            wave[k] = h[k]
+    for k in range(n_all):
+        c[k] = math.sqrt(g * wave[k])
+        flux_scale[k] = abs(u[k]) + c[k]
+    speed = _largest(flux_scale, 0.0)
+    scale = 0.0
+    if free_surface:
+        for k in range(n_all):
+            flux_scale[k] = big_h[k] * c[k]  # H sqrt(g H): c = sqrt(g H) in this variant
+        scale = _largest(flux_scale, 0.0)
+    return speed, scale
+
+
+@njit(cache=True)
+def _depth_pair(code, g, wave_i, u_i, c_i, z_i, wave_j, u_j, c_j, z_j):
+    """The three pair values of the naive variants: mass flux, momentum flux, bed difference
+    (odd in the pair: w_a W'_ba (z_a - z_b) = (-w_a W'_ab) (-dz) at b)."""
+    f1, f2 = _flux(code, wave_i, u_i, c_i, wave_j, u_j, c_j, g)
+    return f1, f2, z_j - z_i
+
+
+@njit(cache=True)
+def _depth_pairs(code, g, a, b, to_a, to_b, chain, points, z, contributions):
+    """Every pair's a-side and b-side contributions to the three sums of the naive variants
+    (rows 0-2 and 6-8 of ``contributions``); a chain reads its points in order (contiguous
+    loads, which vectorise), the general loop through the pair lists."""
+    u, wave, c = points[_U], points[_WAVE], points[_C]
+    if chain:
+        first = a[0] if a.size else 0
+        for p in range(a.size):
+            i = first + p
+            v0, v1, v2 = _depth_pair(code, g, wave[i], u[i], c[i], z[i], wave[i + 1], u[i + 1], c[i + 1], z[i + 1])
+            wi, wj = to_a[p], to_b[p]
+            contributions[0, p], contributions[1, p], contributions[2, p] = wi * v0, wi * v1, wi * v2
+            contributions[6, p], contributions[7, p], contributions[8, p] = wj * v0, wj * v1, -wj * v2
+    else:
+        for p in range(a.size):
+            i, j = a[p], b[p]
+            v0, v1, v2 = _depth_pair(code, g, wave[i], u[i], c[i], z[i], wave[j], u[j], c[j], z[j])
+            wi, wj = to_a[p], to_b[p]
+            contributions[0, p], contributions[1, p], contributions[2, p] = wi * v0, wi * v1, wi * v2
+            contributions[6, p], contributions[7, p], contributions[8, p] = wj * v0, wj * v1, -wj * v2
+
+
+@njit(cache=True)
+def _free_surface_pair(code, g, tie, wet_side, wave_i, u_i, c_i, x_i, wave_j, u_j, c_j, x_j):
+    """The six pair values of the well-balanced variants (``wave`` is H there): X_ij F_ij (two),
+    X_ij^2, X_ij - 1, X_ij H_ij^2 (1 - X_ij), H_ij (1 - X_ij), with X_ij, H_ij upwinded and,
+    for ``wet_side``, a dry upwind side taking the wet side's H (``swbench.solvers.sph``)."""
+    f1, f2 = _flux(code, wave_i, u_i, c_i, wave_j, u_j, c_j, g)
+    xp = _upwind(f1, tie, x_i, x_j)
+    hp = _upwind(f1, tie, wave_i, wave_j)
+    upwind_dry = wet_side and xp == 0
+    hp = wave_i if upwind_dry and x_i > 0 else hp
+    hp = wave_j if upwind_dry and x_j > 0 else hp
+    dry = 1.0 - xp
+    return xp * f1, xp * f2, xp * xp, xp - 1.0, xp * hp * hp * dry, hp * dry
+
+
+@njit(cache=True)
+def _free_surface_pairs(code, g, tie, wet_side, a, b, to_a, to_b, chain, points, contributions):
+    """``_depth_pairs`` for the six sums of the well-balanced variants."""
+    u, wave, c, fraction = points[_U], points[_WAVE], points[_C], points[_FRACTION]
+    n_pairs = a.size
+    first = a[0] if n_pairs else 0
+    for p in range(n_pairs):
+        i = first + p if chain else a[p]
+        j = i + 1 if chain else b[p]
+        v0, v1, v2, v3, v4, v5 = _free_surface_pair(code, g, tie, wet_side, wave[i], u[i], c[i], fraction[i],
+                                                    wave[j], u[j], c[j], fraction[j])
+        wi, wj = to_a[p], to_b[p]
+        contributions[0, p], contributions[1, p], contributions[2, p] = wi * v0, wi * v1, wi * v2
+        contributions[3, p], contributions[4, p], contributions[5, p] = wi * v3, wi * v4, wi * v5
+        contributions[6, p], contributions[7, p], contributions[8, p] = wj * v0, wj * v1, wj * v2
+        contributions[9, p], contributions[10, p], contributions[11, p] = wj * v3, wj * v4, wj * v5
+
+
+@njit(cache=True)
+def _pair_sums(a, b, n_sums, chain, start, contributions, acc, sums):
+    """``sums[m, i] = bincount(a, a-side)[k] + bincount(b, b-side)[k]`` at interior point
+    ``k = start + i``, each bincount summed in pair order, as ``swbench.solvers.sph``'s
+    ``pair_sum``. In a chain (pairs (k, k + 1) for consecutive k, each interior point in two of
+    them) point k is the a side of pair ``k - a_0`` alone and the b side of pair ``k - a_0 - 1``
+    alone, so each bincount is ``0 + x``: no accumulator, and the loop vectorises."""
+    n_inner = sums.shape[1]
+    if chain:
+        offset = start - a[0]
+        for m in range(n_sums):
+            for i in range(n_inner):
+                p = offset + i
+                sums[m, i] = (0.0 + contributions[m, p]) + (0.0 + contributions[6 + m, p - 1])
+        return
+    for m in range(n_sums):
+        for k in range(acc.shape[1]):
+            acc[m, k] = 0.0
+            acc[6 + m, k] = 0.0
+        for p in range(a.size):
+            acc[m, a[p]] += contributions[m, p]
+        for p in range(a.size):
+            acc[6 + m, b[p]] += contributions[6 + m, p]
+        for i in range(n_inner):
+            sums[m, i] = acc[m, start + i] + acc[6 + m, start + i]
+
+
+@njit(cache=True)
+def _naive_rates(h, g, start, sums, dh, dq):
+    for i in range(dh.size):
+        dh[i] = -2.0 * sums[0, i]
+        dq[i] = -2.0 * sums[1, i] - g * h[start + i] * sums[2, i]
+
+
+@njit(cache=True)
+def _difference_rates(h, u, g, start, c_sum, sums, dh, dq):
+    for i in range(dh.size):
+        k = start + i
         f1 = h[k] * u[k]  # the physical flux F_i, as swbench.solvers.fluxes.physical_flux
         f2 = f1 * u[k] + 0.5 * g * h[k] * h[k]
-        return -2.0 * (sums[0] - f1 * c_sum[i]), -2.0 * (sums[1] - f2 * c_sum[i]) - g * h[k] * sums[2]
-    mass, mom, A, B, P1, P2 = sums
-    x_i, h_i = fraction[k], big_h[k]
-    if variant == WELL_BALANCED_DIFFERENCE:
-        c = c_sum[i]
+        dh[i] = -2.0 * (sums[0, i] - f1 * c_sum[i])
+        dq[i] = -2.0 * (sums[1, i] - f2 * c_sum[i]) - g * h[k] * sums[2, i]
+
+
+@njit(cache=True)
+def _well_balanced_rates(big_h, fraction, g, start, c_sum, sums, dh, dq):
+    """The seed's sph-wb from its six sums (mass, momentum, A, B, P1, P2), Xbar_i = A / 2 (B + (1 - X_i) C_i)."""
+    for i in range(dh.size):
+        k = start + i
+        x_i, h_i, c = fraction[k], big_h[k], c_sum[i]
+        denominator = 2.0 * (sums[3, i] + (1.0 - x_i) * c)
+        nonzero = denominator != 0
+        x_bar = sums[2, i] / (denominator if nonzero else 1.0) if nonzero else x_i
+        source = g * sums[4, i] - 2.0 * g * x_bar * h_i * sums[5, i] + 2.0 * g * h_i * h_i * x_bar * (1.0 - x_i) * c
+        dh[i] = -2.0 * sums[0, i]
+        dq[i] = -2.0 * sums[1, i] + source
+
+
+@njit(cache=True)
+def _well_balanced_difference_rates(big_h, fraction, u, g, start, c_sum, sums, dh, dq):
+    """sph-wb with every sum in difference form, Xbar_i = A' / 2 B' (``swbench.solvers.sph``)."""
+    for i in range(dh.size):
+        k = start + i
+        x_i, h_i, c = fraction[k], big_h[k], c_sum[i]
         f1 = h_i * u[k]  # the physical flux of V_i = (H_i, H_i u_i), as swbench.solvers.fluxes.physical_flux
         f2 = f1 * u[k] + 0.5 * g * h_i * h_i
-        mass_d = mass - x_i * f1 * c
-        mom_d = mom - x_i * f2 * c
-        a_d = A - x_i * x_i * c
-        b_d = B + (1.0 - x_i) * c
-        p1_d = P1 - x_i * h_i * h_i * (1.0 - x_i) * c
-        p2_d = P2 - h_i * (1.0 - x_i) * c
-        x_bar = a_d / (2.0 * b_d) if b_d != 0 else x_i
+        mass_d = sums[0, i] - x_i * f1 * c
+        mom_d = sums[1, i] - x_i * f2 * c
+        a_d = sums[2, i] - x_i * x_i * c
+        b_d = sums[3, i] + (1.0 - x_i) * c
+        p1_d = sums[4, i] - x_i * h_i * h_i * (1.0 - x_i) * c
+        p2_d = sums[5, i] - h_i * (1.0 - x_i) * c
+        nonzero = b_d != 0
+        x_bar = a_d / (2.0 * (b_d if nonzero else 1.0)) if nonzero else x_i
         source = g * p1_d - 2.0 * g * x_bar * h_i * p2_d
-        return -2.0 * mass_d, -2.0 * mom_d + source
-    denominator = 2.0 * (B + (1.0 - x_i) * c_sum[i])
-    x_bar = A / denominator if denominator != 0 else x_i
-    source = g * P1 - 2.0 * g * x_bar * h_i * P2 + 2.0 * g * h_i * h_i * x_bar * (1.0 - x_i) * c_sum[i]
-    return -2.0 * mass, -2.0 * mom + source
-
-
-@njit(cache=True)
-def _sph_pair_sums(flux_code, variant, wet_side, geometry, points, tie, g, acc):
-    """The pair loop of ``sph_kernel`` for any pair list. acc[2 m, k] and acc[2 m + 1, k] hold
-    the a-side and b-side parts of pair sum m at point k, each summed in pair order as
-    ``numpy.bincount(a) + numpy.bincount(b)`` does. Each of the two call sites passes a constant
-    ``flux_code``, so that the compiler specialises the loop and the flux is not chosen anew in
-    every pair (measured: the per-pair choice cost 5 % of the sph-wb kernel)."""
-    a, b, to_a, to_b = geometry
-    wave, u, c, z, fraction, big_h = points
-    for p in range(a.size):
-        i, j = a[p], b[p]
-        f1, f2 = _flux(flux_code, wave[i], u[i], c[i], wave[j], u[j], c[j], g)
-        to_i, to_j = _pair_contributions(variant, to_a[p], to_b[p], f1, f2, i, j, z, fraction, big_h, tie, wet_side)
-        # unrolled: a loop over the sums would index the tuples at run time
-        acc[0, i] += to_i[0]
-        acc[1, j] += to_j[0]
-        acc[2, i] += to_i[1]
-        acc[3, j] += to_j[1]
-        acc[4, i] += to_i[2]
-        acc[5, j] += to_j[2]
-        if _on_free_surface(variant):
-            acc[6, i] += to_i[3]
-            acc[7, j] += to_j[3]
-            acc[8, i] += to_i[4]
-            acc[9, j] += to_j[4]
-            acc[10, i] += to_i[5]
-            acc[11, j] += to_j[5]
-
-
-@njit(cache=True)
-def _sph_chain(flux_code, variant, wet_side, geometry, points, tie, g, start, stop, h, c_sum, dh, dq):
-    """The pair loop and the totals of ``sph_kernel`` at once for a chain of pairs
-    (k, k + 1), k = a_0, a_0 + 1, ...: one pair per neighbour offset, the default h = dx.
-
-    Point k then gets exactly the b side of pair k - 1 and then the a side of pair k, so its
-    sums are complete after pair k and need no scratch array. The total
-    ``(0 + x_b) + x_a`` equals bincount's ``(0 + x_a) + (0 + x_b)`` bit for bit: addition
-    commutes, and ``(0 + x_b) + x_a`` differs from ``(0 + x_b) + (0 + x_a)`` only for
-    ``x_a = -0.0``, where both give ``0 + x_b`` (or +0.0 when that is zero).
-    """
-    a, b, to_a, to_b = geometry
-    wave, u, c, z, fraction, big_h = points
-    carry = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)  # 0 + the b side that point a[p] got from pair p - 1
-    for p in range(a.size):
-        i, j = a[p], b[p]
-        f1, f2 = _flux(flux_code, wave[i], u[i], c[i], wave[j], u[j], c[j], g)
-        to_i, to_j = _pair_contributions(variant, to_a[p], to_b[p], f1, f2, i, j, z, fraction, big_h, tie, wet_side)
-        sums = (carry[0] + to_i[0], carry[1] + to_i[1], carry[2] + to_i[2],
-                carry[3] + to_i[3], carry[4] + to_i[4], carry[5] + to_i[5])
-        if start <= i < stop:
-            dh[i - start], dq[i - start] = _finish(variant, sums, i, i - start, h, u, fraction, big_h, c_sum, g)
-        carry = (0.0 + to_j[0], 0.0 + to_j[1], 0.0 + to_j[2], 0.0 + to_j[3], 0.0 + to_j[4], 0.0 + to_j[5])
-    last = b[a.size - 1]
-    if start <= last < stop:
-        dh[last - start], dq[last - start] = _finish(variant, carry, last, last - start, h, u, fraction, big_h, c_sum, g)
+        dh[i] = -2.0 * mass_d
+        dq[i] = -2.0 * mom_d + source
 
 
 @njit(cache=True)
 def sph_kernel(h, q, z, dh, dq, args):
-    (a, b, to_a, to_b, c_sum, b_factor, abs_sum, start, stop, g, flux_code, variant,
-     renormalise, tie_factor, acc, chain, wet_side) = args
-    n_all = h.size
-    u = np.empty(n_all)
-    wave = np.empty(n_all)
-    c = np.empty(n_all)
-    big_h = np.empty(n_all)
-    fraction = np.empty(n_all)
-    wave_speed = np.empty(n_all)
-    if _on_free_surface(variant):  # as swbench.solvers.sph: the well-balanced variants desingularise u
-        for k in range(n_all):
-            u[k] = _desingularised_velocity(h[k], q[k])
-    else:
-        for k in range(n_all):
-            u[k] = _velocity(h[k], q[k])
-    for k in range(n_all):
-        if _on_free_surface(variant):
-            big_h[k] = h[k] + z[k]
-            fraction[k] = h[k] / big_h[k] if big_h[k] > 0 else 0.0
-            wave[k] = big_h[k]
-        else:
-            wave[k] = h[k]
-        c[k] = math.sqrt(g * wave[k])
-        wave_speed[k] = abs(u[k]) + c[k]
-    # reductions apart, so that the loop above vectorises
-    speed = _largest(wave_speed, 0.0)
-    tie = 0.0
-    if _on_free_surface(variant):
-        flux_scale = np.empty(n_all)
-        for k in range(n_all):
-            flux_scale[k] = big_h[k] * c[k]  # H sqrt(g H): c = sqrt(g H) in this variant
-        tie = tie_factor * _largest(flux_scale, 0.0)
-    geometry = (a, b, to_a, to_b)
-    points = (wave, u, c, z, fraction, big_h)
-    if chain:
+    """The SPH operators (``swbench.solvers.sph``) in passes over arrays allocated once: point
+    quantities, pair values, pair sums, rates. ``scale`` is ``1 / B_i`` when renormalised and 1
+    otherwise (``x * 1.0`` is exact); ``rate`` is the static ``max_i sum_j w_j |W'_ij| |scale_i|``."""
+    (a, b, to_a, to_b, c_sum, scale, rate, start, g, flux_code, variant, tie_factor, chain, wet_side,
+     workspace) = args
+    points, contributions, sums, acc = workspace
+    free_surface = _on_free_surface(variant)
+    speed, flux_scale = _sph_points(h, q, z, g, free_surface, points[_U], points[_WAVE], points[_C],
+                                    points[_BIG_H], points[_FRACTION], points[_SCRATCH])
+    # each call site passes a constant flux code, so that the pair loop is compiled for one flux
+    if free_surface:
+        tie = tie_factor * flux_scale
         if flux_code == HLL:
-            _sph_chain(HLL, variant, wet_side, geometry, points, tie, g, start, stop, h, c_sum, dh, dq)
+            _free_surface_pairs(HLL, g, tie, wet_side, a, b, to_a, to_b, chain, points, contributions)
         else:
-            _sph_chain(RUSANOV, variant, wet_side, geometry, points, tie, g, start, stop, h, c_sum, dh, dq)
+            _free_surface_pairs(RUSANOV, g, tie, wet_side, a, b, to_a, to_b, chain, points, contributions)
+    elif flux_code == HLL:
+        _depth_pairs(HLL, g, a, b, to_a, to_b, chain, points, z, contributions)
     else:
-        acc[: 12 if _on_free_surface(variant) else 6, :] = 0.0  # the other variants have three sums
-        if flux_code == HLL:
-            _sph_pair_sums(HLL, variant, wet_side, geometry, points, tie, g, acc)
-        else:
-            _sph_pair_sums(RUSANOV, variant, wet_side, geometry, points, tie, g, acc)
-        for i in range(stop - start):
-            k = start + i
-            if not _on_free_surface(variant):
-                sums = (acc[0, k] + acc[1, k], acc[2, k] + acc[3, k], acc[4, k] + acc[5, k], 0.0, 0.0, 0.0)
-            else:
-                sums = (acc[0, k] + acc[1, k], acc[2, k] + acc[3, k], acc[4, k] + acc[5, k],
-                        acc[6, k] + acc[7, k], acc[8, k] + acc[9, k], acc[10, k] + acc[11, k])
-            dh[i], dq[i] = _finish(variant, sums, k, i, h, u, fraction, big_h, c_sum, g)
-    if renormalise:
-        rates = np.empty(stop - start)
-        for i in range(stop - start):
-            scale = 1.0 / b_factor[i]
-            dh[i] = dh[i] * scale
-            dq[i] = dq[i] * scale
-            rates[i] = abs_sum[i] * abs(scale)
-        rate = _largest(rates, 0.0)
+        _depth_pairs(RUSANOV, g, a, b, to_a, to_b, chain, points, z, contributions)
+    _pair_sums(a, b, 6 if free_surface else 3, chain, start, contributions, acc, sums)
+    if variant == NAIVE:
+        _naive_rates(h, g, start, sums, dh, dq)
+    elif variant == DIFFERENCE:
+        _difference_rates(h, points[_U], g, start, c_sum, sums, dh, dq)
+    elif variant == WELL_BALANCED:
+        _well_balanced_rates(points[_BIG_H], points[_FRACTION], g, start, c_sum, sums, dh, dq)
     else:
-        rate = _largest(abs_sum[: stop - start], 0.0)
+        _well_balanced_difference_rates(points[_BIG_H], points[_FRACTION], points[_U], g, start, c_sum, sums, dh, dq)
+    for i in range(dh.size):
+        dh[i] = dh[i] * scale[i]
+        dq[i] = dq[i] * scale[i]
     return 1.0 / (speed * rate) if speed > 0 else np.inf
 
 

@@ -256,12 +256,16 @@ class _SPHOperator:
         if self.params.backend != "numba":
             return None
         geo = self.geometry
+        start, stop = int(geo.inner.start), int(geo.inner.stop)
+        # the fused chain sums need every interior point inside two pairs (k - 1, k), (k, k + 1)
+        chain = geo.is_chain and int(geo.a[0]) <= start - 1 and int(geo.a[-1]) >= stop - 1
+        scale = np.broadcast_to(self._scale(), (stop - start,)).astype(float)
         args = (
-            geo.a.astype(np.int64), geo.b.astype(np.int64), geo.to_a, geo.to_b, geo.C, geo.B,
-            geo.abs_sum, int(geo.inner.start), int(geo.inner.stop), float(self.g),
-            compiled.FLUX_CODES[self.params.flux], self.variant, bool(self.renormalise), float(_TIE),
-            np.zeros((12, 0 if geo.is_chain else geo.n_all)),  # scratch of the general pair loop
-            geo.is_chain, getattr(self.params, "shoreline", "as-written") == "wet-side",
+            geo.a.astype(np.int64), geo.b.astype(np.int64), geo.to_a, geo.to_b, geo.C, scale,
+            float(np.max(geo.abs_sum * np.abs(scale))), start, float(self.g),
+            compiled.FLUX_CODES[self.params.flux], self.variant, float(_TIE), chain,
+            getattr(self.params, "shoreline", "as-written") == "wet-side",
+            compiled.sph_workspace(geo.n_all, geo.a.size, stop - start, chain),
         )
         return compiled.sph_kernel, args
 
