@@ -274,12 +274,12 @@ def _numpy_loop(loop, op, h, q, z, grid):
 
 
 def _compiled_loop(loop, kernel, args, h, q, z, grid):
-    """The same policy through ``stepping.compiled_loop``, in chunks of steps between the runner's
+    """The same policy through ``stepping.bind``'s compiled loop, in chunks of steps between the runner's
     own checks: they grow while a chunk takes under ``_CHUNK_SECONDS``, so the wall-clock
     limit is checked that often and the call overhead is paid once per many steps."""
     case, settings = loop.case, loop.settings
     left, right = case.left, case.right
-    compiled_loop = stepping.compiled_loop(args)
+    compiled_loop = stepping.bind(kernel, args)
     chunk = _HISTORY_EVERY
     x = grid.x[grid.interior]
     loop.record_shorelines(x, h[grid.interior])
@@ -290,7 +290,7 @@ def _compiled_loop(loop, kernel, args, h, q, z, grid):
         history = np.empty((steps // _HISTORY_EVERY + 1, 3))
         began = time.perf_counter()
         loop.t, done, code, residual, rows = compiled_loop(
-            kernel, args, h, q, z, grid.ng, left.code, float(left.value), right.code, float(right.value),
+            h, q, z, grid.ng, left.code, float(left.value), right.code, float(right.value),
             case.g, settings.cfl, loop.t, loop.t_end, steps, settings.steady_tol, loop.check_steady,
             loop.integrator == "ssp-rk2", loop.steps, history, loop.next_pause(), loop.q_scale,
             case.implausible_depth, case.implausible_discharge,

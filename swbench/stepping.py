@@ -9,15 +9,18 @@ compiled."""
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
 
 from swbench import boundary
+from swbench.solvers.compiled import JIT_OPTIONS, _largest, _largest_magnitude, _smallest
 
 try:
     import numba
     from numba import njit, types
+    from numba.experimental import function_type
 
     AVAILABLE = True
 except ImportError:  # pragma: no cover
@@ -28,9 +31,9 @@ RUNNING, STEADY, BAD_STEP, NON_FINITE, NEGATIVE, IMPLAUSIBLE, NEGATIVE_STAGE = 0
 HISTORY_EVERY = 10
 
 if AVAILABLE:
-    _inflow_height = njit(cache=True)(boundary.inflow_height)
+    _inflow_height = njit(**JIT_OPTIONS)(boundary.inflow_height)
 
-    @njit(cache=True)
+    @njit(**JIT_OPTIONS)
     def _fill_side(h, q, z, ng, code, value, left, g):
         n_all = h.size
         edge = ng if left else n_all - ng - 1
@@ -62,48 +65,47 @@ if AVAILABLE:
                 ghost = ng - 1 - k if left else n_all - ng + k
                 h[ghost], q[ghost], z[ghost] = h_ghost, q_ghost, z[edge]
 
-    @njit(cache=True)
+    @njit(**JIT_OPTIONS)
     def _fill(h, q, z, ng, left_code, left_value, right_code, right_value, g):
         if ng:
             _fill_side(h, q, z, ng, left_code, left_value, True, g)
             _fill_side(h, q, z, ng, right_code, right_value, False, g)
 
-    @njit(cache=True)
+    @njit(**JIT_OPTIONS)
+    def _add_scaled(target, rate, dt):
+        """``target += dt * rate`` (a view of the interior: indices are loop counters)."""
+        for i in range(target.size):
+            target[i] += dt * rate[i]
+
+    @njit(**JIT_OPTIONS)
     def _update_and_check(h, q, x_h, x_q, x_offset, c0, c1, dq, ng):
         """Interior update ``U = c0 (U + c1 X)`` (forward Euler: c0 = 1, c1 = dt, X = dU/dt;
         the SSP-RK2 average: c0 = 1/2, c1 = 1, X = the second stage; multiplying by 1 is exact)
-        and, in the same pass, (bad, min h, max h, max|q|, max|dq|) in two independent chains.
+        and then (bad, min h, max h, max|q|, max|dq|) of the new state.
 
-        ``x - x`` is 0 for a finite x and NaN for an infinite or NaN one, so ``bad`` stays exactly 0
-        unless the state is not finite. min and max are exact, so the two chains give the serial
-        result; one chain would be bound by the latency of each comparison.
+        The update is a loop of its own, so that it vectorises; the reductions follow in four
+        independent chains each (one chain is bound by the latency of each comparison; min and
+        max are exact, so any order gives the serial result). ``bad`` counts the points where
+        ``x - x`` is not 0, i.e. where h or q is infinite or NaN: an integer sum, exact in any order.
         """
         n = dq.size
-        bad0 = bad1 = 0.0
-        low0 = low1 = np.inf
-        high0 = high1 = -np.inf
-        scale0 = scale1 = largest0 = largest1 = 0.0
-        i = 0
-        while i + 2 <= n:
-            k, x = ng + i, x_offset + i
-            h0, q0 = c0 * (h[k] + c1 * x_h[x]), c0 * (q[k] + c1 * x_q[x])
-            h1, q1 = c0 * (h[k + 1] + c1 * x_h[x + 1]), c0 * (q[k + 1] + c1 * x_q[x + 1])
-            h[k], q[k], h[k + 1], q[k + 1] = h0, q0, h1, q1
-            bad0 += (h0 - h0) + (q0 - q0)
-            bad1 += (h1 - h1) + (q1 - q1)
-            low0, low1 = min(low0, h0), min(low1, h1)
-            high0, high1 = max(high0, h0), max(high1, h1)
-            scale0, scale1 = max(scale0, abs(q0)), max(scale1, abs(q1))
-            largest0, largest1 = max(largest0, abs(dq[i])), max(largest1, abs(dq[i + 1]))
-            i += 2
-        if i < n:
-            k, x = ng + i, x_offset + i
-            h0, q0 = c0 * (h[k] + c1 * x_h[x]), c0 * (q[k] + c1 * x_q[x])
-            h[k], q[k] = h0, q0
-            bad0 += (h0 - h0) + (q0 - q0)
-            low0, scale0, largest0 = min(low0, h0), max(scale0, abs(q0)), max(largest0, abs(dq[i]))
-            high0 = max(high0, h0)
-        return bad0 + bad1, min(low0, low1), max(high0, high1), max(scale0, scale1), max(largest0, largest1)
+        # views, so that every index is a loop counter: an offset index (h[ng + i]) may be
+        # negative as far as the compiler knows, and numba's wraparound select on it turns
+        # each load into a gather (measured: the update 3.4x slower)
+        interior_h, interior_q = h[ng:ng + n], q[ng:ng + n]
+        rate_h, rate_q = x_h[x_offset:x_offset + n], x_q[x_offset:x_offset + n]
+        for i in range(n):
+            interior_h[i] = c0 * (interior_h[i] + c1 * rate_h[i])
+        for i in range(n):
+            interior_q[i] = c0 * (interior_q[i] + c1 * rate_q[i])
+        bad = 0
+        for i in range(n):
+            bad += 0 if (interior_h[i] - interior_h[i]) + (interior_q[i] - interior_q[i]) == 0.0 else 1
+        low = _smallest(interior_h, np.inf)
+        high = _largest(interior_h, -np.inf)
+        scale = _largest_magnitude(interior_q)
+        largest = _largest_magnitude(dq)
+        return float(bad), low, high, scale, largest
 
 
 def _advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right_value, g,
@@ -139,12 +141,9 @@ def _advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right
         if rk2:
             h1[:] = h
             q1[:] = q
-            stage_low = np.inf
-            for i in range(n):
-                h1[ng + i] += dt * dh[i]
-                q1[ng + i] += dt * dq[i]
-                stage_low = min(stage_low, h1[ng + i])
-            if stage_low < 0:
+            _add_scaled(h1[ng:ng + n], dh, dt)
+            _add_scaled(q1[ng:ng + n], dq, dt)
+            if _smallest(h1[ng:ng + n], np.inf) < 0:
                 # the state is left at the failed stage, as the numpy loop leaves it
                 h[:] = h1
                 q[:] = q1
@@ -154,9 +153,8 @@ def _advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right
                 break
             _fill(h1, q1, z, ng, left_code, left_value, right_code, right_value, g)
             kernel(h1, q1, z, dh2, dq2, args)
-            for i in range(n):
-                h1[ng + i] += dt * dh2[i]
-                q1[ng + i] += dt * dq2[i]
+            _add_scaled(h1[ng:ng + n], dh2, dt)
+            _add_scaled(q1[ng:ng + n], dq2, dt)
             # the ghost layers are left: the next step fills them from the interior
             bad, lowest, highest, scale, largest = _update_and_check(h, q, h1, q1, ng, 0.5, 1.0, dq, ng)
         else:
@@ -190,6 +188,11 @@ def _advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right
 _compiled_loops = {}
 
 
+def _kernel_type(args_type):
+    vector = types.float64[::1]
+    return types.FunctionType(types.float64(vector, vector, vector, vector, vector, args_type))
+
+
 def compiled_loop(args):
     """The time loop compiled (and cached on disk) for kernels taking ``args`` of this type.
 
@@ -201,14 +204,43 @@ def compiled_loop(args):
     args_type = numba.typeof(args)
     loop = _compiled_loops.get(args_type)
     if loop is None:
-        vector = types.float64[::1]
-        kernel_type = types.FunctionType(types.float64(vector, vector, vector, vector, vector, args_type))
-        signature = (kernel_type, args_type, vector, vector, vector, types.int64, types.int64, types.float64,
-                     types.int64, types.float64, types.float64, types.float64, types.float64, types.float64,
-                     types.int64, types.float64, types.boolean, types.boolean, types.int64, types.float64[:, ::1],
-                     types.float64, types.float64, types.float64, types.float64)
-        loop = _compiled_loops[args_type] = njit(signature, cache=True)(_advance)
+        signature = (_kernel_type(args_type), args_type, types.float64[::1], types.float64[::1], types.float64[::1],
+                     types.int64, types.int64, types.float64, types.int64, types.float64, types.float64,
+                     types.float64, types.float64, types.float64, types.int64, types.float64, types.boolean,
+                     types.boolean, types.int64, types.float64[:, ::1], types.float64, types.float64,
+                     types.float64, types.float64)
+        loop = _compiled_loops[args_type] = njit(signature, **JIT_OPTIONS)(_advance)
     return loop
+
+
+class _KernelAddress:
+    """A compiled kernel by the address of its C wrapper (numba's wrapper address protocol).
+
+    Passing the dispatcher itself costs ~60 us a call: the loop's entry resolves the kernel's
+    compile result twice, and types the ``args`` tuple again (``numba.typeof``), on every call.
+    """
+
+    __slots__ = ("_address", "kernel")
+
+    def __init__(self, kernel, signature):
+        self.kernel = kernel  # keeps the compiled code alive
+        self._address = function_type._get_wrapper_address(kernel, signature)
+
+    def __wrapper_address__(self):
+        return self._address
+
+
+def bind(kernel, args):
+    """``_advance`` for this kernel and its ``args`` as a callable of the remaining arguments,
+    typed once: each call then costs ~15 us instead of ~75 us (the runner calls it once per
+    chunk of steps, and a small run's chunks are short)."""
+    loop = compiled_loop(args)
+    try:
+        entry = loop.overloads[loop.signatures[0]].entry_point
+        address = _KernelAddress(kernel, _kernel_type(numba.typeof(args)).signature)
+    except (AttributeError, KeyError, IndexError, TypeError, NotImplementedError):  # pragma: no cover - another numba
+        return functools.partial(loop, kernel, args)
+    return functools.partial(entry, address, args)
 
 
 def advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right_value, g, cfl, t, t_end,
@@ -217,6 +249,6 @@ def advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right_
     """``_advance`` through the compiled loop for ``args``' type (see ``compiled_loop``)."""
     if history is None:
         history = np.empty((0, 3))
-    return compiled_loop(args)(kernel, args, h, q, z, ng, left_code, left_value, right_code, right_value, g,
-                               cfl, t, t_end, max_steps, steady_tol, check_steady, rk2, step0, history, t_pause,
-                               q_scale, depth_bound, discharge_bound)
+    return bind(kernel, args)(h, q, z, ng, left_code, left_value, right_code, right_value, g, cfl, t, t_end,
+                              max_steps, steady_tol, check_steady, rk2, step0, history, t_pause, q_scale,
+                              depth_bound, discharge_bound)

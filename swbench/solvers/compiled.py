@@ -32,6 +32,18 @@ except ImportError:  # pragma: no cover - numba is a dependency; this keeps nump
 
         return wrap if not args or not callable(args[0]) else args[0]
 
+#: numba's options for every compiled function of swbench. ``error_model="numpy"``: a float
+#: division follows IEEE 754 (x / 0 is inf or NaN, as in numpy) instead of raising Python's
+#: ZeroDivisionError; the test for a zero divisor that Python's model puts before every division
+#: keeps a loop with a division from vectorising (measured: a loop of divisions 4.5x slower).
+#: Every division in the kernels has a guarded divisor (a select), so no result changes.
+JIT_OPTIONS = {"cache": True, "error_model": "numpy"}
+
+
+def jit(function):
+    """``numba.njit`` with ``JIT_OPTIONS``."""
+    return njit(**JIT_OPTIONS)(function)
+
 
 BACKENDS = ("numba", "numpy") if AVAILABLE else ("numpy",)
 DEFAULT_BACKEND = BACKENDS[0]
@@ -45,12 +57,12 @@ _DESINGULARISATION_DEPTH = fluxes.DESINGULARISATION_DEPTH
 _DESINGULARISATION_DEPTH4 = fluxes.DESINGULARISATION_DEPTH ** 4
 
 
-@njit(cache=True)
+@jit
 def _pick(a, b, largest):
     return max(a, b) if largest else min(a, b)
 
 
-@njit(cache=True)
+@jit
 def _extreme(values, initial, largest):
     """``max(initial, *values)`` (or ``min``) in four independent chains. max and min are exact,
     so any order gives the serial loop's result; the serial loop is one dependency chain, bound
@@ -70,17 +82,35 @@ def _extreme(values, initial, largest):
     return _pick(_pick(m0, m1, largest), _pick(m2, m3, largest), largest)
 
 
-@njit(cache=True)
+@jit
 def _largest(values, initial):
     return _extreme(values, initial, True)
 
 
-@njit(cache=True)
+@jit
 def _smallest(values, initial):
     return _extreme(values, initial, False)
 
 
-@njit(cache=True)
+@jit
+def _largest_magnitude(values):
+    """``max(0, *|values|)`` in four independent chains, as ``_extreme``."""
+    m0 = m1 = m2 = m3 = 0.0
+    n = values.size
+    k = 0
+    while k + 4 <= n:
+        m0 = max(m0, abs(values[k]))
+        m1 = max(m1, abs(values[k + 1]))
+        m2 = max(m2, abs(values[k + 2]))
+        m3 = max(m3, abs(values[k + 3]))
+        k += 4
+    while k < n:
+        m0 = max(m0, abs(values[k]))
+        k += 1
+    return max(max(m0, m1), max(m2, m3))
+
+
+@jit
 def _velocity(h, q):
     """``swbench.solvers.fluxes.velocity``: both sides of the select computed (the division
     guarded), so that a loop of it vectorises."""
@@ -88,7 +118,7 @@ def _velocity(h, q):
     return q / (h if wet else 1.0) if wet else 0.0
 
 
-@njit(cache=True)
+@jit
 def _desingularised_velocity(h, q):
     """``swbench.solvers.fluxes.desingularised_velocity``, the same operations in the same order."""
     wet = h >= _DESINGULARISATION_DEPTH
@@ -96,7 +126,7 @@ def _desingularised_velocity(h, q):
     return q / (h if wet else 1.0) if wet else damped
 
 
-@njit(cache=True)
+@jit
 def _hll(h_l, u_l, c_l, h_r, u_r, c_r, g):
     """``swbench.solvers.fluxes.hll`` operation for operation, its ``np.where`` as selects
     (every branch computed, the division guarded): no branch, so that a loop of it vectorises."""
@@ -119,7 +149,7 @@ def _hll(h_l, u_l, c_l, h_r, u_r, c_r, g):
     return (0.0 if both_dry else f1), (0.0 if both_dry else f2)
 
 
-@njit(cache=True)
+@jit
 def _rusanov(h_l, u_l, c_l, h_r, u_r, c_r, g):
     speed = max(abs(u_l) + c_l, abs(u_r) + c_r)
     hu_l = h_l * u_l
@@ -131,7 +161,7 @@ def _rusanov(h_l, u_l, c_l, h_r, u_r, c_r, g):
     return f1, f2
 
 
-@njit(cache=True)
+@jit
 def _flux(code, h_l, u_l, c_l, h_r, u_r, c_r, g):
     """Flux between two states with their celerities ``c = sqrt(g h)`` computed once per point."""
     if code == HLL:
@@ -140,61 +170,65 @@ def _flux(code, h_l, u_l, c_l, h_r, u_r, c_r, g):
 
 
 # --- hydrostatic upwind FV (Berthon & Foucher 2012) ---------------------------------------
-@njit(cache=True)
+def hydrostatic_upwind_workspace(n_points):
+    """Scratch of ``hydrostatic_upwind_kernel``, allocated once per bound operator: per point
+    H, X, u, c, |u| + c; per face the mass flux, X F (two), X, H; per cell its emptying time."""
+    return np.empty((5, n_points)), np.empty((5, n_points - 1)), np.empty(n_points - 2)
+
+
+@jit
 def hydrostatic_upwind_kernel(h, q, z, dh, dq, args):
-    w, datum_offset, g, flux_code, wet_side = args
+    """``swbench.solvers.hydrostatic_upwind`` in passes over arrays allocated once, each pass
+    branch-free (selects), the max and min reductions in loops of their own: mixed in, they keep
+    the arithmetic loops from vectorising. ``w_min`` is the static ``min(w)``."""
+    w, w_min, datum_offset, g, flux_code, wet_side, workspace = args
+    points, faces, emptying = workspace
+    big_h, fraction, u, c, wave_speed = points[0], points[1], points[2], points[3], points[4]
+    f_mass, mass, mom, x_face, h_face = faces[0], faces[1], faces[2], faces[3], faces[4]
     n_all = h.size
-    big_h = np.empty(n_all)
-    fraction = np.empty(n_all)
-    u = np.empty(n_all)
-    c = np.empty(n_all)
-    wave_speed = np.empty(n_all)
-    # reductions (max, min) sit apart (_largest, _smallest): mixed in, they keep the arithmetic
-    # loops from vectorising (measured: 3x slower point loop)
     for k in range(n_all):
         big_h[k] = h[k] + z[k] + datum_offset
-        fraction[k] = h[k] / big_h[k] if big_h[k] > 0 else 0.0
+        positive = big_h[k] > 0
+        fraction[k] = h[k] / (big_h[k] if positive else 1.0) if positive else 0.0
         u[k] = _velocity(h[k], q[k])
         c[k] = math.sqrt(g * big_h[k])
         wave_speed[k] = abs(u[k]) + c[k]
     speed = _largest(wave_speed, 0.0)
-    n_face = n_all - 1
-    f_mass = np.empty(n_face)
-    mass = np.empty(n_face)
-    mom = np.empty(n_face)
-    x_face = np.empty(n_face)
-    h_face = np.empty(n_face)
-    for k in range(n_face):
-        f1, f2 = _flux(flux_code, big_h[k], u[k], c[k], big_h[k + 1], u[k + 1], c[k + 1], g)
-        if f1 > 0:
-            xf, hf = fraction[k], big_h[k]
-        else:
-            xf, hf = fraction[k + 1], big_h[k + 1]
-        if wet_side and xf == 0:
-            if fraction[k] > 0:
-                hf = big_h[k]
-            if fraction[k + 1] > 0:
-                hf = big_h[k + 1]
-        f_mass[k] = f1
-        mass[k] = xf * f1
-        mom[k] = xf * f2
-        x_face[k] = xf
-        h_face[k] = hf
+    if flux_code == HLL:  # a constant code at each call site: the face loop is compiled for one flux
+        _upwind_faces(HLL, g, wet_side, big_h, fraction, u, c, f_mass, mass, mom, x_face, h_face)
+    else:
+        _upwind_faces(RUSANOV, g, wet_side, big_h, fraction, u, c, f_mass, mass, mom, x_face, h_face)
     for i in range(dh.size):
         j = i + 1
         inner_h, inner_x = big_h[j], fraction[j]
         dh[i] = -(mass[j] - mass[j - 1]) / w[i]
         source = 0.5 * g * inner_h * (h_face[j] * (x_face[j] - inner_x) - h_face[j - 1] * (x_face[j - 1] - inner_x))
         dq[i] = (source - (mom[j] - mom[j - 1])) / w[i]
-    dt = np.inf
-    w_min = _smallest(w, np.inf)
-    if speed > 0:
-        dt = w_min / speed
-    emptying = np.empty(dh.size)  # the time for a cell's outflow to empty it
-    for i in range(dh.size):
+    for i in range(dh.size):  # the time for a cell's outflow to empty it
         outflow = max(0.0, f_mass[i + 1]) - min(0.0, f_mass[i])
-        emptying[i] = w[i] * big_h[i + 1] / outflow if outflow > 0 else np.inf
+        active = outflow > 0
+        emptying[i] = w[i] * big_h[i + 1] / (outflow if active else 1.0) if active else np.inf
+    dt = w_min / speed if speed > 0 else np.inf
     return _smallest(emptying, dt)
+
+
+@jit
+def _upwind_faces(code, g, wet_side, big_h, fraction, u, c, f_mass, mass, mom, x_face, h_face):
+    """Fluxes of H and X, H upwinded by the sign of the mass flux (Berthon & Foucher 2012);
+    ``wet_side``: a dry upwind side takes the wet side's H."""
+    for k in range(f_mass.size):
+        f1, f2 = _flux(code, big_h[k], u[k], c[k], big_h[k + 1], u[k + 1], c[k + 1], g)
+        from_left = f1 > 0
+        xf = fraction[k] if from_left else fraction[k + 1]
+        hf = big_h[k] if from_left else big_h[k + 1]
+        upwind_dry = wet_side and xf == 0
+        hf = big_h[k] if upwind_dry and fraction[k] > 0 else hf
+        hf = big_h[k + 1] if upwind_dry and fraction[k + 1] > 0 else hf
+        f_mass[k] = f1
+        mass[k] = xf * f1
+        mom[k] = xf * f2
+        x_face[k] = xf
+        h_face[k] = hf
 
 
 # --- SPH family -------------------------------------------------------------------------
@@ -215,19 +249,19 @@ def sph_workspace(n_points, n_pairs, n_inner, chain):
             np.empty((12, 0 if chain else n_points)))
 
 
-@njit(cache=True)
+@jit
 def _on_free_surface(variant):
     """The well-balanced variants work on V = (H, Hu) with six pair sums."""
     return variant == WELL_BALANCED or variant == WELL_BALANCED_DIFFERENCE
 
 
-@njit(cache=True)
+@jit
 def _upwind(f1, tie, left, right):
     """``swbench.solvers.sph._upwind``: by the sign of the mass flux, the mean where it is a tie."""
     return left if f1 > tie else (right if f1 < -tie else 0.5 * (left + right))
 
 
-@njit(cache=True)
+@jit
 def _sph_points(h, q, z, g, free_surface, u, wave, c, big_h, fraction, flux_scale):
     """Velocity, the height the fluxes see (h, or H on the free surface), its celerity, and
     the largest wave speed; the free-surface variants also H, X, and the largest flux scale
@@ -258,7 +292,7 @@ def _sph_points(h, q, z, g, free_surface, u, wave, c, big_h, fraction, flux_scal
     return speed, scale
 
 
-@njit(cache=True)
+@jit
 def _depth_pair(code, g, wave_i, u_i, c_i, z_i, wave_j, u_j, c_j, z_j):
     """The three pair values of the naive variants: mass flux, momentum flux, bed difference
     (odd in the pair: w_a W'_ba (z_a - z_b) = (-w_a W'_ab) (-dz) at b)."""
@@ -266,7 +300,7 @@ def _depth_pair(code, g, wave_i, u_i, c_i, z_i, wave_j, u_j, c_j, z_j):
     return f1, f2, z_j - z_i
 
 
-@njit(cache=True)
+@jit
 def _depth_pairs(code, g, a, b, to_a, to_b, chain, points, z, contributions):
     """Every pair's a-side and b-side contributions to the three sums of the naive variants
     (rows 0-2 and 6-8 of ``contributions``); a chain reads its points in order (contiguous
@@ -289,7 +323,7 @@ def _depth_pairs(code, g, a, b, to_a, to_b, chain, points, z, contributions):
             contributions[6, p], contributions[7, p], contributions[8, p] = wj * v0, wj * v1, -wj * v2
 
 
-@njit(cache=True)
+@jit
 def _free_surface_pair(code, g, tie, wet_side, wave_i, u_i, c_i, x_i, wave_j, u_j, c_j, x_j):
     """The six pair values of the well-balanced variants (``wave`` is H there): X_ij F_ij (two),
     X_ij^2, X_ij - 1, X_ij H_ij^2 (1 - X_ij), H_ij (1 - X_ij), with X_ij, H_ij upwinded and,
@@ -304,7 +338,7 @@ def _free_surface_pair(code, g, tie, wet_side, wave_i, u_i, c_i, x_i, wave_j, u_
     return xp * f1, xp * f2, xp * xp, xp - 1.0, xp * hp * hp * dry, hp * dry
 
 
-@njit(cache=True)
+@jit
 def _free_surface_pairs(code, g, tie, wet_side, a, b, to_a, to_b, chain, points, contributions):
     """``_depth_pairs`` for the six sums of the well-balanced variants."""
     u, wave, c, fraction = points[_U], points[_WAVE], points[_C], points[_FRACTION]
@@ -322,7 +356,7 @@ def _free_surface_pairs(code, g, tie, wet_side, a, b, to_a, to_b, chain, points,
         contributions[9, p], contributions[10, p], contributions[11, p] = wj * v3, wj * v4, wj * v5
 
 
-@njit(cache=True)
+@jit
 def _pair_sums(a, b, n_sums, chain, start, contributions, acc, sums):
     """``sums[m, i] = bincount(a, a-side)[k] + bincount(b, b-side)[k]`` at interior point
     ``k = start + i``, each bincount summed in pair order, as ``swbench.solvers.sph``'s
@@ -349,14 +383,14 @@ def _pair_sums(a, b, n_sums, chain, start, contributions, acc, sums):
             sums[m, i] = acc[m, start + i] + acc[6 + m, start + i]
 
 
-@njit(cache=True)
+@jit
 def _naive_rates(h, g, start, sums, dh, dq):
     for i in range(dh.size):
         dh[i] = -2.0 * sums[0, i]
         dq[i] = -2.0 * sums[1, i] - g * h[start + i] * sums[2, i]
 
 
-@njit(cache=True)
+@jit
 def _difference_rates(h, u, g, start, c_sum, sums, dh, dq):
     for i in range(dh.size):
         k = start + i
@@ -366,7 +400,7 @@ def _difference_rates(h, u, g, start, c_sum, sums, dh, dq):
         dq[i] = -2.0 * (sums[1, i] - f2 * c_sum[i]) - g * h[k] * sums[2, i]
 
 
-@njit(cache=True)
+@jit
 def _well_balanced_rates(big_h, fraction, g, start, c_sum, sums, dh, dq):
     """The seed's sph-wb from its six sums (mass, momentum, A, B, P1, P2), Xbar_i = A / 2 (B + (1 - X_i) C_i)."""
     for i in range(dh.size):
@@ -380,7 +414,7 @@ def _well_balanced_rates(big_h, fraction, g, start, c_sum, sums, dh, dq):
         dq[i] = -2.0 * sums[1, i] + source
 
 
-@njit(cache=True)
+@jit
 def _well_balanced_difference_rates(big_h, fraction, u, g, start, c_sum, sums, dh, dq):
     """sph-wb with every sum in difference form, Xbar_i = A' / 2 B' (``swbench.solvers.sph``)."""
     for i in range(dh.size):
@@ -401,7 +435,7 @@ def _well_balanced_difference_rates(big_h, fraction, u, g, start, c_sum, sums, d
         dq[i] = -2.0 * mom_d + source
 
 
-@njit(cache=True)
+@jit
 def sph_kernel(h, q, z, dh, dq, args):
     """The SPH operators (``swbench.solvers.sph``) in passes over arrays allocated once: point
     quantities, pair values, pair sums, rates. ``scale`` is ``1 / B_i`` when renormalised and 1
@@ -443,7 +477,7 @@ MINMOD, VAN_LEER = 0, 1
 LIMITER_CODES = {"minmod": MINMOD, "van-leer": VAN_LEER}
 
 
-@njit(cache=True)
+@jit
 def _limit(code, a, b):
     product = a * b
     if code == MINMOD:
@@ -455,7 +489,7 @@ def _limit(code, a, b):
     return 0.0
 
 
-@njit(cache=True)
+@jit
 def _reconstruct(values, code, right, left):
     for r in range(values.size - 2):
         k = r + 1
@@ -464,7 +498,7 @@ def _reconstruct(values, code, right, left):
         left[r] = values[k] - 0.5 * slope
 
 
-@njit(cache=True)
+@jit
 def _reconstruct_spaced(values, code, spacing, right, left):
     """``_reconstruct`` with slopes per unit length on a non-uniform mesh, as
     ``swbench.solvers.muscl_hydrostatic.reconstruct`` with ``spacing``."""
@@ -476,7 +510,7 @@ def _reconstruct_spaced(values, code, spacing, right, left):
         left[r] = values[k] - 0.5 * slope * left_gap
 
 
-@njit(cache=True)
+@jit
 def muscl_kernel(h, q, z, dh, dq, args):
     w, g, flux_code, limiter, spacing, uniform = args
     n_all = h.size

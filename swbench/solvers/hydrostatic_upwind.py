@@ -103,7 +103,8 @@ class HydrostaticUpwindOperator:
         if self.params.backend != "numba":
             return None
         p = self.params
-        args = (self.w, float(p.datum_offset), float(self.g), compiled.FLUX_CODES[p.flux], p.shoreline == "wet-side")
+        args = (self.w, float(np.min(self.w)), float(p.datum_offset), float(self.g), compiled.FLUX_CODES[p.flux],
+                p.shoreline == "wet-side", compiled.hydrostatic_upwind_workspace(self.w.size + 2))
         return compiled.hydrostatic_upwind_kernel, args
 
     def max_dt(self, h, q, z):
