@@ -72,40 +72,30 @@ if AVAILABLE:
             _fill_side(h, q, z, ng, right_code, right_value, False, g)
 
     @njit(**JIT_OPTIONS)
-    def _add_scaled(target, rate, dt):
-        """``target += dt * rate`` (a view of the interior: indices are loop counters)."""
-        for i in range(target.size):
-            target[i] += dt * rate[i]
+    def _euler_step(state, rate, dt, out):
+        """``out = state + dt rate`` (interior views: every index is a loop counter; an offset
+        index such as ``h[ng + i]`` may be negative as far as the compiler knows, and numba's
+        wraparound select on it turns each load into a gather: measured 3.4x slower)."""
+        for i in range(out.size):
+            out[i] = state[i] + dt * rate[i]
 
     @njit(**JIT_OPTIONS)
-    def _update_and_check(h, q, x_h, x_q, x_offset, c0, c1, dq, ng):
-        """Interior update ``U = c0 (U + c1 X)`` (forward Euler: c0 = 1, c1 = dt, X = dU/dt;
-        the SSP-RK2 average: c0 = 1/2, c1 = 1, X = the second stage; multiplying by 1 is exact)
-        and then (bad, min h, max h, max|q|, max|dq|) of the new state.
+    def _stage_average(state, stage, rate, dt):
+        """SSP-RK2's ``U = (U + (U1 + dt L(U1))) / 2``, as the numpy loop's ``0.5 * (h + h2)``."""
+        for i in range(state.size):
+            state[i] = 0.5 * (state[i] + (stage[i] + dt * rate[i]))
 
-        The update is a loop of its own, so that it vectorises; the reductions follow in four
-        independent chains each (one chain is bound by the latency of each comparison; min and
-        max are exact, so any order gives the serial result). ``bad`` counts the points where
-        ``x - x`` is not 0, i.e. where h or q is infinite or NaN: an integer sum, exact in any order.
-        """
-        n = dq.size
-        # views, so that every index is a loop counter: an offset index (h[ng + i]) may be
-        # negative as far as the compiler knows, and numba's wraparound select on it turns
-        # each load into a gather (measured: the update 3.4x slower)
-        interior_h, interior_q = h[ng:ng + n], q[ng:ng + n]
-        rate_h, rate_q = x_h[x_offset:x_offset + n], x_q[x_offset:x_offset + n]
-        for i in range(n):
-            interior_h[i] = c0 * (interior_h[i] + c1 * rate_h[i])
-        for i in range(n):
-            interior_q[i] = c0 * (interior_q[i] + c1 * rate_q[i])
+    @njit(**JIT_OPTIONS)
+    def _check(h, q, dq):
+        """(bad, min h, max h, max|q|, max|dq|) of the interior state, each reduction a loop of
+        its own (mixed, they keep one another from vectorising) in four independent chains
+        (``_extreme``). ``bad`` counts the points where ``x - x`` is not 0, i.e. where h or q
+        is infinite or NaN: an integer sum, exact in any order."""
         bad = 0
-        for i in range(n):
-            bad += 0 if (interior_h[i] - interior_h[i]) + (interior_q[i] - interior_q[i]) == 0.0 else 1
-        low = _smallest(interior_h, np.inf)
-        high = _largest(interior_h, -np.inf)
-        scale = _largest_magnitude(interior_q)
-        largest = _largest_magnitude(dq)
-        return float(bad), low, high, scale, largest
+        for i in range(h.size):
+            bad += 0 if (h[i] - h[i]) + (q[i] - q[i]) == 0.0 else 1
+        return (float(bad), _smallest(h, np.inf), _largest(h, -np.inf), _largest_magnitude(q),
+                _largest_magnitude(dq))
 
 
 def _advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right_value, g,
@@ -138,12 +128,13 @@ def _advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right
             status = BAD_STEP
             break
         dt = min(dt, t_end - t)
+        interior = slice(ng, ng + n)
         if rk2:
-            h1[:] = h
-            q1[:] = q
-            _add_scaled(h1[ng:ng + n], dh, dt)
-            _add_scaled(q1[ng:ng + n], dq, dt)
-            if _smallest(h1[ng:ng + n], np.inf) < 0:
+            # the first stage h + dt dh; its ghost layers as h's, then filled from its interior
+            h1[:ng], h1[ng + n:], q1[:ng], q1[ng + n:] = h[:ng], h[ng + n:], q[:ng], q[ng + n:]
+            _euler_step(h[interior], dh, dt, h1[interior])
+            _euler_step(q[interior], dq, dt, q1[interior])
+            if _smallest(h1[interior], np.inf) < 0:
                 # the state is left at the failed stage, as the numpy loop leaves it
                 h[:] = h1
                 q[:] = q1
@@ -153,12 +144,13 @@ def _advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right
                 break
             _fill(h1, q1, z, ng, left_code, left_value, right_code, right_value, g)
             kernel(h1, q1, z, dh2, dq2, args)
-            _add_scaled(h1[ng:ng + n], dh2, dt)
-            _add_scaled(q1[ng:ng + n], dq2, dt)
             # the ghost layers are left: the next step fills them from the interior
-            bad, lowest, highest, scale, largest = _update_and_check(h, q, h1, q1, ng, 0.5, 1.0, dq, ng)
+            _stage_average(h[interior], h1[interior], dh2, dt)
+            _stage_average(q[interior], q1[interior], dq2, dt)
         else:
-            bad, lowest, highest, scale, largest = _update_and_check(h, q, dh, dq, 0, 1.0, dt, dq, ng)
+            _euler_step(h[interior], dh, dt, h[interior])
+            _euler_step(q[interior], dq, dt, q[interior])
+        bad, lowest, highest, scale, largest = _check(h[interior], q[interior], dq)
         steps += 1
         t = t + dt if t_end - t > dt else t_end
         if bad != 0.0:
@@ -240,7 +232,15 @@ def bind(kernel, args):
         address = _KernelAddress(kernel, _kernel_type(numba.typeof(args)).signature)
     except (AttributeError, KeyError, IndexError, TypeError, NotImplementedError):  # pragma: no cover - another numba
         return functools.partial(loop, kernel, args)
-    return functools.partial(entry, address, args)
+
+    def advance_bound(h, q, z, *rest):
+        # the entry point takes its signature's types on trust: check what the dispatcher would
+        for state in (h, q, z):
+            if state.dtype != np.float64 or state.ndim != 1 or not state.flags.c_contiguous:
+                raise TypeError(f"the compiled loop takes 1-D C-contiguous float64 arrays, not {state.dtype} {state.shape}")
+        return entry(address, args, h, q, z, *rest)
+
+    return advance_bound
 
 
 def advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right_value, g, cfl, t, t_end,

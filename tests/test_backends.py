@@ -54,3 +54,18 @@ def test_the_bit_identity_cases_exercise_both_sph_pair_loops():
     assert is_chain("sph-wb", {})
     assert not is_chain("sph-wb", SOLVERS["sph-wb"][1])
     assert not is_chain("sph-naive", SOLVERS["sph-naive"][1])
+
+
+def test_the_bound_compiled_loop_refuses_arrays_of_another_type():
+    # stepping.bind calls the loop's entry point, which does not type its arguments: it checks them
+    from swbench import stepping
+
+    solver = registry.make_solver("hydrostatic-upwind")
+    case = cases.get_case("lake-at-rest")
+    grid = runner._discretise(case, solver, 20)
+    kernel, args = solver.bind(grid, case.g).compiled()
+    advance = stepping.bind(kernel, args)
+    z = np.zeros(grid.x.size)
+    with pytest.raises(TypeError, match="float32"):
+        advance(z.astype(np.float32), z.copy(), z, grid.ng, 0, 0.0, 0, 0.0, 9.81, 0.5, 0.0, 1.0, 1, 1e-8, False,
+                False, 0, np.empty((0, 3)), np.inf, 0.0, np.inf, np.inf)

@@ -127,6 +127,20 @@ def _desingularised_velocity(h, q):
 
 
 @jit
+def _desingularised_velocities(h, q, u):
+    """``u = _desingularised_velocity(h, q)`` at every point: ``q / h`` in one loop, then the
+    damped value at the points below the desingularisation depth, if there are any. Computed
+    for every point, as a select, the damped branch's square root and division cost 3x the
+    whole of the usual case."""
+    for k in range(h.size):
+        wet = h[k] >= _DESINGULARISATION_DEPTH
+        u[k] = q[k] / (h[k] if wet else 1.0)
+    if _smallest(h, np.inf) < _DESINGULARISATION_DEPTH:
+        for k in range(h.size):
+            u[k] = _desingularised_velocity(h[k], q[k])
+
+
+@jit
 def _hll(h_l, u_l, c_l, h_r, u_r, c_r, g):
     """``swbench.solvers.fluxes.hll`` operation for operation, its ``np.where`` as selects
     (every branch computed, the division guarded): no branch, so that a loop of it vectorises."""
@@ -269,8 +283,7 @@ def _sph_points(h, q, z, g, free_surface, u, wave, c, big_h, fraction, flux_scal
     reductions apart, so that every loop vectorises."""
     n_all = h.size
     if free_surface:  # as swbench.solvers.sph: the well-balanced variants desingularise u
-        for k in range(n_all):
-            u[k] = _desingularised_velocity(h[k], q[k])
+        _desingularised_velocities(h, q, u)
         for k in range(n_all):
             big_h[k] = h[k] + z[k]
             positive = big_h[k] > 0
@@ -479,86 +492,105 @@ LIMITER_CODES = {"minmod": MINMOD, "van-leer": VAN_LEER}
 
 @jit
 def _limit(code, a, b):
+    """``swbench.solvers.muscl_hydrostatic.minmod`` or ``van_leer`` as selects (the division guarded)."""
     product = a * b
+    positive = product > 0
     if code == MINMOD:
-        if product > 0:
-            return a if abs(a) < abs(b) else b
-        return 0.0
-    if product > 0:
-        return 2.0 * product / (a + b)
-    return 0.0
+        return (a if abs(a) < abs(b) else b) if positive else 0.0
+    return 2.0 * product / ((a + b) if positive else 1.0) if positive else 0.0
 
 
 @jit
 def _reconstruct(values, code, right, left):
-    for r in range(values.size - 2):
-        k = r + 1
-        slope = _limit(code, values[k] - values[k - 1], values[k + 1] - values[k])
-        right[r] = values[k] + 0.5 * slope
-        left[r] = values[k] - 0.5 * slope
+    for r in range(right.size):
+        slope = _limit(code, values[r + 1] - values[r], values[r + 2] - values[r + 1])
+        right[r] = values[r + 1] + 0.5 * slope
+        left[r] = values[r + 1] - 0.5 * slope
 
 
 @jit
 def _reconstruct_spaced(values, code, spacing, right, left):
     """``_reconstruct`` with slopes per unit length on a non-uniform mesh, as
     ``swbench.solvers.muscl_hydrostatic.reconstruct`` with ``spacing``."""
-    for r in range(values.size - 2):
-        k = r + 1
-        left_gap, right_gap = spacing[k - 1], spacing[k]
-        slope = _limit(code, (values[k] - values[k - 1]) / left_gap, (values[k + 1] - values[k]) / right_gap)
-        right[r] = values[k] + 0.5 * slope * right_gap
-        left[r] = values[k] - 0.5 * slope * left_gap
+    for r in range(right.size):
+        left_gap, right_gap = spacing[r], spacing[r + 1]
+        slope = _limit(code, (values[r + 1] - values[r]) / left_gap, (values[r + 2] - values[r + 1]) / right_gap)
+        right[r] = values[r + 1] + 0.5 * slope * right_gap
+        left[r] = values[r + 1] - 0.5 * slope * left_gap
+
+
+def muscl_workspace(n_points):
+    """Scratch of ``muscl_kernel``, allocated once per bound operator: per point u, h + z and a
+    spare; per reconstructed cell the six interface values; per face the fluxes, the hydrostatic
+    depths and the wave speeds."""
+    return np.empty((3, n_points)), np.empty((6, n_points - 2)), np.empty((7, n_points - 3))
+
+
+@jit
+def _muscl_faces(code, g, h_right, h_left, eta_right, eta_left, u_right, u_left, faces):
+    """Hydrostatic reconstruction at every face (Audusse et al. 2004): ``Z* = max(Z_-, Z_+)``,
+    ``h*_± = max(0, eta_± - Z*)``, the flux of the h* states and the pressure corrections."""
+    f_mass, minus, plus, hm_star, hp_star, speed_m, speed_p = (faces[0], faces[1], faces[2], faces[3],
+                                                               faces[4], faces[5], faces[6])
+    for f in range(f_mass.size):
+        zm, zp = eta_right[f] - h_right[f], eta_left[f + 1] - h_left[f + 1]
+        z_star = max(zm, zp)
+        hm_star[f] = max(0.0, eta_right[f] - z_star)
+        hp_star[f] = max(0.0, eta_left[f + 1] - z_star)
+    for f in range(f_mass.size):
+        hm, hp = h_right[f], h_left[f + 1]
+        um, up = u_right[f], u_left[f + 1]
+        cm, cp = math.sqrt(g * hm_star[f]), math.sqrt(g * hp_star[f])
+        f1, f2 = _flux(code, hm_star[f], um, cm, hp_star[f], up, cp, g)
+        f_mass[f] = f1
+        minus[f] = f2 + 0.5 * g * (hm * hm - hm_star[f] * hm_star[f])
+        plus[f] = f2 + 0.5 * g * (hp * hp - hp_star[f] * hp_star[f])
+        speed_m[f] = abs(um) + cm
+        speed_p[f] = abs(up) + cp
 
 
 @jit
 def muscl_kernel(h, q, z, dh, dq, args):
-    w, g, flux_code, limiter, spacing, uniform = args
+    """``swbench.solvers.muscl_hydrostatic`` in passes over arrays allocated once, branch-free,
+    the reductions apart; ``w_min`` is the static ``min(w)``."""
+    w, w_min, g, flux_code, limiter, spacing, uniform, workspace = args
+    points, interfaces, faces = workspace
+    u, eta, wave_speed = points[0], points[1], points[2]
+    h_right, h_left, eta_right, eta_left, u_right, u_left = (interfaces[0], interfaces[1], interfaces[2],
+                                                             interfaces[3], interfaces[4], interfaces[5])
     n_all = h.size
-    u = np.empty(n_all)
-    eta = np.empty(n_all)
+    _desingularised_velocities(h, q, u)
     for k in range(n_all):
-        u[k] = _desingularised_velocity(h[k], q[k])
         eta[k] = h[k] + z[k]
-    wave_speed = np.empty(n_all)
-    for k in range(n_all):  # reductions apart, so that the loop above vectorises
+    for k in range(n_all):
         wave_speed[k] = abs(u[k]) + math.sqrt(g * h[k])
     speed = _largest(wave_speed, 0.0)
-    m = n_all - 2
-    h_right, h_left = np.empty(m), np.empty(m)
-    eta_right, eta_left = np.empty(m), np.empty(m)
-    u_right, u_left = np.empty(m), np.empty(m)
+    # each call site passes constant codes, so that each loop is compiled for one limiter and flux
     if uniform:
-        _reconstruct(h, limiter, h_right, h_left)
-        _reconstruct(eta, limiter, eta_right, eta_left)
-        _reconstruct(u, limiter, u_right, u_left)
+        if limiter == MINMOD:
+            _reconstruct(h, MINMOD, h_right, h_left)
+            _reconstruct(eta, MINMOD, eta_right, eta_left)
+            _reconstruct(u, MINMOD, u_right, u_left)
+        else:
+            _reconstruct(h, VAN_LEER, h_right, h_left)
+            _reconstruct(eta, VAN_LEER, eta_right, eta_left)
+            _reconstruct(u, VAN_LEER, u_right, u_left)
     else:
         _reconstruct_spaced(h, limiter, spacing, h_right, h_left)
         _reconstruct_spaced(eta, limiter, spacing, eta_right, eta_left)
         _reconstruct_spaced(u, limiter, spacing, u_right, u_left)
-    n_face = m - 1
-    f_mass, minus, plus = np.empty(n_face), np.empty(n_face), np.empty(n_face)
-    speed_m, speed_p = np.empty(n_face), np.empty(n_face)
-    for f in range(n_face):
-        hm, hp = h_right[f], h_left[f + 1]
-        zm, zp = eta_right[f] - h_right[f], eta_left[f + 1] - h_left[f + 1]
-        z_star = max(zm, zp)
-        hm_star = max(0.0, eta_right[f] - z_star)
-        hp_star = max(0.0, eta_left[f + 1] - z_star)
-        um, up = u_right[f], u_left[f + 1]
-        cm, cp = math.sqrt(g * hm_star), math.sqrt(g * hp_star)
-        f1, f2 = _flux(flux_code, hm_star, um, cm, hp_star, up, cp, g)
-        f_mass[f] = f1
-        minus[f] = f2 + 0.5 * g * (hm * hm - hm_star * hm_star)
-        plus[f] = f2 + 0.5 * g * (hp * hp - hp_star * hp_star)
-        speed_m[f] = abs(um) + cm
-        speed_p[f] = abs(up) + cp
-    speed = max(speed, max(_largest(speed_m, 0.0), _largest(speed_p, 0.0)))
-    w_min = _smallest(w, np.inf)
+    if flux_code == HLL:
+        _muscl_faces(HLL, g, h_right, h_left, eta_right, eta_left, u_right, u_left, faces)
+    else:
+        _muscl_faces(RUSANOV, g, h_right, h_left, eta_right, eta_left, u_right, u_left, faces)
+    f_mass, minus, plus = faces[0], faces[1], faces[2]
+    speed = max(speed, max(_largest(faces[5], 0.0), _largest(faces[6], 0.0)))
+    for i in range(dh.size):
+        dh[i] = -(f_mass[i + 1] - f_mass[i]) / w[i]
     for i in range(dh.size):
         r = i + 1
         z_r = eta_right[r] - h_right[r]
         z_l = eta_left[r] - h_left[r]
         source = -g * 0.5 * (h_left[r] + h_right[r]) * (z_r - z_l)
-        dh[i] = -(f_mass[i + 1] - f_mass[i]) / w[i]
         dq[i] = (source - (minus[i + 1] - plus[i])) / w[i]
     return w_min / speed if speed > 0 else np.inf

@@ -139,8 +139,9 @@ class MUSCLOperator:
             return None
         uniform = self.spacing is None
         spacing = np.ones(0) if uniform else self.spacing
-        args = (self.w, float(self.g), compiled.FLUX_CODES[self.params.flux],
-                compiled.LIMITER_CODES[self.params.limiter], spacing, uniform)
+        args = (self.w, float(np.min(self.w)), float(self.g), compiled.FLUX_CODES[self.params.flux],
+                compiled.LIMITER_CODES[self.params.limiter], spacing, uniform,
+                compiled.muscl_workspace(self.w.size + 2 * MUSCLHydrostatic.ghost_layers))
         return compiled.muscl_kernel, args
 
 
