@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from swbench import boundary
-from swbench.solvers.compiled import JIT_OPTIONS, _largest, _largest_magnitude, _smallest
+from swbench.solvers.compiled import JIT_OPTIONS, _largest_magnitudes, _range, _smallest
 
 try:
     import numba
@@ -87,15 +87,17 @@ if AVAILABLE:
 
     @njit(**JIT_OPTIONS)
     def _check(h, q, dq):
-        """(bad, min h, max h, max|q|, max|dq|) of the interior state, each reduction a loop of
-        its own (mixed, they keep one another from vectorising) in four independent chains
-        (``_extreme``). ``bad`` counts the points where ``x - x`` is not 0, i.e. where h or q
-        is infinite or NaN: an integer sum, exact in any order."""
+        """(bad, min h, max h, max|q|, max|dq|) of the interior state, in three passes apart
+        from the update, so that it vectorises, each extreme in four independent chains (one
+        chain is bound by the latency of each comparison; min and max are exact, so any order
+        gives the serial result). ``bad`` counts the points where ``x - x`` is not 0, i.e. where
+        h or q is infinite or NaN: an integer sum, exact in any order."""
         bad = 0
         for i in range(h.size):
             bad += 0 if (h[i] - h[i]) + (q[i] - q[i]) == 0.0 else 1
-        return (float(bad), _smallest(h, np.inf), _largest(h, -np.inf), _largest_magnitude(q),
-                _largest_magnitude(dq))
+        lowest, highest = _range(h)
+        scale, largest = _largest_magnitudes(q, dq)
+        return float(bad), lowest, highest, scale, largest
 
 
 def _advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right_value, g,

@@ -93,21 +93,39 @@ def _smallest(values, initial):
 
 
 @jit
-def _largest_magnitude(values):
-    """``max(0, *|values|)`` in four independent chains, as ``_extreme``."""
-    m0 = m1 = m2 = m3 = 0.0
+def _range(values):
+    """``(min, max)`` of ``values`` in one pass, four independent chains each (``_extreme``)."""
+    l0 = l1 = l2 = l3 = np.inf
+    m0 = m1 = m2 = m3 = -np.inf
     n = values.size
     k = 0
     while k + 4 <= n:
-        m0 = max(m0, abs(values[k]))
-        m1 = max(m1, abs(values[k + 1]))
-        m2 = max(m2, abs(values[k + 2]))
-        m3 = max(m3, abs(values[k + 3]))
+        l0, l1, l2, l3 = min(l0, values[k]), min(l1, values[k + 1]), min(l2, values[k + 2]), min(l3, values[k + 3])
+        m0, m1, m2, m3 = max(m0, values[k]), max(m1, values[k + 1]), max(m2, values[k + 2]), max(m3, values[k + 3])
         k += 4
     while k < n:
-        m0 = max(m0, abs(values[k]))
+        l0, m0 = min(l0, values[k]), max(m0, values[k])
         k += 1
-    return max(max(m0, m1), max(m2, m3))
+    return min(min(l0, l1), min(l2, l3)), max(max(m0, m1), max(m2, m3))
+
+
+@jit
+def _largest_magnitudes(first, second):
+    """``(max(0, *|first|), max(0, *|second|))`` of two arrays of one size in one pass, four
+    independent chains each (``_extreme``)."""
+    a0 = a1 = a2 = a3 = b0 = b1 = b2 = b3 = 0.0
+    n = first.size
+    k = 0
+    while k + 4 <= n:
+        a0, a1 = max(a0, abs(first[k])), max(a1, abs(first[k + 1]))
+        a2, a3 = max(a2, abs(first[k + 2])), max(a3, abs(first[k + 3]))
+        b0, b1 = max(b0, abs(second[k])), max(b1, abs(second[k + 1]))
+        b2, b3 = max(b2, abs(second[k + 2])), max(b3, abs(second[k + 3]))
+        k += 4
+    while k < n:
+        a0, b0 = max(a0, abs(first[k])), max(b0, abs(second[k]))
+        k += 1
+    return max(max(a0, a1), max(a2, a3)), max(max(b0, b1), max(b2, b3))
 
 
 @jit
