@@ -269,16 +269,16 @@ def _upwind_faces(code, g, wet_side, big_h, fraction, u, c, f_mass, mass, mom, x
 #: WELL_BALANCED_DIFFERENCE: sph-wb with every pair sum in difference form (swbench.solvers.sph)
 NAIVE, WELL_BALANCED, DIFFERENCE, WELL_BALANCED_DIFFERENCE = 0, 1, 2, 3
 #: rows of the point scratch array of ``sph_kernel``
-_U, _WAVE, _C, _BIG_H, _FRACTION, _SCRATCH = range(6)
+_U, _C, _BIG_H, _FRACTION = range(4)
 
 
 def sph_workspace(n_points, n_pairs, n_inner, chain):
     """Scratch arrays of ``sph_kernel``, allocated once per bound operator: per point (velocity,
-    wave height, celerity, H, X, one spare), per pair (the six pair sums' a-side and b-side
-    contributions), the six sums per interior point, and the accumulators of the general pair
+    celerity, H, X), per pair (the values of the six pair sums and the
+    two fluxes), the six sums per interior point, and the two accumulators of the general pair
     loop (none for a chain)."""
-    return (np.empty((6, n_points)), np.empty((12, n_pairs)), np.empty((6, n_inner)),
-            np.empty((12, 0 if chain else n_points)))
+    return (np.empty((4, n_points)), np.empty((8, n_pairs)), np.empty((6, n_inner)),
+            np.empty((2, 0 if chain else n_points)))
 
 
 @jit
@@ -289,129 +289,169 @@ def _on_free_surface(variant):
 
 @jit
 def _upwind(f1, tie, left, right):
-    """``swbench.solvers.sph._upwind``: by the sign of the mass flux, the mean where it is a tie."""
-    return left if f1 > tie else (right if f1 < -tie else 0.5 * (left + right))
+    """``swbench.solvers.sph._upwind``: by the sign of the mass flux, the mean where it is a tie.
+    Two flat selects: the nested conditional expression kept the pair loop from vectorising
+    (measured 3.7x slower)."""
+    value = right if f1 < -tie else 0.5 * (left + right)
+    return left if f1 > tie else value
 
 
 @jit
-def _sph_points(h, q, z, g, free_surface, u, wave, c, big_h, fraction, flux_scale):
-    """Velocity, the height the fluxes see (h, or H on the free surface), its celerity, and
-    the largest wave speed; the free-surface variants also H, X, and the largest flux scale
+def _sph_points(h, q, z, g, free_surface, u, c, big_h, fraction):
+    """Velocity, celerity of the height the fluxes see (h, or H on the free surface) and the
+    largest wave speed; the free-surface variants also H, X, and the largest flux scale
     ``H sqrt(g H)`` (their tie threshold). Branch-free selects in one loop per quantity, the
-    reductions apart, so that every loop vectorises."""
+    reductions apart, so that every loop vectorises. Returns (wave height, speed, scale)."""
     n_all = h.size
     if free_surface:  # as swbench.solvers.sph: the well-balanced variants desingularise u
         _desingularised_velocities(h, q, u)
         for k in range(n_all):
             big_h[k] = h[k] + z[k]
+        for k in range(n_all):
             positive = big_h[k] > 0
             fraction[k] = h[k] / (big_h[k] if positive else 1.0) if positive else 0.0
-            wave[k] = big_h[k]
+        wave = big_h
     else:
         for k in range(n_all):
             u[k] = _velocity(h[k], q[k])
-            wave[k] = h[k]
+        wave = h
     for k in range(n_all):
         c[k] = math.sqrt(g * wave[k])
-        flux_scale[k] = abs(u[k]) + c[k]
-    speed = _largest(flux_scale, 0.0)
-    scale = 0.0
-    if free_surface:
-        for k in range(n_all):
-            flux_scale[k] = big_h[k] * c[k]  # H sqrt(g H): c = sqrt(g H) in this variant
-        scale = _largest(flux_scale, 0.0)
-    return speed, scale
+    speed, scale = _speed_and_flux_scale(u, c, wave, free_surface)
+    return wave, speed, scale
 
 
 @jit
-def _depth_pair(code, g, wave_i, u_i, c_i, z_i, wave_j, u_j, c_j, z_j):
-    """The three pair values of the naive variants: mass flux, momentum flux, bed difference
-    (odd in the pair: w_a W'_ba (z_a - z_b) = (-w_a W'_ab) (-dz) at b)."""
-    f1, f2 = _flux(code, wave_i, u_i, c_i, wave_j, u_j, c_j, g)
-    return f1, f2, z_j - z_i
+def _speed_and_flux_scale(u, c, wave, with_scale):
+    """``max(0, *(|u| + c))`` and, ``with_scale``, ``max(0, *(wave c))`` (``H sqrt(g H)``) in
+    one pass, four independent chains each (``_extreme``); the products and sums are the
+    numpy reference's, elementwise."""
+    s0 = s1 = s2 = s3 = f0 = f1 = f2 = f3 = 0.0
+    n = u.size
+    k = 0
+    while k + 4 <= n:
+        s0, s1 = max(s0, abs(u[k]) + c[k]), max(s1, abs(u[k + 1]) + c[k + 1])
+        s2, s3 = max(s2, abs(u[k + 2]) + c[k + 2]), max(s3, abs(u[k + 3]) + c[k + 3])
+        if with_scale:
+            f0, f1 = max(f0, wave[k] * c[k]), max(f1, wave[k + 1] * c[k + 1])
+            f2, f3 = max(f2, wave[k + 2] * c[k + 2]), max(f3, wave[k + 3] * c[k + 3])
+        k += 4
+    while k < n:
+        s0 = max(s0, abs(u[k]) + c[k])
+        if with_scale:
+            f0 = max(f0, wave[k] * c[k])
+        k += 1
+    return max(max(s0, s1), max(s2, s3)), max(max(f0, f1), max(f2, f3))
+
+
+#: rows of the pair scratch array of ``sph_kernel``: the pair values of the (up to six) sums,
+#: then the pair's mass and momentum fluxes
+_F1, _F2 = 6, 7
 
 
 @jit
-def _depth_pairs(code, g, a, b, to_a, to_b, chain, points, z, contributions):
-    """Every pair's a-side and b-side contributions to the three sums of the naive variants
-    (rows 0-2 and 6-8 of ``contributions``); a chain reads its points in order (contiguous
-    loads, which vectorise), the general loop through the pair lists."""
-    u, wave, c = points[_U], points[_WAVE], points[_C]
+def _pair_fluxes(code, g, a, b, chain, points, wave, f1, f2):
+    """The flux of every pair. A chain reads its points through views that start at its first
+    pair, so that every index is the loop counter or one more (an offset index may be negative
+    as far as the compiler knows, and numba's wraparound select on it makes every load a
+    gather), and in a loop of its own (one loop choosing its indices did not vectorise); the
+    general loop reads through the pair lists."""
+    u, c = points[_U], points[_C]
+    n_pairs = a.size
     if chain:
-        first = a[0] if a.size else 0
-        for p in range(a.size):
-            i = first + p
-            v0, v1, v2 = _depth_pair(code, g, wave[i], u[i], c[i], z[i], wave[i + 1], u[i + 1], c[i + 1], z[i + 1])
-            wi, wj = to_a[p], to_b[p]
-            contributions[0, p], contributions[1, p], contributions[2, p] = wi * v0, wi * v1, wi * v2
-            contributions[6, p], contributions[7, p], contributions[8, p] = wj * v0, wj * v1, -wj * v2
+        first = a[0] if n_pairs else 0
+        u, wave, c = u[first:], wave[first:], c[first:]
+        for p in range(n_pairs):
+            f1[p], f2[p] = _flux(code, wave[p], u[p], c[p], wave[p + 1], u[p + 1], c[p + 1], g)
     else:
-        for p in range(a.size):
+        for p in range(n_pairs):
             i, j = a[p], b[p]
-            v0, v1, v2 = _depth_pair(code, g, wave[i], u[i], c[i], z[i], wave[j], u[j], c[j], z[j])
-            wi, wj = to_a[p], to_b[p]
-            contributions[0, p], contributions[1, p], contributions[2, p] = wi * v0, wi * v1, wi * v2
-            contributions[6, p], contributions[7, p], contributions[8, p] = wj * v0, wj * v1, -wj * v2
+            f1[p], f2[p] = _flux(code, wave[i], u[i], c[i], wave[j], u[j], c[j], g)
 
 
 @jit
-def _free_surface_pair(code, g, tie, wet_side, wave_i, u_i, c_i, x_i, wave_j, u_j, c_j, x_j):
-    """The six pair values of the well-balanced variants (``wave`` is H there): X_ij F_ij (two),
-    X_ij^2, X_ij - 1, X_ij H_ij^2 (1 - X_ij), H_ij (1 - X_ij), with X_ij, H_ij upwinded and,
-    for ``wet_side``, a dry upwind side taking the wet side's H (``swbench.solvers.sph``)."""
-    f1, f2 = _flux(code, wave_i, u_i, c_i, wave_j, u_j, c_j, g)
+def _bed_differences(a, b, chain, z, dz):
+    """``z_b - z_a`` of every pair (views as in ``_pair_fluxes``)."""
+    n_pairs = a.size
+    if chain:
+        first = a[0] if n_pairs else 0
+        z = z[first:]
+        for p in range(n_pairs):
+            dz[p] = z[p + 1] - z[p]
+    else:
+        for p in range(n_pairs):
+            dz[p] = z[b[p]] - z[a[p]]
+
+
+@jit
+def _free_surface_values(tie, wet_side, a, b, chain, points, values):
+    """The six pair values of the well-balanced variants from the pair fluxes (rows _F1, _F2):
+    X_ij F_ij (two), X_ij^2, X_ij - 1, X_ij H_ij^2 (1 - X_ij), H_ij (1 - X_ij), with X_ij and
+    H_ij upwinded by the sign of the mass flux and, for ``wet_side``, a dry upwind side taking
+    the wet side's H (``swbench.solvers.sph``). A pass apart from the fluxes: fused, the loop
+    did not vectorise (measured 4x slower)."""
+    wave, fraction = points[_BIG_H], points[_FRACTION]
+    n_pairs = a.size
+    if chain:
+        first = a[0] if n_pairs else 0
+        wave, fraction = wave[first:], fraction[first:]
+        for p in range(n_pairs):
+            _free_surface_value(tie, wet_side, p, wave[p], fraction[p], wave[p + 1], fraction[p + 1], values)
+    else:
+        for p in range(n_pairs):
+            i, j = a[p], b[p]
+            _free_surface_value(tie, wet_side, p, wave[i], fraction[i], wave[j], fraction[j], values)
+
+
+@jit
+def _free_surface_value(tie, wet_side, p, wave_i, x_i, wave_j, x_j, values):
+    f1, f2 = values[_F1, p], values[_F2, p]
     xp = _upwind(f1, tie, x_i, x_j)
     hp = _upwind(f1, tie, wave_i, wave_j)
-    upwind_dry = wet_side and xp == 0
-    hp = wave_i if upwind_dry and x_i > 0 else hp
-    hp = wave_j if upwind_dry and x_j > 0 else hp
+    upwind_dry = wet_side & (xp == 0)  # & of booleans, not ``and``: no branch
+    hp = wave_i if upwind_dry & (x_i > 0) else hp
+    hp = wave_j if upwind_dry & (x_j > 0) else hp
     dry = 1.0 - xp
-    return xp * f1, xp * f2, xp * xp, xp - 1.0, xp * hp * hp * dry, hp * dry
+    values[0, p], values[1, p], values[2, p] = xp * f1, xp * f2, xp * xp
+    values[3, p], values[4, p], values[5, p] = xp - 1.0, xp * hp * hp * dry, hp * dry
 
 
 @jit
-def _free_surface_pairs(code, g, tie, wet_side, a, b, to_a, to_b, chain, points, contributions):
-    """``_depth_pairs`` for the six sums of the well-balanced variants."""
-    u, wave, c, fraction = points[_U], points[_WAVE], points[_C], points[_FRACTION]
-    n_pairs = a.size
-    first = a[0] if n_pairs else 0
-    for p in range(n_pairs):
-        i = first + p if chain else a[p]
-        j = i + 1 if chain else b[p]
-        v0, v1, v2, v3, v4, v5 = _free_surface_pair(code, g, tie, wet_side, wave[i], u[i], c[i], fraction[i],
-                                                    wave[j], u[j], c[j], fraction[j])
-        wi, wj = to_a[p], to_b[p]
-        contributions[0, p], contributions[1, p], contributions[2, p] = wi * v0, wi * v1, wi * v2
-        contributions[3, p], contributions[4, p], contributions[5, p] = wi * v3, wi * v4, wi * v5
-        contributions[6, p], contributions[7, p], contributions[8, p] = wj * v0, wj * v1, wj * v2
-        contributions[9, p], contributions[10, p], contributions[11, p] = wj * v3, wj * v4, wj * v5
-
-
-@jit
-def _pair_sums(a, b, n_sums, chain, start, contributions, acc, sums):
-    """``sums[m, i] = bincount(a, a-side)[k] + bincount(b, b-side)[k]`` at interior point
+def _pair_sums(a, b, n_sums, odd, chain, start, to_a, to_b, values, acc, sums):
+    """``sums[m, i] = bincount(a, to_a v_m)[k] + bincount(b, to_b v_m)[k]`` at interior point
     ``k = start + i``, each bincount summed in pair order, as ``swbench.solvers.sph``'s
-    ``pair_sum``. In a chain (pairs (k, k + 1) for consecutive k, each interior point in two of
-    them) point k is the a side of pair ``k - a_0`` alone and the b side of pair ``k - a_0 - 1``
-    alone, so each bincount is ``0 + x``: no accumulator, and the loop vectorises."""
+    ``pair_sum``; the sum ``odd`` (if any) has an odd pair value, which b sees negated
+    (``to_b (-v)``, the same number as ``(-to_b) v``). In a chain (pairs (k, k + 1) for
+    consecutive k, each interior point in two of them) point k is the a side of pair ``k - a_0``
+    alone and the b side of pair ``k - a_0 - 1`` alone, so each bincount is ``0 + x``: no
+    accumulator, and the loop vectorises (views: indices are loop counters)."""
     n_inner = sums.shape[1]
     if chain:
-        offset = start - a[0]
+        offset = start - a[0]  # the pair whose a side is the first interior point
+        weight_a = to_a[offset:offset + n_inner]
+        weight_b = to_b[offset - 1:offset - 1 + n_inner]
         for m in range(n_sums):
-            for i in range(n_inner):
-                p = offset + i
-                sums[m, i] = (0.0 + contributions[m, p]) + (0.0 + contributions[6 + m, p - 1])
+            a_side = values[m, offset:offset + n_inner]
+            b_side = values[m, offset - 1:offset - 1 + n_inner]
+            total = sums[m]
+            if m == odd:
+                for i in range(n_inner):
+                    total[i] = (0.0 + weight_a[i] * a_side[i]) + (0.0 + weight_b[i] * -b_side[i])
+            else:
+                for i in range(n_inner):
+                    total[i] = (0.0 + weight_a[i] * a_side[i]) + (0.0 + weight_b[i] * b_side[i])
         return
     for m in range(n_sums):
+        sign = -1.0 if m == odd else 1.0  # an exact negation
         for k in range(acc.shape[1]):
-            acc[m, k] = 0.0
-            acc[6 + m, k] = 0.0
+            acc[0, k] = 0.0
+            acc[1, k] = 0.0
         for p in range(a.size):
-            acc[m, a[p]] += contributions[m, p]
+            acc[0, a[p]] += to_a[p] * values[m, p]
         for p in range(a.size):
-            acc[6 + m, b[p]] += contributions[6 + m, p]
+            acc[1, b[p]] += to_b[p] * (sign * values[m, p])
         for i in range(n_inner):
-            sums[m, i] = acc[m, start + i] + acc[6 + m, start + i]
+            sums[m, i] = acc[0, start + i] + acc[1, start + i]
 
 
 @jit
@@ -475,20 +515,23 @@ def sph_kernel(h, q, z, dh, dq, args):
      workspace) = args
     points, contributions, sums, acc = workspace
     free_surface = _on_free_surface(variant)
-    speed, flux_scale = _sph_points(h, q, z, g, free_surface, points[_U], points[_WAVE], points[_C],
-                                    points[_BIG_H], points[_FRACTION], points[_SCRATCH])
+    wave, speed, flux_scale = _sph_points(h, q, z, g, free_surface, points[_U], points[_C], points[_BIG_H],
+                                          points[_FRACTION])
     # each call site passes a constant flux code, so that the pair loop is compiled for one flux
     if free_surface:
-        tie = tie_factor * flux_scale
-        if flux_code == HLL:
-            _free_surface_pairs(HLL, g, tie, wet_side, a, b, to_a, to_b, chain, points, contributions)
-        else:
-            _free_surface_pairs(RUSANOV, g, tie, wet_side, a, b, to_a, to_b, chain, points, contributions)
-    elif flux_code == HLL:
-        _depth_pairs(HLL, g, a, b, to_a, to_b, chain, points, z, contributions)
+        f1, f2 = contributions[_F1], contributions[_F2]
+    else:  # the naive variants' pair values are the fluxes themselves and the bed difference
+        f1, f2 = contributions[0], contributions[1]
+    if flux_code == HLL:
+        _pair_fluxes(HLL, g, a, b, chain, points, wave, f1, f2)
     else:
-        _depth_pairs(RUSANOV, g, a, b, to_a, to_b, chain, points, z, contributions)
-    _pair_sums(a, b, 6 if free_surface else 3, chain, start, contributions, acc, sums)
+        _pair_fluxes(RUSANOV, g, a, b, chain, points, wave, f1, f2)
+    if free_surface:
+        _free_surface_values(tie_factor * flux_scale, wet_side, a, b, chain, points, contributions)
+        _pair_sums(a, b, 6, -1, chain, start, to_a, to_b, contributions, acc, sums)
+    else:
+        _bed_differences(a, b, chain, z, contributions[2])
+        _pair_sums(a, b, 3, 2, chain, start, to_a, to_b, contributions, acc, sums)
     if variant == NAIVE:
         _naive_rates(h, g, start, sums, dh, dq)
     elif variant == DIFFERENCE:

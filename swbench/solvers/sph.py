@@ -195,9 +195,13 @@ class PairGeometry:
                 (b >= grid.ng) & (b < self.n_all - grid.ng)
             )
             # A pair at the edge of the support, q = 2 up to round-off (every second neighbour
-            # of Wendland or the cubic spline at h = dx), has W' ~ (2 - q)^3 < 1e-36 of the
-            # nearest pair's: its contributions are far below round-off, so it is left out.
-            near = (x[b] - x[a] < radius * (1.0 - 1e-12)) & touches_interior
+            # of Wendland or the cubic spline at h = dx), has W' ~ (2 - q)^3 or (2 - q)^2, below
+            # 4e-18 of the nearest pair's: its contributions are far below round-off, so it is
+            # left out. The margin 1e-9 exceeds the round-off of x_b - x_a relative to the
+            # spacing at any n (~1e-16 |x| / dx: 2e-12 at n = 10^5 on a 25 m domain, where 1e-12
+            # let every second neighbour in and broke the nearest-neighbour chain of the
+            # compiled kernel).
+            near = (x[b] - x[a] < radius * (1.0 - 1e-9)) & touches_interior
             left.append(a[near])
             right.append(b[near])
         self.a, self.b = np.concatenate(left), np.concatenate(right)

@@ -15,12 +15,18 @@ from swbench.boundary import fill_ghosts
 from swbench.runner import _discretise
 
 SOLVERS = ("hydrostatic-upwind", "sph-naive", "sph-renormalised", "sph-wb", "muscl-hydrostatic")
-STEPS = 100  # per round, so that the call (argument typing, ~60-100 us) is amortised as in the runner's chunks
+STEPS = 100  # per round of the numpy-free yardstick at n = 10^4 and above
 
 
-def _bound(name, n, backend):
+def steps_per_round(n):
+    """Steps per benchmark round, ~2 10^6 cell-steps (a few ms), so that the call (~15 us bound,
+    the copy of the state) is a small part of a round at every n, as in the runner's chunks."""
+    return max(STEPS, 2_000_000 // n)
+
+
+def _bound(name, n, backend, params=None):
     case = cases.get_case("bump-sf")
-    solver = registry.make_solver(name, {"backend": backend})
+    solver = registry.make_solver(name, {"backend": backend, **(params or {})})
     grid = _discretise(case, solver, n)
     op = solver.bind(grid, case.g)
     z = case.topography(grid.x)
@@ -30,21 +36,41 @@ def _bound(name, n, backend):
     return case, grid, op, h, q, z
 
 
-@pytest.mark.parametrize("n", [1_000, 10_000, 100_000])
+def _compiled_round(name, n, params=None):
+    """One benchmark round: ``steps_per_round(n)`` steps of the runner's compiled loop (the
+    solver's own integrator: SSP-RK2 for MUSCL), the loop bound once outside the measurement."""
+    case, grid, op, h, q, z = _bound(name, n, "numba", params)
+    kernel, args = op.compiled()
+    advance = stepping.bind(kernel, args)
+    left, right = case.left, case.right
+    rk2 = getattr(registry.make_solver(name), "integrator", "euler") == "ssp-rk2"
+    steps, history = steps_per_round(n), np.empty((0, 3))
+
+    def round_():
+        state_h, state_q = h.copy(), q.copy()
+        advance(state_h, state_q, z, grid.ng, left.code, float(left.value), right.code, float(right.value), case.g,
+                0.5, 0.0, 1e9, steps, 1e-8, False, rk2, 0, history, np.inf, 0.0, np.inf, np.inf)
+
+    round_()  # compile outside the measurement
+    pairs = int(getattr(getattr(op, "geometry", None), "a", np.empty(0)).size)
+    return round_, {"n": n, "steps": steps, "pairs": pairs, "integrator": "ssp-rk2" if rk2 else "euler"}
+
+
+@pytest.mark.parametrize("n", [800, 10_000, 100_000])
 @pytest.mark.parametrize("name", SOLVERS)
 def test_compiled_steps(benchmark, name, n):
-    case, grid, op, h, q, z = _bound(name, n, "numba")
-    kernel, args = op.compiled()
-    left, right = case.left, case.right
+    round_, info = _compiled_round(name, n)
+    benchmark.extra_info.update(info)
+    benchmark(round_)
 
-    def steps():
-        state_h, state_q = h.copy(), q.copy()
-        stepping.advance(kernel, args, state_h, state_q, z, grid.ng, left.code, float(left.value), right.code,
-                         float(right.value), case.g, 0.5, 0.0, 1e9, STEPS, 1e-8, False, False)
 
-    steps()  # compile outside the measurement
-    benchmark.extra_info.update(n=n, steps=STEPS, pairs=int(getattr(getattr(op, "geometry", None), "a", np.empty(0)).size))
-    benchmark(steps)
+@pytest.mark.parametrize("h_over_dx", [1.5, 2.0])
+@pytest.mark.parametrize("name", ["sph-naive", "sph-wb"])
+def test_compiled_steps_wider_kernels(benchmark, name, h_over_dx):
+    # more pairs per particle (the general pair loop): throughput per pair against the default's
+    round_, info = _compiled_round(name, 10_000, {"h_over_dx": h_over_dx})
+    benchmark.extra_info.update(info, h_over_dx=h_over_dx)
+    benchmark(round_)
 
 
 @pytest.mark.parametrize("name", SOLVERS)
@@ -87,9 +113,10 @@ def test_first_order_baseline_steps(benchmark, kernel, n):
 
     steps_of = {"vector": vector_steps, "scalar": scalar_steps}[kernel]
     h, q, z, dx = bump_state(n)
+    steps = steps_per_round(n)
     steps_of(h.copy(), q.copy(), z, dx, 9.81, 0.5, 2)  # compile outside the measurement
-    benchmark.extra_info.update(n=n, steps=STEPS)
-    benchmark(lambda: steps_of(h.copy(), q.copy(), z, dx, 9.81, 0.5, STEPS))
+    benchmark.extra_info.update(n=n, steps=steps)
+    benchmark(lambda: steps_of(h.copy(), q.copy(), z, dx, 9.81, 0.5, steps))
 
 
 def test_the_vector_baseline_is_the_plain_loop_to_the_last_bit():
