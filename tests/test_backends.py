@@ -15,7 +15,8 @@ SOLVERS = {
     "sph-renormalised": [{}, {"jitter": 0.4, "h_over_dx": 1.3}, {"jitter": 0.4, "form": "conservative"}],
     "sph-wb": [{}, {"jitter": 0.4, "h_over_dx": 1.3, "renormalise": True}, {"form": "difference"},
                {"form": "difference", "renormalise": True, "jitter": 0.3},
-               {"shoreline": "wet-side"}, {"shoreline": "wet-side", "jitter": 0.3, "h_over_dx": 1.3, "form": "difference"}],
+               {"shoreline": "wet-side"}, {"shoreline": "wet-side", "jitter": 0.3, "h_over_dx": 1.3, "form": "difference"},
+               {"h_over_dx": 1.5, "shoreline": "wet-side"}, {"h_over_dx": 2.0, "form": "difference", "flux": "rusanov"}],
     "muscl-hydrostatic": [{}, {"limiter": "van-leer", "flux": "rusanov"}, {"jitter": 0.3}, {"jitter": 0.3, "limiter": "van-leer"}],
 }
 CASES = list(cases.CATALOGUE)
@@ -43,17 +44,21 @@ def test_backend_parameter_is_validated():
         registry.make_solver("sph-wb", {"backend": "cuda"})
 
 
-def test_the_bit_identity_cases_exercise_both_sph_pair_loops():
-    # sph_kernel fuses pair loop and totals when the pairs form a chain (k, k + 1), the default
-    # h = dx; the other parameter sets above take the general loop
-    def is_chain(name, params):
+def test_the_bit_identity_cases_exercise_every_sph_pair_loop():
+    # sph_kernel reads banded pairs (k, k + d) band by band, one band (the default h = dx) in one
+    # pass, and takes the general pair loop for the other pair sets (jittered particles whose
+    # supports take some of the neighbours at one offset and not others)
+    def bands(name, params):
         solver = registry.make_solver(name, params)
         case = cases.get_case("bump-sf")
-        return solver.bind(runner._discretise(case, solver, 60), case.g).geometry.is_chain
+        _, args = solver.bind(runner._discretise(case, solver, 60), case.g).compiled()
+        return args[12].shape[0]
 
-    assert is_chain("sph-wb", {})
-    assert not is_chain("sph-wb", SOLVERS["sph-wb"][1])
-    assert not is_chain("sph-naive", SOLVERS["sph-naive"][1])
+    assert bands("sph-wb", {}) == 1
+    assert bands("sph-wb", SOLVERS["sph-wb"][6]) == 2 and bands("sph-wb", SOLVERS["sph-wb"][7]) == 3
+    assert bands("sph-naive", SOLVERS["sph-naive"][1]) == 3
+    assert bands("sph-wb", SOLVERS["sph-wb"][1]) == 2  # jittered by +-0.2 dx, all second neighbours in 2.6 dx
+    assert bands("sph-wb", SOLVERS["sph-wb"][3]) == 0 and bands("sph-renormalised", SOLVERS["sph-renormalised"][2]) == 0
 
 
 def test_the_bound_compiled_loop_refuses_arrays_of_another_type():

@@ -272,13 +272,11 @@ NAIVE, WELL_BALANCED, DIFFERENCE, WELL_BALANCED_DIFFERENCE = 0, 1, 2, 3
 _U, _C, _BIG_H, _FRACTION = range(4)
 
 
-def sph_workspace(n_points, n_pairs, n_inner, chain):
+def sph_workspace(n_points, n_pairs, n_inner):
     """Scratch arrays of ``sph_kernel``, allocated once per bound operator: per point (velocity,
     celerity, H, X), per pair (the values of the six pair sums and the
-    two fluxes), the six sums per interior point, and the two accumulators of the general pair
-    loop (none for a chain)."""
-    return (np.empty((4, n_points)), np.empty((8, n_pairs)), np.empty((6, n_inner)),
-            np.empty((2, 0 if chain else n_points)))
+    two fluxes), the six sums per interior point, and the two accumulators of ``_pair_sums``."""
+    return np.empty((4, n_points)), np.empty((8, n_pairs)), np.empty((6, n_inner)), np.empty((2, n_points))
 
 
 @jit
@@ -350,108 +348,145 @@ _F1, _F2 = 6, 7
 
 
 @jit
-def _pair_fluxes(code, g, a, b, chain, points, wave, f1, f2):
-    """The flux of every pair. A chain reads its points through views that start at its first
-    pair, so that every index is the loop counter or one more (an offset index may be negative
-    as far as the compiler knows, and numba's wraparound select on it makes every load a
-    gather), and in a loop of its own (one loop choosing its indices did not vectorise); the
-    general loop reads through the pair lists."""
+def _pair_fluxes(code, g, a, b, bands, points, wave, f1, f2):
+    """The flux of every pair. Banded pairs (``swbench.solvers.sph``'s ``_bands``: the pairs
+    (k, k + d) of consecutive k) are read band by band through views, so that every index is the
+    loop counter (an offset index may be negative as far as the compiler knows, and numba's
+    wraparound select on it makes every load a gather); other pairs through the pair lists."""
     u, c = points[_U], points[_C]
-    n_pairs = a.size
-    if chain:
-        first = a[0] if n_pairs else 0
-        u, wave, c = u[first:], wave[first:], c[first:]
-        for p in range(n_pairs):
-            f1[p], f2[p] = _flux(code, wave[p], u[p], c[p], wave[p + 1], u[p + 1], c[p + 1], g)
+    if bands.shape[0]:
+        for band in range(bands.shape[0]):
+            d, begin, count, first = bands[band, 0], bands[band, 1], bands[band, 2], bands[band, 3]
+            u_i, wave_i, c_i = u[first:first + count], wave[first:first + count], c[first:first + count]
+            u_j, wave_j, c_j = u[first + d:first + d + count], wave[first + d:first + d + count], c[first + d:first + d + count]
+            out1, out2 = f1[begin:begin + count], f2[begin:begin + count]
+            for p in range(count):
+                out1[p], out2[p] = _flux(code, wave_i[p], u_i[p], c_i[p], wave_j[p], u_j[p], c_j[p], g)
     else:
-        for p in range(n_pairs):
+        for p in range(a.size):
             i, j = a[p], b[p]
             f1[p], f2[p] = _flux(code, wave[i], u[i], c[i], wave[j], u[j], c[j], g)
 
 
 @jit
-def _bed_differences(a, b, chain, z, dz):
+def _bed_differences(a, b, bands, z, dz):
     """``z_b - z_a`` of every pair (views as in ``_pair_fluxes``)."""
-    n_pairs = a.size
-    if chain:
-        first = a[0] if n_pairs else 0
-        z = z[first:]
-        for p in range(n_pairs):
-            dz[p] = z[p + 1] - z[p]
+    if bands.shape[0]:
+        for band in range(bands.shape[0]):
+            d, begin, count, first = bands[band, 0], bands[band, 1], bands[band, 2], bands[band, 3]
+            z_i, z_j, out = z[first:first + count], z[first + d:first + d + count], dz[begin:begin + count]
+            for p in range(count):
+                out[p] = z_j[p] - z_i[p]
     else:
-        for p in range(n_pairs):
+        for p in range(a.size):
             dz[p] = z[b[p]] - z[a[p]]
 
 
 @jit
-def _free_surface_values(tie, wet_side, a, b, chain, points, values):
+def _free_surface_values(tie, wet_side, a, b, bands, points, values):
     """The six pair values of the well-balanced variants from the pair fluxes (rows _F1, _F2):
     X_ij F_ij (two), X_ij^2, X_ij - 1, X_ij H_ij^2 (1 - X_ij), H_ij (1 - X_ij), with X_ij and
     H_ij upwinded by the sign of the mass flux and, for ``wet_side``, a dry upwind side taking
     the wet side's H (``swbench.solvers.sph``). A pass apart from the fluxes: fused, the loop
-    did not vectorise (measured 4x slower)."""
+    did not vectorise (measured 4x slower). Views as in ``_pair_fluxes``."""
     wave, fraction = points[_BIG_H], points[_FRACTION]
-    n_pairs = a.size
-    if chain:
-        first = a[0] if n_pairs else 0
-        wave, fraction = wave[first:], fraction[first:]
-        for p in range(n_pairs):
-            _free_surface_value(tie, wet_side, p, wave[p], fraction[p], wave[p + 1], fraction[p + 1], values)
+    if bands.shape[0]:
+        for band in range(bands.shape[0]):
+            d, begin, count, first = bands[band, 0], bands[band, 1], bands[band, 2], bands[band, 3]
+            _free_surface_rows(tie, wet_side, wave[first:first + count], fraction[first:first + count],
+                               wave[first + d:first + d + count], fraction[first + d:first + d + count],
+                               values, begin, count)
     else:
-        for p in range(n_pairs):
+        for p in range(a.size):
             i, j = a[p], b[p]
-            _free_surface_value(tie, wet_side, p, wave[i], fraction[i], wave[j], fraction[j], values)
+            v = _free_surface_value(tie, wet_side, values[_F1, p], values[_F2, p], wave[i], fraction[i], wave[j],
+                                    fraction[j])
+            values[0, p], values[1, p], values[2, p], values[3, p], values[4, p], values[5, p] = v
 
 
 @jit
-def _free_surface_value(tie, wet_side, p, wave_i, x_i, wave_j, x_j, values):
-    f1, f2 = values[_F1, p], values[_F2, p]
+def _free_surface_rows(tie, wet_side, wave_i, x_i, wave_j, x_j, values, begin, count):
+    """``_free_surface_values`` for one band, through row views of ``values``."""
+    end = begin + count
+    f1, f2 = values[_F1, begin:end], values[_F2, begin:end]
+    v0, v1, v2, v3, v4, v5 = (values[0, begin:end], values[1, begin:end], values[2, begin:end],
+                              values[3, begin:end], values[4, begin:end], values[5, begin:end])
+    for p in range(count):
+        v0[p], v1[p], v2[p], v3[p], v4[p], v5[p] = _free_surface_value(tie, wet_side, f1[p], f2[p], wave_i[p], x_i[p],
+                                                                       wave_j[p], x_j[p])
+
+
+@jit
+def _free_surface_value(tie, wet_side, f1, f2, wave_i, x_i, wave_j, x_j):
     xp = _upwind(f1, tie, x_i, x_j)
     hp = _upwind(f1, tie, wave_i, wave_j)
     upwind_dry = wet_side & (xp == 0)  # & of booleans, not ``and``: no branch
     hp = wave_i if upwind_dry & (x_i > 0) else hp
     hp = wave_j if upwind_dry & (x_j > 0) else hp
     dry = 1.0 - xp
-    values[0, p], values[1, p], values[2, p] = xp * f1, xp * f2, xp * xp
-    values[3, p], values[4, p], values[5, p] = xp - 1.0, xp * hp * hp * dry, hp * dry
+    return xp * f1, xp * f2, xp * xp, xp - 1.0, xp * hp * hp * dry, hp * dry
 
 
 @jit
-def _pair_sums(a, b, n_sums, odd, chain, start, to_a, to_b, values, acc, sums):
+def _pair_sums(a, b, n_sums, odd, bands, start, to_a, to_b, values, acc, sums):
     """``sums[m, i] = bincount(a, to_a v_m)[k] + bincount(b, to_b v_m)[k]`` at interior point
     ``k = start + i``, each bincount summed in pair order, as ``swbench.solvers.sph``'s
     ``pair_sum``; the sum ``odd`` (if any) has an odd pair value, which b sees negated
-    (``to_b (-v)``, the same number as ``(-to_b) v``). In a chain (pairs (k, k + 1) for
-    consecutive k, each interior point in two of them) point k is the a side of pair ``k - a_0``
-    alone and the b side of pair ``k - a_0 - 1`` alone, so each bincount is ``0 + x``: no
-    accumulator, and the loop vectorises (views: indices are loop counters)."""
+    (``to_b (-v)``, the same number as ``(-to_b) v``).
+
+    Banded pairs: every interior point is the a of one pair and the b of one pair in each band
+    (``sph_kernel``'s caller checks it), and pair order is band order, so each bincount is
+    ``((0 + x_band1) + x_band2) + ...``: one accumulation per band over contiguous views, which
+    vectorises. Other pairs: a scatter in pair order."""
     n_inner = sums.shape[1]
-    if chain:
-        offset = start - a[0]  # the pair whose a side is the first interior point
-        weight_a = to_a[offset:offset + n_inner]
-        weight_b = to_b[offset - 1:offset - 1 + n_inner]
-        for m in range(n_sums):
-            a_side = values[m, offset:offset + n_inner]
-            b_side = values[m, offset - 1:offset - 1 + n_inner]
-            total = sums[m]
-            if m == odd:
-                for i in range(n_inner):
-                    total[i] = (0.0 + weight_a[i] * a_side[i]) + (0.0 + weight_b[i] * -b_side[i])
-            else:
-                for i in range(n_inner):
-                    total[i] = (0.0 + weight_a[i] * a_side[i]) + (0.0 + weight_b[i] * b_side[i])
-        return
+    total_a, total_b = acc[0], acc[1]
     for m in range(n_sums):
         sign = -1.0 if m == odd else 1.0  # an exact negation
-        for k in range(acc.shape[1]):
-            acc[0, k] = 0.0
-            acc[1, k] = 0.0
-        for p in range(a.size):
-            acc[0, a[p]] += to_a[p] * values[m, p]
-        for p in range(a.size):
-            acc[1, b[p]] += to_b[p] * (sign * values[m, p])
-        for i in range(n_inner):
-            sums[m, i] = acc[0, start + i] + acc[1, start + i]
+        if bands.shape[0] == 1:  # one pair per side (the default h = dx): both sides in one pass
+            d, begin, first = bands[0, 0], bands[0, 1], bands[0, 3]
+            at_a, at_b = begin + start - first, begin + start - d - first
+            weight_a, value_a = to_a[at_a:at_a + n_inner], values[m, at_a:at_a + n_inner]
+            weight_b, value_b = to_b[at_b:at_b + n_inner], values[m, at_b:at_b + n_inner]
+            total = sums[m]
+            for i in range(n_inner):
+                total[i] = (0.0 + weight_a[i] * value_a[i]) + (0.0 + weight_b[i] * (sign * value_b[i]))
+        elif bands.shape[0]:
+            total_a, total_b, total = acc[0, :n_inner], acc[1, :n_inner], sums[m]
+            n_bands = bands.shape[0]
+            for band in range(n_bands):
+                d, begin, first = bands[band, 0], bands[band, 1], bands[band, 3]
+                at = begin + start - first  # the pair whose a is the first interior point
+                weight, value = to_a[at:at + n_inner], values[m, at:at + n_inner]
+                if band == 0:
+                    for i in range(n_inner):
+                        total_a[i] = 0.0 + weight[i] * value[i]
+                else:
+                    for i in range(n_inner):
+                        total_a[i] += weight[i] * value[i]
+            for band in range(n_bands):
+                d, begin, first = bands[band, 0], bands[band, 1], bands[band, 3]
+                at = begin + start - d - first  # the pair whose b is the first interior point
+                weight, value = to_b[at:at + n_inner], values[m, at:at + n_inner]
+                # the last band's pass adds the two bincounts
+                if band == 0:
+                    for i in range(n_inner):
+                        total_b[i] = 0.0 + weight[i] * (sign * value[i])
+                elif band < n_bands - 1:
+                    for i in range(n_inner):
+                        total_b[i] += weight[i] * (sign * value[i])
+                else:
+                    for i in range(n_inner):
+                        total[i] = total_a[i] + (total_b[i] + weight[i] * (sign * value[i]))
+        else:
+            for k in range(total_a.size):
+                total_a[k] = 0.0
+                total_b[k] = 0.0
+            for p in range(a.size):
+                total_a[a[p]] += to_a[p] * values[m, p]
+            for p in range(a.size):
+                total_b[b[p]] += to_b[p] * (sign * values[m, p])
+            for i in range(n_inner):
+                sums[m, i] = total_a[start + i] + total_b[start + i]
 
 
 @jit
@@ -511,7 +546,7 @@ def sph_kernel(h, q, z, dh, dq, args):
     """The SPH operators (``swbench.solvers.sph``) in passes over arrays allocated once: point
     quantities, pair values, pair sums, rates. ``scale`` is ``1 / B_i`` when renormalised and 1
     otherwise (``x * 1.0`` is exact); ``rate`` is the static ``max_i sum_j w_j |W'_ij| |scale_i|``."""
-    (a, b, to_a, to_b, c_sum, scale, rate, start, g, flux_code, variant, tie_factor, chain, wet_side,
+    (a, b, to_a, to_b, c_sum, scale, rate, start, g, flux_code, variant, tie_factor, bands, wet_side,
      workspace) = args
     points, contributions, sums, acc = workspace
     free_surface = _on_free_surface(variant)
@@ -523,15 +558,15 @@ def sph_kernel(h, q, z, dh, dq, args):
     else:  # the naive variants' pair values are the fluxes themselves and the bed difference
         f1, f2 = contributions[0], contributions[1]
     if flux_code == HLL:
-        _pair_fluxes(HLL, g, a, b, chain, points, wave, f1, f2)
+        _pair_fluxes(HLL, g, a, b, bands, points, wave, f1, f2)
     else:
-        _pair_fluxes(RUSANOV, g, a, b, chain, points, wave, f1, f2)
+        _pair_fluxes(RUSANOV, g, a, b, bands, points, wave, f1, f2)
     if free_surface:
-        _free_surface_values(tie_factor * flux_scale, wet_side, a, b, chain, points, contributions)
-        _pair_sums(a, b, 6, -1, chain, start, to_a, to_b, contributions, acc, sums)
+        _free_surface_values(tie_factor * flux_scale, wet_side, a, b, bands, points, contributions)
+        _pair_sums(a, b, 6, -1, bands, start, to_a, to_b, contributions, acc, sums)
     else:
-        _bed_differences(a, b, chain, z, contributions[2])
-        _pair_sums(a, b, 3, 2, chain, start, to_a, to_b, contributions, acc, sums)
+        _bed_differences(a, b, bands, z, contributions[2])
+        _pair_sums(a, b, 3, 2, bands, start, to_a, to_b, contributions, acc, sums)
     if variant == NAIVE:
         _naive_rates(h, g, start, sums, dh, dq)
     elif variant == DIFFERENCE:

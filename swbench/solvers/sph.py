@@ -216,8 +216,9 @@ class PairGeometry:
         self.B = self.pair_sum(x[self.b] - x[self.a], symmetric=False)  # sum_j w_j (x_j - x_i) W'_ij
         self.C = self.pair_sum(np.ones_like(self.dw))  # sum_j w_j W'_ij
         self.abs_sum = self._accumulate(self.w_b * np.abs(self.dw), self.w_a * np.abs(self.dw))
+        self.bands = _bands(left, right)
         # pairs (k, k + 1) for consecutive k only: one neighbour per side (the default h = dx)
-        self.is_chain = bool(self.a.size and np.all(self.b - self.a == 1) and np.all(np.diff(self.a) == 1))
+        self.is_chain = self.bands is not None and self.bands.shape[0] == 1 and self.bands[0, 0] == 1
 
     def _accumulate(self, to_a, to_b):
         total = np.bincount(self.a, to_a, self.n_all) + np.bincount(self.b, to_b, self.n_all)
@@ -235,6 +236,20 @@ class PairGeometry:
         else:
             to_a, to_b = self.w_b * of, (1.0 if symmetric else -1.0) * self.w_a * of
         return self._accumulate(to_a * value, to_b * value)
+
+
+def _bands(left, right):
+    """The pairs as bands, or None: rows (offset d, index of the band's first pair, its number of
+    pairs, its first a) when the pairs of each neighbour offset d are (k, k + d) for consecutive
+    k (uniform particles); the compiled kernel then reads every band through contiguous views."""
+    rows, begin = [], 0
+    for a, b in zip(left, right):
+        if a.size:
+            if np.any(np.diff(a) != 1) or np.any(b - a != b[0] - a[0]):
+                return None
+            rows.append((int(b[0] - a[0]), begin, a.size, int(a[0])))
+        begin += a.size
+    return np.array(rows, dtype=np.int64).reshape(-1, 4)
 
 
 def _upwind(flux, tie, left, right):
@@ -261,15 +276,17 @@ class _SPHOperator:
             return None
         geo = self.geometry
         start, stop = int(geo.inner.start), int(geo.inner.stop)
-        # the fused chain sums need every interior point inside two pairs (k - 1, k), (k, k + 1)
-        chain = geo.is_chain and int(geo.a[0]) <= start - 1 and int(geo.a[-1]) >= stop - 1
+        # the banded sums need every interior point to be the a and the b of one pair in each band
+        bands = geo.bands
+        if bands is None or not all(first <= start - d and first + count >= stop for d, _, count, first in bands):
+            bands = np.zeros((0, 4), dtype=np.int64)
         scale = np.broadcast_to(self._scale(), (stop - start,)).astype(float)
         args = (
             geo.a.astype(np.int64), geo.b.astype(np.int64), geo.to_a, geo.to_b, geo.C, scale,
             float(np.max(geo.abs_sum * np.abs(scale))), start, float(self.g),
-            compiled.FLUX_CODES[self.params.flux], self.variant, float(_TIE), chain,
+            compiled.FLUX_CODES[self.params.flux], self.variant, float(_TIE), bands,
             getattr(self.params, "shoreline", "as-written") == "wet-side",
-            compiled.sph_workspace(geo.n_all, geo.a.size, stop - start, chain),
+            compiled.sph_workspace(geo.n_all, geo.a.size, stop - start),
         )
         return compiled.sph_kernel, args
 
