@@ -48,7 +48,7 @@ TRAJECTORY = "shoreline_history"
 #: swbench modules whose code changes a run's numbers (reporting, gating and the CLI do not)
 RUN_MODULES = ("__init__", "boundary", "cache", "cases", "errors", "grid", "matrix", "metrics", "params",
                "registry", "runner", "status", "stepping")
-_FORMAT = 3  # bump when the entry layout changes
+_FORMAT = 4  # bump when the entry layout changes
 
 
 @functools.lru_cache(maxsize=None)
@@ -97,7 +97,11 @@ def harness_fingerprint():
     return source_digest(sources)
 
 
+@functools.lru_cache(maxsize=None)
 def _distribution(top):
+    """(name, version) of the distribution that provides the top-level package ``top``, once
+    per process: ``packages_distributions`` reads every installed distribution's file list
+    (measured 0.19 s a call, 24 s of the paper matrix's 256 run keys before this cache)."""
     names = importlib.metadata.packages_distributions().get(top, [])
     if not names:
         return None, None
@@ -161,7 +165,7 @@ def run_key(run_spec, settings):
 
 
 # --- entries --------------------------------------------------------------------------------
-_NUMBER_FIELDS = ("steps", "wall_time", "t_final", "steady_residual", "mass_drift", "well_balance",
+_NUMBER_FIELDS = ("steps", "stages", "pairs", "wall_time", "t_final", "steady_residual", "mass_drift", "well_balance",
                   "shoreline_error", "shoreline_trajectory_error", "error_unweighted_h", "error_unweighted_q")
 _TEXT_FIELDS = ("label", "case", "status", "message", "stop_reason")
 

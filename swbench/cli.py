@@ -14,6 +14,7 @@ single run, or override the spec for every run of a matrix; the single-run flags
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -245,7 +246,7 @@ def _cmd_study(args, out, err, resolutions):
 def _cmd_report(args, out):
     from swbench import report
 
-    written = report.report_from_file(args.results, args.out, csv=args.csv)
+    written = report.report_from_file(args.results, args.out, csv=args.csv, jobs=os.cpu_count() or 1)
     for path in written:
         out.write(f"written {path}\n")
     return EXIT_OK

@@ -234,6 +234,7 @@ def execute_run(run_spec):
         "label": run_spec.label, "case": run_spec.case, "n": run_spec.n,
         "status": result.status, "message": result.message, "stop_reason": result.stop_reason,
         "steps": result.steps, "wall_time": result.wall_time, "t_final": result.t,
+        "stages": result.stages, "pairs": result.pairs,
         "steady_residual": result.steady_residual,
         "mass_drift": metrics.relative_mass_drift(result.mass_initial, result.mass_final)
         if case.closed else float("nan"),
@@ -489,7 +490,7 @@ def run_from_cli(args, out, err, overrides=None, spec=None, default_out=None):
                                               args.fresh, show)
         dataset = results.matrix_dataset(records, spec)
         profile_set = results.profiles_dataset(records, profiles)
-        written = report.write_all(dataset, profile_set, out_dir)
+        written = report.write_all(dataset, profile_set, out_dir, jobs)
         removed = outdir.replace_outputs(out_dir, written)
     failed = [r for r in records if r["status"] in runner.FAILED]
     unconverged = [r for r in records if r["status"] == runner.UNCONVERGED]

@@ -10,7 +10,7 @@ missing). On disk (``encode``):
   (``STATUS_MEANINGS``, ``STOP_MEANINGS``; the empty stop reason of a missing run is ``none``);
 - 0/1 indicators (``well_balanced``, ``closed_domain``, ``at_rest``, ``moving_shoreline``) are
   ``int8`` with ``flag_values = [0, 1]`` and their two meanings;
-- counts (``steps``) are ``int32`` with ``_FillValue = -1`` where a run is missing;
+- counts (``steps``, ``stages``) are ``int32`` with ``_FillValue = -1`` where a run is missing;
 - every variable has a ``long_name``, and a ``units`` wherever one unit holds for all its
   values; the error norms, whose units depend on the variable and the norm (L1 of h in m2,
   Linf of q in m2 s-1, ...), name instead of a ``units`` attribute the variable that holds
@@ -35,7 +35,7 @@ INDICATORS = {
     "at_rest": "flowing at_rest",
     "moving_shoreline": "no_moving_shoreline moving_shoreline",
 }
-COUNTS = ("steps",)
+COUNTS = ("steps", "stages")
 #: long names of the coordinates that carry labels or indices
 COORDINATE_NAMES = {
     "solver": "solver label", "case": "case name", "n": "number of cells or particles",

@@ -187,21 +187,25 @@ def bump_discharge_error(results, profiles):
 
 
 def work_precision(results, variable="h", norm="L1"):
-    """The cost of accuracy: error against work (time steps x points, machine-independent) and
-    against wall time (one sample per run, so noisy under a parallel matrix)."""
+    """The cost of accuracy: error against work (cell updates: time steps x operator evaluations
+    a step x points, machine-independent, ``cell_steps x stages``) and against wall time (one
+    sample per run, so noisy under a parallel matrix)."""
     cases = [c for c in ("bump-sf", "bump-tf", "dam-break-wet", "thacker") if c in results.case.values]
     if not cases:
         return None
     fig, axes = plt.subplots(2, len(cases), figsize=(7.0, 4.6), squeeze=False)
-    n = results.n.values.astype(float)
     for column, case in enumerate(cases):
         for index, solver in enumerate(results.solver.values):
             sel = results.sel(solver=solver, case=case)
             error = sel.error.sel(variable=variable, norm=norm).values
-            axes[0, column].loglog(sel.steps.values * n, error, label=str(solver), **_solver_style(index))
+            if "stages" in results:
+                work = (sel.cell_steps * sel.stages).where(sel.stages > 0).values
+            else:  # a results file from before the cost model: steps x points
+                work = sel.steps.values * results.n.values.astype(float)
+            axes[0, column].loglog(work, error, label=str(solver), **_solver_style(index))
             axes[1, column].loglog(sel.wall_time.values, error, label=str(solver), **_solver_style(index))
         axes[0, column].set_title(case)
-        axes[0, column].set_xlabel("steps x points")
+        axes[0, column].set_xlabel("cell updates (steps x stages x points)" if "stages" in results else "steps x points")
         axes[1, column].set_xlabel("wall time (s)")
         for row in range(2):
             axes[row, column].set_ylabel(f"{norm} error of {variable}")

@@ -25,22 +25,45 @@ def write_tables(ds, out_dir):
     return [results.write_text(out_dir / name, text) for name, text in texts.items()]
 
 
-def write_figures(ds, profiles, out_dir):
+def _write_figure(name, ds, profiles, folder):
+    """One figure of ``plots.FIGURES`` as PNG (to look at) and PDF (vector, for a paper); [] when
+    the matrix has nothing for it."""
+    with plots.style():
+        fig = plots.FIGURES[name](ds, profiles)
+        if fig is None:
+            return []
+        try:
+            return [results.write_atomic(folder / name, lambda tmp: fig.savefig(tmp, format="png", dpi=200)),
+                    results.write_atomic(folder / f"{Path(name).stem}.pdf",
+                                         lambda tmp: fig.savefig(tmp, format="pdf", metadata={"CreationDate": None}))]
+        finally:
+            plots.close(fig)
+
+
+_FIGURE_DATA = {}
+
+
+def _keep_figure_data(ds, profiles, folder):
+    """Worker initializer: the datasets, sent once per worker."""
+    _FIGURE_DATA.update(ds=ds, profiles=profiles, folder=folder)
+
+
+def _write_figure_in_worker(name):
+    return _write_figure(name, _FIGURE_DATA["ds"], _FIGURE_DATA["profiles"], _FIGURE_DATA["folder"])
+
+
+def write_figures(ds, profiles, out_dir, jobs=1):
+    """Every figure, in ``jobs`` processes: matplotlib renders on one core, and the figures of
+    the paper matrix took 9 s one after another (measured), as long as its runs."""
     folder = Path(out_dir) / "figures"
-    written = []
-    for name, draw in plots.FIGURES.items():
-        with plots.style():
-            fig = draw(ds, profiles)
-            if fig is None:
-                continue
-            try:
-                # PNG to look at, PDF (vector) for a paper
-                written.append(results.write_atomic(folder / name, lambda tmp: fig.savefig(tmp, format="png", dpi=200)))
-                written.append(results.write_atomic(folder / f"{Path(name).stem}.pdf",
-                                                    lambda tmp: fig.savefig(tmp, format="pdf", metadata={"CreationDate": None})))
-            finally:
-                plots.close(fig)
-    return written
+    names = list(plots.FIGURES)
+    if jobs <= 1:
+        return [path for name in names for path in _write_figure(name, ds, profiles, folder)]
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(max_workers=min(jobs, len(names)), initializer=_keep_figure_data,
+                             initargs=(ds, profiles, folder)) as pool:
+        return [path for paths in pool.map(_write_figure_in_worker, names) for path in paths]
 
 
 def write_csv(ds, out_dir):
@@ -49,10 +72,10 @@ def write_csv(ds, out_dir):
     return results.write_atomic(Path(out_dir) / "summary.csv", lambda tmp: frame.to_csv(tmp, index=False))
 
 
-def write_all(ds, profiles, out_dir):
+def write_all(ds, profiles, out_dir, jobs=1):
     out_dir = Path(out_dir)
     written = [results.write_netcdf(ds, out_dir / RESULTS), results.write_netcdf(profiles, out_dir / PROFILES)]
-    return written + write_tables(ds, out_dir) + write_figures(ds, profiles, out_dir)
+    return written + write_tables(ds, out_dir) + write_figures(ds, profiles, out_dir, jobs)
 
 
 def report_single_run(run_path, out_dir=None, csv=False):
@@ -79,7 +102,7 @@ def is_single_run(path):
     return "x" in ds.dims and {"h", "q", "h_exact", "q_exact"} <= set(ds.data_vars) and "case" in ds.attrs
 
 
-def report_from_file(results_path, out_dir=None, csv=False):
+def report_from_file(results_path, out_dir=None, csv=False, jobs=1):
     """Tables and figures again from a results file (and the profiles beside it), no rerun; for
     a single run's file, its figure (``report_single_run``). ``csv``: the tables as CSV too."""
     results_path = Path(results_path)
@@ -92,5 +115,5 @@ def report_from_file(results_path, out_dir=None, csv=False):
         written.append(write_csv(ds, out_dir))
     profiles_path = results_path.parent / PROFILES
     if profiles_path.is_file():
-        written += write_figures(ds, results.read_dataset(profiles_path), out_dir)
+        written += write_figures(ds, results.read_dataset(profiles_path), out_dir, jobs)
     return written

@@ -32,6 +32,11 @@ MATRIX_ATTRS = {
     "error_unweighted_l2": (None, "unweighted discrete L2 error sqrt(sum_i e_i^2), the seed's norm"),
     "order": ("1", "observed order of convergence against the next coarser resolution"),
     "steps": ("1", "number of time steps"),
+    "stages": ("1", "evaluations of the spatial operator per time step (1 forward Euler, 2 SSP-RK2; "
+                    "0: the solver steps on its own and does not say)"),
+    "cell_steps": ("1", "work: time steps x points (cells or particles), machine-independent"),
+    "pair_steps": ("1", "work of a pair-based (SPH) solver: time steps x interacting pairs; NaN for "
+                        "the others"),
     "wall_time": ("s", "wall-clock time of the run"),
     "t_final": ("s", "simulated time reached"),
     "steady_residual": ("s-1", "last steady residual max|dq/dt| / max(max|q|, sqrt(g H^3))"),
@@ -238,8 +243,12 @@ def matrix_dataset(records, spec):
     status = np.full(shape, "missing", dtype=object)
     stop_reason = np.full(shape, "", dtype=object)
     message = np.full(shape, "", dtype=object)
+    work = {k: np.full(shape, np.nan) for k in ("stages", "cell_steps", "pair_steps")}
     for r in records:
         i, j, k = labels.index(r["label"]), case_names.index(r["case"]), resolutions.index(r["n"])
+        work["stages"][i, j, k] = r["stages"]
+        work["cell_steps"][i, j, k] = r["steps"] * r["n"]
+        work["pair_steps"][i, j, k] = r["steps"] * r["pairs"] if r["pairs"] > 0 else np.nan
         for a, var in enumerate(VARIABLES):
             for b, norm in enumerate(NORMS):
                 error[i, j, k, a, b] = r[f"error_{var}_{norm}"]
@@ -255,6 +264,7 @@ def matrix_dataset(records, spec):
         "error_unweighted_l2": (dims3 + ("variable",), unweighted),
         "order": (dims3 + ("variable", "norm"), _orders(error, resolutions)),
         **{key: (dims3, value) for key, value in scalars.items()},
+        **{key: (dims3, value) for key, value in work.items()},
         "status": (dims3, status.astype(str)),
         "stop_reason": (dims3, stop_reason.astype(str)),
         "message": (dims3, message.astype(str)),

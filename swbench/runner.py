@@ -91,6 +91,11 @@ class RunResult:
     # (k, 3): time, left and right shorelines, at the first step at or past each of the case's
     # ``shoreline_times`` (no rows for a case without moving shorelines)
     shoreline_history: np.ndarray = field(default_factory=lambda: np.empty((0, 3)))
+    # the work measure (machine-independent): evaluations of the spatial operator per step (1
+    # forward Euler, 2 SSP-RK2; 0 when an operator steps on its own and does not say) and, for
+    # a pair-based operator, its interacting pairs per evaluation (0 otherwise)
+    stages: int = 0
+    pairs: int = 0
 
     def __repr__(self):
         # a notebook shows this, not every array in full
@@ -387,8 +392,11 @@ def run(case, solver, n, settings=RunSettings()):
     if integrator == "auto":
         integrator = getattr(solver, "integrator", "euler")
     loop = _Loop(case, settings, started, integrator)
+    op, stages = None, 0
     try:
         op = solver.bind(grid, g)
+        # the loops take any integrator but forward Euler as SSP-RK2: two evaluations a step
+        stages = int(getattr(op, "stages", 0) or 0) if hasattr(op, "advance") else (1 if integrator == "euler" else 2)
         fused = _compiled_kernel(op, case)
         if hasattr(op, "advance"):
             h, q = _own_integrator_loop(loop, op, h, q, z, grid)
@@ -413,4 +421,5 @@ def run(case, solver, n, settings=RunSettings()):
         wall_time=wall, mass_initial=mass_initial, mass_final=metrics.mass(h[inner], w),
         residual_history=np.array(loop.history, dtype=float).reshape(-1, 3),
         shoreline_history=np.array(loop.shoreline_history, dtype=float).reshape(-1, 3),
+        stages=stages, pairs=int(getattr(op, "pairs", 0) or 0) if op is not None else 0,
     )

@@ -103,7 +103,8 @@ def summary_frame(ds):
                 rows.append({
                     "solver": str(solver), "case": str(case), "n": int(n), "status": str(sel.status.values),
                     "stop": str(sel.stop_reason.values) if "stop_reason" in sel else "",
-                    "steps": sel.steps.item(), "wall time (s)": sel.wall_time.item(), "t final (s)": sel.t_final.item(),
+                    "steps": sel.steps.item(), "cell-steps": sel.cell_steps.item() if "cell_steps" in sel else float("nan"),
+                    "wall time (s)": sel.wall_time.item(), "t final (s)": sel.t_final.item(),
                     "residual": sel.steady_residual.item() if "steady_residual" in sel else float("nan"),
                     "L1 h": err.sel(variable="h", norm="L1").item(), "Linf h": err.sel(variable="h", norm="Linf").item(),
                     "L1 q": err.sel(variable="q", norm="L1").item(), "Linf q": err.sel(variable="q", norm="Linf").item(),

@@ -64,6 +64,10 @@ class PyClawParams:
 
 
 class PyClawOperator:
+    #: Clawpack's classic wave-propagation method is one-step (Lax-Wendroff with limited
+    #: corrections, LeVeque 2002, ch. 6): one evaluation of the Riemann solvers a step
+    stages = 1
+
     def __init__(self, grid, params, g):
         self.grid, self.params, self.g = grid, params, g
         self.solution = None

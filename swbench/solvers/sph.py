@@ -268,6 +268,11 @@ class _SPHOperator:
     def _scale(self):
         return 1.0 / self.geometry.B if self.renormalise else 1.0
 
+    @property
+    def pairs(self):
+        """Interacting pairs per evaluation (the runner's work measure, ``pair_steps``)."""
+        return int(self.geometry.a.size)
+
     variant = compiled.NAIVE
 
     def compiled(self):
