@@ -38,7 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
-from swbench import cache, cases, metrics, outdir, params, registry, runner
+from swbench import cache, cases, metrics, outdir, params, registry, runner, stepping
 from swbench.errors import InputError, SpecError
 
 SHIPPED = ("paper", "quick", "peers", "particles")
@@ -275,9 +275,54 @@ def _die_with_parent(parent):
         os._exit(1)
 
 
+#: steps and points of a warm-up run (``warm_up``)
+_WARM_UP_STEPS, _WARM_UP_POINTS = 2, 16
+
+
+def warm_up(run_spec):
+    """Compile a solver's kernels in this worker (numba writes them to its disk cache, or this
+    loads them from it): two steps of the run's solver and case on 16 points. Best effort: a
+    failure here says nothing about the run, which reports its own."""
+    try:
+        solver = registry.make_solver(run_spec.solver, run_spec.solver_params)
+        settings = params.build(runner.RunSettings, {**run_spec.settings, "max_steps": _WARM_UP_STEPS}, "warm-up")
+        runner.run(cases.get_case(run_spec.case), solver, _WARM_UP_POINTS, settings)
+    except Exception:  # noqa: BLE001 - the run itself reports what went wrong
+        pass
+
+
+def _warm_ups(todo):
+    """One run per distinct compiled kernel (its function and the type of its static data,
+    which is what numba compiles the kernel and the time loop for); none for solvers without
+    one. Binding an operator on a few points compiles nothing."""
+    first, seen = {}, set()
+    for run_spec in todo:
+        solver_key = (run_spec.solver, json.dumps(run_spec.solver_params, sort_keys=True, default=str))
+        if solver_key in seen:
+            continue
+        seen.add(solver_key)
+        try:
+            solver = registry.make_solver(run_spec.solver, run_spec.solver_params)
+            case = cases.get_case(run_spec.case)
+            op = solver.bind(runner._discretise(case, solver, _WARM_UP_POINTS), case.g)
+            fused = runner._compiled_kernel(op, case)
+        except Exception:  # noqa: BLE001 - the run itself reports what went wrong
+            continue
+        if fused is not None:
+            kernel, args = fused
+            first.setdefault((getattr(kernel, "__qualname__", repr(kernel)), stepping.args_type(args)), run_spec)
+    return list(first.values())
+
+
 def _pool(todo, on_done, jobs):
     workers = min(jobs, len(todo))  # never more workers than runs
     with ProcessPoolExecutor(max_workers=workers, initializer=_die_with_parent, initargs=(os.getpid(),)) as pool:
+        # Compile first, each solver's kernels in one worker while the others compile other
+        # solvers', then run: otherwise every worker compiles every kernel at its first run
+        # (numba's cache is per process until written), and a cold paper matrix took the whole
+        # compile time (~21 s) in each worker at once.
+        for future in [pool.submit(warm_up, r) for r in _warm_ups(todo)]:
+            future.result()
         futures = {pool.submit(execute_run, r): r for r in todo}
         for future in as_completed(futures):
             on_done(futures[future], future.result())

@@ -41,6 +41,8 @@ def _write_figure(name, ds, profiles, folder):
 
 
 _FIGURE_DATA = {}
+#: relative rendering cost of a figure (PNG + PDF, the paper matrix), for the order of the work
+_FIGURE_COST = {"work-precision.png": 3, "convergence.png": 2}
 
 
 def _keep_figure_data(ds, profiles, folder):
@@ -61,9 +63,12 @@ def write_figures(ds, profiles, out_dir, jobs=1):
         return [path for name in names for path in _write_figure(name, ds, profiles, folder)]
     from concurrent.futures import ProcessPoolExecutor
 
+    # the costliest first (measured: the grids of axes), so that the workers end together
+    order = sorted(names, key=lambda name: -_FIGURE_COST.get(name, 1))
     with ProcessPoolExecutor(max_workers=min(jobs, len(names)), initializer=_keep_figure_data,
                              initargs=(ds, profiles, folder)) as pool:
-        return [path for paths in pool.map(_write_figure_in_worker, names) for path in paths]
+        paths = dict(zip(order, pool.map(_write_figure_in_worker, order)))
+    return [path for name in names for path in paths[name]]
 
 
 def write_csv(ds, out_dir):

@@ -187,6 +187,11 @@ def _kernel_type(args_type):
     return types.FunctionType(types.float64(vector, vector, vector, vector, vector, args_type))
 
 
+def args_type(args):
+    """The numba type of a kernel's static data: one compiled time loop per type."""
+    return numba.typeof(args)
+
+
 def compiled_loop(args):
     """The time loop compiled (and cached on disk) for kernels taking ``args`` of this type.
 

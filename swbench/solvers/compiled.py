@@ -618,16 +618,15 @@ def _reconstruct_spaced(values, code, spacing, right, left):
 def muscl_workspace(n_points):
     """Scratch of ``muscl_kernel``, allocated once per bound operator: per point u, h + z and a
     spare; per reconstructed cell the six interface values; per face the fluxes, the hydrostatic
-    depths and the wave speeds."""
-    return np.empty((3, n_points)), np.empty((6, n_points - 2)), np.empty((7, n_points - 3))
+    depths and the larger of the two wave speeds."""
+    return np.empty((3, n_points)), np.empty((6, n_points - 2)), np.empty((6, n_points - 3))
 
 
 @jit
 def _muscl_faces(code, g, h_right, h_left, eta_right, eta_left, u_right, u_left, faces):
     """Hydrostatic reconstruction at every face (Audusse et al. 2004): ``Z* = max(Z_-, Z_+)``,
     ``h*_± = max(0, eta_± - Z*)``, the flux of the h* states and the pressure corrections."""
-    f_mass, minus, plus, hm_star, hp_star, speed_m, speed_p = (faces[0], faces[1], faces[2], faces[3],
-                                                               faces[4], faces[5], faces[6])
+    f_mass, minus, plus, hm_star, hp_star, speed = faces[0], faces[1], faces[2], faces[3], faces[4], faces[5]
     for f in range(f_mass.size):
         zm, zp = eta_right[f] - h_right[f], eta_left[f + 1] - h_left[f + 1]
         z_star = max(zm, zp)
@@ -641,8 +640,7 @@ def _muscl_faces(code, g, h_right, h_left, eta_right, eta_left, u_right, u_left,
         f_mass[f] = f1
         minus[f] = f2 + 0.5 * g * (hm * hm - hm_star[f] * hm_star[f])
         plus[f] = f2 + 0.5 * g * (hp * hp - hp_star[f] * hp_star[f])
-        speed_m[f] = abs(um) + cm
-        speed_p[f] = abs(up) + cp
+        speed[f] = max(abs(um) + cm, abs(up) + cp)  # max is exact: the reduction's result is unchanged
 
 
 @jit
@@ -680,7 +678,7 @@ def muscl_kernel(h, q, z, dh, dq, args):
     else:
         _muscl_faces(RUSANOV, g, h_right, h_left, eta_right, eta_left, u_right, u_left, faces)
     f_mass, minus, plus = faces[0], faces[1], faces[2]
-    speed = max(speed, max(_largest(faces[5], 0.0), _largest(faces[6], 0.0)))
+    speed = max(speed, _largest(faces[5], 0.0))
     for i in range(dh.size):
         dh[i] = -(f_mass[i + 1] - f_mass[i]) / w[i]
     for i in range(dh.size):
