@@ -205,8 +205,11 @@ def work_precision(results, variable="h", norm="L1"):
             axes[0, column].loglog(work, error, label=str(solver), **_solver_style(index))
             axes[1, column].loglog(sel.wall_time.values, error, label=str(solver), **_solver_style(index))
         axes[0, column].set_title(case)
-        axes[0, column].set_xlabel("cell updates (steps x stages x points)" if "stages" in results else "steps x points")
+        # cell updates: steps x stages x points (the docstring)
+        axes[0, column].set_xlabel("cell updates" if "stages" in results else "steps x points")
         axes[1, column].set_xlabel("wall time (s)")
+        # a narrow decade would label every minor tick, on top of one another
+        axes[1, column].xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         for row in range(2):
             axes[row, column].set_ylabel(f"{norm} error of {variable}")
     _one_legend(fig, axes[0])
