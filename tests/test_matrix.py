@@ -77,6 +77,41 @@ def matrix_figures():
     return list(plots.FIGURES)
 
 
+def test_the_work_of_every_run_is_recorded_machine_independently(quick):
+    # cell_steps = steps x points; stages = operator evaluations a step (SSP-RK2 for MUSCL);
+    # pair_steps = steps x the operator's interacting pairs, for the SPH solvers alone
+    from swbench import cases, registry, runner
+
+    spec = matrix.load_spec("quick")
+    with results.read_dataset(quick / "results.nc") as ds:
+        assert np.array_equal(ds.cell_steps.values, ds.steps.values * ds.n.values[None, None, :])
+        for entry in spec.solvers:
+            solver = registry.make_solver(entry.name, entry.params)
+            sel = ds.sel(solver=entry.label)
+            assert set(sel.stages.values.ravel()) == {2 if getattr(solver, "integrator", "euler") == "ssp-rk2" else 1}
+            for case in ds.case.values:
+                for n in ds.n.values:
+                    run = sel.sel(case=case, n=n)
+                    if solver.family == "sph":
+                        op = solver.bind(runner._discretise(cases.get_case(str(case)), solver, int(n)), 9.81)
+                        assert run.pair_steps.item() == run.steps.item() * op.geometry.a.size
+                    else:
+                        assert np.isnan(run.pair_steps.item())
+        for name in ("stages", "cell_steps", "pair_steps"):
+            assert ds[name].attrs["units"] == "1" and "long_name" in ds[name].attrs
+
+
+def test_a_pool_compiles_each_distinct_kernel_once_before_the_runs():
+    # the paper matrix's eight solver labels share three compiled kernels (first-order FV, SPH,
+    # MUSCL): one warm-up each, so two workers do not both compile one kernel
+    warm_ups = matrix._warm_ups(matrix.expand(matrix.load_spec("paper")))
+    assert sorted(r.solver for r in warm_ups) == ["hydrostatic-upwind", "muscl-hydrostatic", "sph-naive"]
+    # a solver on the numpy backend compiles nothing: no warm-up
+    numpy_only = TINY.replace('name = "hydrostatic-upwind"', 'name = "hydrostatic-upwind"\nparams = { backend = "numpy" }')
+    warm_ups = matrix._warm_ups(matrix.expand(matrix.parse_spec(numpy_only)))
+    assert [r.solver for r in warm_ups] == ["sph-wb"]
+
+
 def test_results_file_has_the_schema_with_units(quick):
     spec = matrix.load_spec("quick")
     with results.read_dataset(quick / "results.nc") as ds:
