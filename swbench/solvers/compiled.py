@@ -383,41 +383,45 @@ def _bed_differences(a, b, bands, z, dz):
 
 
 @jit
-def _free_surface_values(tie, wet_side, a, b, bands, points, values):
-    """The six pair values of the well-balanced variants from the pair fluxes (rows _F1, _F2):
-    X_ij F_ij (two), X_ij^2, X_ij - 1, X_ij H_ij^2 (1 - X_ij), H_ij (1 - X_ij), with X_ij and
-    H_ij upwinded by the sign of the mass flux and, for ``wet_side``, a dry upwind side taking
-    the wet side's H (``swbench.solvers.sph``). A pass apart from the fluxes: fused, the loop
-    did not vectorise (measured 4x slower). Views as in ``_pair_fluxes``."""
-    wave, fraction = points[_BIG_H], points[_FRACTION]
-    if bands.shape[0]:
-        for band in range(bands.shape[0]):
-            d, begin, count, first = bands[band, 0], bands[band, 1], bands[band, 2], bands[band, 3]
-            _free_surface_rows(tie, wet_side, wave[first:first + count], fraction[first:first + count],
-                               wave[first + d:first + d + count], fraction[first + d:first + d + count],
-                               values, begin, count)
-    else:
-        for p in range(a.size):
-            i, j = a[p], b[p]
-            v = _free_surface_value(tie, wet_side, values[_F1, p], values[_F2, p], wave[i], fraction[i], wave[j],
-                                    fraction[j])
-            values[0, p], values[1, p], values[2, p], values[3, p], values[4, p], values[5, p] = v
-
-
-@jit
-def _free_surface_rows(tie, wet_side, wave_i, x_i, wave_j, x_j, values, begin, count):
-    """``_free_surface_values`` for one band, through row views of ``values``."""
-    end = begin + count
-    f1, f2 = values[_F1, begin:end], values[_F2, begin:end]
-    v0, v1, v2, v3, v4, v5 = (values[0, begin:end], values[1, begin:end], values[2, begin:end],
-                              values[3, begin:end], values[4, begin:end], values[5, begin:end])
-    for p in range(count):
-        v0[p], v1[p], v2[p], v3[p], v4[p], v5[p] = _free_surface_value(tie, wet_side, f1[p], f2[p], wave_i[p], x_i[p],
+def _free_surface_band(code, g, tie, wet_side, u_i, wave_i, c_i, x_i, u_j, wave_j, c_j, x_j, v0, v1, v2, v3, v4, v5):
+    """One band's pair fluxes and six pair values in one loop: with every row a 1-D argument of
+    its own the fused loop vectorises (measured 2.2 ns a pair, against 3.3 for the two passes)."""
+    for p in range(v0.size):
+        f1, f2 = _flux(code, wave_i[p], u_i[p], c_i[p], wave_j[p], u_j[p], c_j[p], g)
+        v0[p], v1[p], v2[p], v3[p], v4[p], v5[p] = _free_surface_value(tie, wet_side, f1, f2, wave_i[p], x_i[p],
                                                                        wave_j[p], x_j[p])
 
 
 @jit
+def _free_surface_bands(code, g, tie, wet_side, bands, points, values):
+    """``_free_surface_band`` for every band, through views (as ``_pair_fluxes``)."""
+    u, c, wave, fraction = points[_U], points[_C], points[_BIG_H], points[_FRACTION]
+    for band in range(bands.shape[0]):
+        d, begin, count, first = bands[band, 0], bands[band, 1], bands[band, 2], bands[band, 3]
+        i, j, out = slice(first, first + count), slice(first + d, first + d + count), slice(begin, begin + count)
+        _free_surface_band(code, g, tie, wet_side, u[i], wave[i], c[i], fraction[i], u[j], wave[j], c[j], fraction[j],
+                           values[0, out], values[1, out], values[2, out], values[3, out], values[4, out],
+                           values[5, out])
+
+
+@jit
+def _free_surface_values(tie, wet_side, a, b, points, values):
+    """The six pair values of the well-balanced variants from the pair fluxes (rows _F1, _F2) for
+    pairs that are not banded (``_free_surface_bands`` does banded pairs in one pass)."""
+    wave, fraction = points[_BIG_H], points[_FRACTION]
+    for p in range(a.size):
+        i, j = a[p], b[p]
+        v = _free_surface_value(tie, wet_side, values[_F1, p], values[_F2, p], wave[i], fraction[i], wave[j],
+                                fraction[j])
+        values[0, p], values[1, p], values[2, p], values[3, p], values[4, p], values[5, p] = v
+
+
+@jit
 def _free_surface_value(tie, wet_side, f1, f2, wave_i, x_i, wave_j, x_j):
+    """The six pair values of the well-balanced variants (``wave`` is H there): X_ij F_ij (two),
+    X_ij^2, X_ij - 1, X_ij H_ij^2 (1 - X_ij), H_ij (1 - X_ij), with X_ij and H_ij upwinded by the
+    sign of the mass flux and, for ``wet_side``, a dry upwind side taking the wet side's H
+    (``swbench.solvers.sph``)."""
     xp = _upwind(f1, tie, x_i, x_j)
     hp = _upwind(f1, tie, wave_i, wave_j)
     upwind_dry = wet_side & (xp == 0)  # & of booleans, not ``and``: no branch
@@ -425,6 +429,14 @@ def _free_surface_value(tie, wet_side, f1, f2, wave_i, x_i, wave_j, x_j):
     hp = wave_j if upwind_dry & (x_j > 0) else hp
     dry = 1.0 - xp
     return xp * f1, xp * f2, xp * xp, xp - 1.0, xp * hp * hp * dry, hp * dry
+
+
+@jit
+def _one_band_sum(total, weight_a, value_a, weight_b, value_b, sign):
+    """``total = (0 + w_a v_a) + (0 + w_b (sign v_b))``, each row a 1-D argument of its own
+    (so that the loop vectorises without a check of every row against every other)."""
+    for i in range(total.size):
+        total[i] = (0.0 + weight_a[i] * value_a[i]) + (0.0 + weight_b[i] * (sign * value_b[i]))
 
 
 @jit
@@ -445,11 +457,8 @@ def _pair_sums(a, b, n_sums, odd, bands, start, to_a, to_b, values, acc, sums):
         if bands.shape[0] == 1:  # one pair per side (the default h = dx): both sides in one pass
             d, begin, first = bands[0, 0], bands[0, 1], bands[0, 3]
             at_a, at_b = begin + start - first, begin + start - d - first
-            weight_a, value_a = to_a[at_a:at_a + n_inner], values[m, at_a:at_a + n_inner]
-            weight_b, value_b = to_b[at_b:at_b + n_inner], values[m, at_b:at_b + n_inner]
-            total = sums[m]
-            for i in range(n_inner):
-                total[i] = (0.0 + weight_a[i] * value_a[i]) + (0.0 + weight_b[i] * (sign * value_b[i]))
+            _one_band_sum(sums[m], to_a[at_a:at_a + n_inner], values[m, at_a:at_a + n_inner],
+                          to_b[at_b:at_b + n_inner], values[m, at_b:at_b + n_inner], sign)
         elif bands.shape[0]:
             total_a, total_b, total = acc[0, :n_inner], acc[1, :n_inner], sums[m]
             n_bands = bands.shape[0]
@@ -553,18 +562,25 @@ def sph_kernel(h, q, z, dh, dq, args):
     wave, speed, flux_scale = _sph_points(h, q, z, g, free_surface, points[_U], points[_C], points[_BIG_H],
                                           points[_FRACTION])
     # each call site passes a constant flux code, so that the pair loop is compiled for one flux
-    if free_surface:
-        f1, f2 = contributions[_F1], contributions[_F2]
-    else:  # the naive variants' pair values are the fluxes themselves and the bed difference
-        f1, f2 = contributions[0], contributions[1]
-    if flux_code == HLL:
-        _pair_fluxes(HLL, g, a, b, bands, points, wave, f1, f2)
-    else:
-        _pair_fluxes(RUSANOV, g, a, b, bands, points, wave, f1, f2)
-    if free_surface:
-        _free_surface_values(tie_factor * flux_scale, wet_side, a, b, bands, points, contributions)
+    if free_surface and bands.shape[0]:  # banded: fluxes and pair values in one pass a band
+        tie = tie_factor * flux_scale
+        if flux_code == HLL:
+            _free_surface_bands(HLL, g, tie, wet_side, bands, points, contributions)
+        else:
+            _free_surface_bands(RUSANOV, g, tie, wet_side, bands, points, contributions)
         _pair_sums(a, b, 6, -1, bands, start, to_a, to_b, contributions, acc, sums)
-    else:
+    elif free_surface:
+        if flux_code == HLL:
+            _pair_fluxes(HLL, g, a, b, bands, points, wave, contributions[_F1], contributions[_F2])
+        else:
+            _pair_fluxes(RUSANOV, g, a, b, bands, points, wave, contributions[_F1], contributions[_F2])
+        _free_surface_values(tie_factor * flux_scale, wet_side, a, b, points, contributions)
+        _pair_sums(a, b, 6, -1, bands, start, to_a, to_b, contributions, acc, sums)
+    else:  # the naive variants' pair values are the fluxes themselves and the bed difference
+        if flux_code == HLL:
+            _pair_fluxes(HLL, g, a, b, bands, points, wave, contributions[0], contributions[1])
+        else:
+            _pair_fluxes(RUSANOV, g, a, b, bands, points, wave, contributions[0], contributions[1])
         _bed_differences(a, b, bands, z, contributions[2])
         _pair_sums(a, b, 3, 2, bands, start, to_a, to_b, contributions, acc, sums)
     if variant == NAIVE:
