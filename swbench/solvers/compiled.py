@@ -217,31 +217,49 @@ def hydrostatic_upwind_kernel(h, q, z, dh, dq, args):
     points, faces, emptying = workspace
     big_h, fraction, u, c, wave_speed = points[0], points[1], points[2], points[3], points[4]
     f_mass, mass, mom, x_face, h_face = faces[0], faces[1], faces[2], faces[3], faces[4]
-    n_all = h.size
-    for k in range(n_all):
+    _upwind_points(h, q, z, datum_offset, g, big_h, fraction, u, c, wave_speed)
+    speed = _largest(wave_speed, 0.0)
+    if flux_code == HLL:  # a constant code at each call site: the face loop is compiled for one flux
+        _upwind_faces(HLL, g, wet_side, big_h, fraction, u, c, f_mass, mass, mom, x_face, h_face)
+    else:
+        _upwind_faces(RUSANOV, g, wet_side, big_h, fraction, u, c, f_mass, mass, mom, x_face, h_face)
+    _upwind_rates(w, g, big_h, fraction, mass, mom, x_face, h_face, dh, dq)
+    _emptying_times(w, big_h, f_mass, emptying)
+    dt = w_min / speed if speed > 0 else np.inf
+    return _smallest(emptying, dt)
+
+
+# Each pass below takes its arrays as 1-D arguments of their own, not as rows of the work
+# arrays: so passed, its loop vectorises without checking every row against every other at
+# run time (measured on the SPH pair loop: 3.4 -> 2.2 ns a pair).
+@jit
+def _upwind_points(h, q, z, datum_offset, g, big_h, fraction, u, c, wave_speed):
+    for k in range(h.size):
         big_h[k] = h[k] + z[k] + datum_offset
         positive = big_h[k] > 0
         fraction[k] = h[k] / (big_h[k] if positive else 1.0) if positive else 0.0
         u[k] = _velocity(h[k], q[k])
         c[k] = math.sqrt(g * big_h[k])
         wave_speed[k] = abs(u[k]) + c[k]
-    speed = _largest(wave_speed, 0.0)
-    if flux_code == HLL:  # a constant code at each call site: the face loop is compiled for one flux
-        _upwind_faces(HLL, g, wet_side, big_h, fraction, u, c, f_mass, mass, mom, x_face, h_face)
-    else:
-        _upwind_faces(RUSANOV, g, wet_side, big_h, fraction, u, c, f_mass, mass, mom, x_face, h_face)
+
+
+@jit
+def _upwind_rates(w, g, big_h, fraction, mass, mom, x_face, h_face, dh, dq):
     for i in range(dh.size):
         j = i + 1
         inner_h, inner_x = big_h[j], fraction[j]
         dh[i] = -(mass[j] - mass[j - 1]) / w[i]
         source = 0.5 * g * inner_h * (h_face[j] * (x_face[j] - inner_x) - h_face[j - 1] * (x_face[j - 1] - inner_x))
         dq[i] = (source - (mom[j] - mom[j - 1])) / w[i]
-    for i in range(dh.size):  # the time for a cell's outflow to empty it
+
+
+@jit
+def _emptying_times(w, big_h, f_mass, emptying):
+    """The time for a cell's outflow to empty it (inf where nothing flows out)."""
+    for i in range(emptying.size):
         outflow = max(0.0, f_mass[i + 1]) - min(0.0, f_mass[i])
         active = outflow > 0
         emptying[i] = w[i] * big_h[i + 1] / (outflow if active else 1.0) if active else np.inf
-    dt = w_min / speed if speed > 0 else np.inf
-    return _smallest(emptying, dt)
 
 
 @jit
