@@ -53,7 +53,27 @@ def _compiled_round(name, n, params=None):
 
     round_()  # compile outside the measurement
     pairs = int(getattr(getattr(op, "geometry", None), "a", np.empty(0)).size)
-    return round_, {"n": n, "steps": steps, "pairs": pairs, "integrator": "ssp-rk2" if rk2 else "euler"}
+    return round_, {"n": n, "steps": steps, "pairs": pairs, "integrator": "ssp-rk2" if rk2 else "euler",
+                    "yardstick_ns": _yardstick_ns(n)}
+
+
+def _yardstick_ns(n, rounds=7):
+    """The vector yardstick's median cost per cell-step at ``n``, measured just before a solver's
+    benchmark: this shared VM's speed drifts by tens of percent within a suite's run, so a ratio
+    to a yardstick timed minutes apart says as much about the drift as about the kernel."""
+    import time
+
+    from vector_baseline import bump_state, vector_steps
+
+    h, q, z, dx = bump_state(n)
+    steps = steps_per_round(n)
+    vector_steps(h.copy(), q.copy(), z, dx, 9.81, 0.5, 2)
+    times = []
+    for _ in range(rounds):
+        began = time.perf_counter()
+        vector_steps(h.copy(), q.copy(), z, dx, 9.81, 0.5, steps)
+        times.append(time.perf_counter() - began)
+    return 1e9 * float(np.median(times)) / (n * steps)
 
 
 @pytest.mark.parametrize("n", [800, 10_000, 100_000])
