@@ -9,6 +9,18 @@ The kernels repeat the arithmetic of the numpy reference backend (``swbench.solv
 ``swbench.solvers.hydrostatic_upwind``, ``swbench.solvers.sph``) operation for operation, and the SPH pair sums
 accumulate the ``a`` and ``b`` sides separately in pair order, as ``numpy.bincount`` does, so
 the two backends give bit-identical results; ``tests/test_backends.py`` checks it on every case.
+
+How they are written, for the vector units (issue #16; each rule measured where it applies):
+every quantity in a pass of its own over work arrays allocated once per bound operator (the
+``*_workspace`` functions), branch-free (both sides of a select computed, a division's divisor
+guarded; flat selects, not nested conditional expressions), the max and min reductions in loops
+of their own; indices that are loop counters (views, not ``a[offset + i]``: numba's wraparound
+select on an index the compiler cannot prove non-negative turns each load into a gather); the
+arrays of a pass passed as 1-D arguments, not as rows of one 2-D array (LLVM gives up the
+run-time alias checks beyond a few pairs of arrays); scalars, not arrays, into the small
+functions called inside a loop (an array argument costs reference counting per call). Without
+fast-math LLVM keeps the order of every floating-point operation, so a vectorised loop gives the
+scalar loop's results to the last bit.
 """
 
 from __future__ import annotations
@@ -292,8 +304,8 @@ _U, _C, _BIG_H, _FRACTION = range(4)
 
 def sph_workspace(n_points, n_pairs, n_inner):
     """Scratch arrays of ``sph_kernel``, allocated once per bound operator: per point (velocity,
-    celerity, H, X), per pair (the values of the six pair sums and the
-    two fluxes), the six sums per interior point, and the two accumulators of ``_pair_sums``."""
+    celerity, H, X), per pair (the values of the six pair sums and the two fluxes), the six sums
+    per interior point, and the two accumulators of ``_pair_sums``."""
     return np.empty((4, n_points)), np.empty((8, n_pairs)), np.empty((6, n_inner)), np.empty((2, n_points))
 
 
