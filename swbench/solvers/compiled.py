@@ -528,56 +528,62 @@ def _pair_sums(a, b, n_sums, odd, bands, start, to_a, to_b, values, acc, sums):
                 sums[m, i] = total_a[start + i] + total_b[start + i]
 
 
+# The rates at the interior points from their pair sums. Each takes the interior points' values
+# (views from ``start``: indices are loop counters) and the sums' rows as 1-D arguments.
 @jit
-def _naive_rates(h, g, start, sums, dh, dq):
+def _naive_rates(h, g, s0, s1, s2, dh, dq):
     for i in range(dh.size):
-        dh[i] = -2.0 * sums[0, i]
-        dq[i] = -2.0 * sums[1, i] - g * h[start + i] * sums[2, i]
+        dh[i] = -2.0 * s0[i]
+        dq[i] = -2.0 * s1[i] - g * h[i] * s2[i]
 
 
 @jit
-def _difference_rates(h, u, g, start, c_sum, sums, dh, dq):
+def _difference_rates(h, u, g, c_sum, s0, s1, s2, dh, dq):
     for i in range(dh.size):
-        k = start + i
-        f1 = h[k] * u[k]  # the physical flux F_i, as swbench.solvers.fluxes.physical_flux
-        f2 = f1 * u[k] + 0.5 * g * h[k] * h[k]
-        dh[i] = -2.0 * (sums[0, i] - f1 * c_sum[i])
-        dq[i] = -2.0 * (sums[1, i] - f2 * c_sum[i]) - g * h[k] * sums[2, i]
+        f1 = h[i] * u[i]  # the physical flux F_i, as swbench.solvers.fluxes.physical_flux
+        f2 = f1 * u[i] + 0.5 * g * h[i] * h[i]
+        dh[i] = -2.0 * (s0[i] - f1 * c_sum[i])
+        dq[i] = -2.0 * (s1[i] - f2 * c_sum[i]) - g * h[i] * s2[i]
 
 
 @jit
-def _well_balanced_rates(big_h, fraction, g, start, c_sum, sums, dh, dq):
+def _well_balanced_rates(big_h, fraction, g, c_sum, s0, s1, s2, s3, s4, s5, dh, dq):
     """The seed's sph-wb from its six sums (mass, momentum, A, B, P1, P2), Xbar_i = A / 2 (B + (1 - X_i) C_i)."""
     for i in range(dh.size):
-        k = start + i
-        x_i, h_i, c = fraction[k], big_h[k], c_sum[i]
-        denominator = 2.0 * (sums[3, i] + (1.0 - x_i) * c)
+        x_i, h_i, c = fraction[i], big_h[i], c_sum[i]
+        denominator = 2.0 * (s3[i] + (1.0 - x_i) * c)
         nonzero = denominator != 0
-        x_bar = sums[2, i] / (denominator if nonzero else 1.0) if nonzero else x_i
-        source = g * sums[4, i] - 2.0 * g * x_bar * h_i * sums[5, i] + 2.0 * g * h_i * h_i * x_bar * (1.0 - x_i) * c
-        dh[i] = -2.0 * sums[0, i]
-        dq[i] = -2.0 * sums[1, i] + source
+        x_bar = s2[i] / (denominator if nonzero else 1.0) if nonzero else x_i
+        source = g * s4[i] - 2.0 * g * x_bar * h_i * s5[i] + 2.0 * g * h_i * h_i * x_bar * (1.0 - x_i) * c
+        dh[i] = -2.0 * s0[i]
+        dq[i] = -2.0 * s1[i] + source
 
 
 @jit
-def _well_balanced_difference_rates(big_h, fraction, u, g, start, c_sum, sums, dh, dq):
+def _well_balanced_difference_rates(big_h, fraction, u, g, c_sum, s0, s1, s2, s3, s4, s5, dh, dq):
     """sph-wb with every sum in difference form, Xbar_i = A' / 2 B' (``swbench.solvers.sph``)."""
     for i in range(dh.size):
-        k = start + i
-        x_i, h_i, c = fraction[k], big_h[k], c_sum[i]
-        f1 = h_i * u[k]  # the physical flux of V_i = (H_i, H_i u_i), as swbench.solvers.fluxes.physical_flux
-        f2 = f1 * u[k] + 0.5 * g * h_i * h_i
-        mass_d = sums[0, i] - x_i * f1 * c
-        mom_d = sums[1, i] - x_i * f2 * c
-        a_d = sums[2, i] - x_i * x_i * c
-        b_d = sums[3, i] + (1.0 - x_i) * c
-        p1_d = sums[4, i] - x_i * h_i * h_i * (1.0 - x_i) * c
-        p2_d = sums[5, i] - h_i * (1.0 - x_i) * c
+        x_i, h_i, c = fraction[i], big_h[i], c_sum[i]
+        f1 = h_i * u[i]  # the physical flux of V_i = (H_i, H_i u_i), as swbench.solvers.fluxes.physical_flux
+        f2 = f1 * u[i] + 0.5 * g * h_i * h_i
+        mass_d = s0[i] - x_i * f1 * c
+        mom_d = s1[i] - x_i * f2 * c
+        a_d = s2[i] - x_i * x_i * c
+        b_d = s3[i] + (1.0 - x_i) * c
+        p1_d = s4[i] - x_i * h_i * h_i * (1.0 - x_i) * c
+        p2_d = s5[i] - h_i * (1.0 - x_i) * c
         nonzero = b_d != 0
         x_bar = a_d / (2.0 * (b_d if nonzero else 1.0)) if nonzero else x_i
         source = g * p1_d - 2.0 * g * x_bar * h_i * p2_d
         dh[i] = -2.0 * mass_d
         dq[i] = -2.0 * mom_d + source
+
+
+@jit
+def _scaled(dh, dq, scale):
+    for i in range(dh.size):
+        dh[i] = dh[i] * scale[i]
+        dq[i] = dq[i] * scale[i]
 
 
 @jit
@@ -613,17 +619,18 @@ def sph_kernel(h, q, z, dh, dq, args):
             _pair_fluxes(RUSANOV, g, a, b, bands, points, wave, contributions[0], contributions[1])
         _bed_differences(a, b, bands, z, contributions[2])
         _pair_sums(a, b, 3, 2, bands, start, to_a, to_b, contributions, acc, sums)
+    inner = slice(start, start + dh.size)
     if variant == NAIVE:
-        _naive_rates(h, g, start, sums, dh, dq)
+        _naive_rates(h[inner], g, sums[0], sums[1], sums[2], dh, dq)
     elif variant == DIFFERENCE:
-        _difference_rates(h, points[_U], g, start, c_sum, sums, dh, dq)
+        _difference_rates(h[inner], points[_U, inner], g, c_sum, sums[0], sums[1], sums[2], dh, dq)
     elif variant == WELL_BALANCED:
-        _well_balanced_rates(points[_BIG_H], points[_FRACTION], g, start, c_sum, sums, dh, dq)
+        _well_balanced_rates(points[_BIG_H, inner], points[_FRACTION, inner], g, c_sum, sums[0], sums[1], sums[2],
+                             sums[3], sums[4], sums[5], dh, dq)
     else:
-        _well_balanced_difference_rates(points[_BIG_H], points[_FRACTION], points[_U], g, start, c_sum, sums, dh, dq)
-    for i in range(dh.size):
-        dh[i] = dh[i] * scale[i]
-        dq[i] = dq[i] * scale[i]
+        _well_balanced_difference_rates(points[_BIG_H, inner], points[_FRACTION, inner], points[_U, inner], g, c_sum,
+                                        sums[0], sums[1], sums[2], sums[3], sums[4], sums[5], dh, dq)
+    _scaled(dh, dq, scale)
     return 1.0 / (speed * rate) if speed > 0 else np.inf
 
 
