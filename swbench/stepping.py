@@ -1,6 +1,6 @@
 """The runner's time loop in compiled form, for operators that offer a compiled kernel.
 
-``advance`` repeats ``swbench.runner``'s policy step for step (ghost filling from the boundary
+``_advance`` repeats ``swbench.runner``'s policy step for step (ghost filling from the boundary
 conditions, ``dt = cfl * max_dt`` clipped to ``t_end``, forward Euler or SSP-RK2, the blow-up
 and steady-state tests, the residual history every ``HISTORY_EVERY`` steps) for up to
 ``max_steps`` steps and returns, so the runner keeps the wall-clock limit. The ghost filling
@@ -248,14 +248,3 @@ def bind(kernel, args):
         return entry(address, args, h, q, z, *rest)
 
     return advance_bound
-
-
-def advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right_value, g, cfl, t, t_end,
-            max_steps, steady_tol, check_steady, rk2, step0=0, history=None, t_pause=math.inf, q_scale=0.0,
-            depth_bound=math.inf, discharge_bound=math.inf):
-    """``_advance`` through the compiled loop for ``args``' type (see ``compiled_loop``)."""
-    if history is None:
-        history = np.empty((0, 3))
-    return bind(kernel, args)(h, q, z, ng, left_code, left_value, right_code, right_value, g, cfl, t, t_end,
-                              max_steps, steady_tol, check_steady, rk2, step0, history, t_pause, q_scale,
-                              depth_bound, discharge_bound)

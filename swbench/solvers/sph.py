@@ -217,8 +217,6 @@ class PairGeometry:
         self.C = self.pair_sum(np.ones_like(self.dw))  # sum_j w_j W'_ij
         self.abs_sum = self._accumulate(self.w_b * np.abs(self.dw), self.w_a * np.abs(self.dw))
         self.bands = _bands(left, right)
-        # pairs (k, k + 1) for consecutive k only: one neighbour per side (the default h = dx)
-        self.is_chain = self.bands is not None and self.bands.shape[0] == 1 and self.bands[0, 0] == 1
 
     def _accumulate(self, to_a, to_b):
         total = np.bincount(self.a, to_a, self.n_all) + np.bincount(self.b, to_b, self.n_all)
