@@ -11,6 +11,8 @@ celerity, ``q/h_g - 2 c_g = R`` becomes ``2 c_g^3 + R c_g^2 - g q = 0``, whose o
 Newton's method finds from ``c_0 = |R| + (g q)^(1/3)``, where the cubic is positive and convex. At
 a subcritical outlet the height is imposed and the outgoing invariant ``u + 2c`` gives the
 velocity; a supercritical outlet is a free outflow (copy of the last interior point).
+
+In 2D (``fill_wall_ghosts_2d``) every side is a wall: the 2D cases are closed basins.
 """
 
 from __future__ import annotations
@@ -137,3 +139,13 @@ def fill_ghosts(h, q, z, ng, left, right, g):
     if ng:
         left.fill(h, q, z, ng, LEFT, g)
         right.fill(h, q, z, ng, RIGHT, g)
+
+
+def fill_wall_ghosts_2d(h, q, z, grid):
+    """Walls on every side of a ``Grid2D``, in place: each ghost is the mirror image of its source
+    point (depth and bed copied, the discharge component normal to each wall it lies behind
+    reversed; ``q`` has rows ``(qx, qy)``)."""
+    ghost, source = grid.ghost, grid.source
+    h[ghost], z[ghost] = h[source], z[source]
+    q[0, ghost] = np.where(grid.flip_x, -q[0, source], q[0, source])
+    q[1, ghost] = np.where(grid.flip_y, -q[1, source], q[1, source])

@@ -1,8 +1,16 @@
 """Test cases: frozen dataclasses holding the physical set-up, and the catalogue of named cases.
 
-A case gives its domain, topography, initial state, boundary conditions, end time and exact
-solution (from ``swbench.reference``). Cases are data: ``with_overrides(case, {"h_out": "0.4"})`` gives
-a new, validated case.
+A case gives its dimension, domain, topography, initial state, boundary conditions, end time and
+exact solution (from ``swbench.reference``). Cases are data: ``with_overrides(case, {"h_out": "0.4"})``
+gives a new, validated case.
+
+The protocol, in ``dim`` dimensions (1 or 2):
+
+- ``dim`` and ``domain``: ``(x_min, x_max)`` in 1D, ``((x_min, x_max), (y_min, y_max))`` in 2D;
+- ``topography(*coordinates)``, ``initial(*coordinates) -> (h, q)`` in 1D and ``(h, qx, qy)`` in
+  2D, ``exact(*coordinates, t)`` likewise, on arrays of point coordinates (``x``, or ``x, y``);
+- ``left``, ``right`` (1D boundary conditions; a 2D case is a basin with walls on every side);
+- ``t_end`` / ``duration``, ``steady``, ``at_rest``, ``stop_when_steady``, ``shorelines``.
 """
 
 from __future__ import annotations
@@ -13,7 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from swbench.reference import bump, dambreak, thacker
+from swbench.reference import bump, bump2d, dambreak, thacker, thacker2d
 from swbench import GRAVITY, params
 from swbench.boundary import InflowDischarge, OutletHeight, Wall
 from swbench.errors import InputError
@@ -36,6 +44,8 @@ class Case:
     #: stop the run once that steady state is reached (a lake at rest runs to ``t_end`` instead:
     #: the point is to watch it stay at rest)
     stop_when_steady = False
+    #: space dimensions: the points are ``x`` (1) or ``(x, y)`` (2)
+    dim = 1
     #: (x_min, x_max); every subclass sets it, as a class attribute or a property
     domain = (0.0, 1.0)
 
@@ -69,6 +79,10 @@ class Case:
     def depth_scale(self):
         """``H``: the largest depth in the case's data (its initial state; subclasses add
         boundary values)."""
+        if self.dim == 2:
+            (x0, x1), (y0, y1) = self.domain
+            x, y = np.meshgrid(np.linspace(x0, x1, 401), np.linspace(y0, y1, 401))
+            return float(np.max(self.initial(x.ravel(), y.ravel())[0]))
         x = np.linspace(*self.domain, 2001)
         return float(np.max(self.initial(x)[0]))
 
@@ -236,6 +250,107 @@ class Thacker(Case):
         return thacker.shorelines(t, self.length, self.h0, self.a, self.amplitude, self.g)
 
 
+@dataclass(frozen=True, kw_only=True)
+class Case2D(Case):
+    """Common fields of the 2D cases: basins closed by walls on every side."""
+
+    dim = 2
+    domain = ((0.0, 1.0), (0.0, 1.0))
+    left = right = Wall()  # and the two other sides: a 2D case is a closed basin
+
+    def topography(self, x, y):
+        return np.zeros_like(np.asarray(x, dtype=float))
+
+
+@dataclass(frozen=True, kw_only=True)
+class LakeAtRest2D(Case2D):
+    """Water at rest over a smooth round bump in a square basin (``swbench.reference.bump2d``);
+    nothing may move. ``free_surface`` below the crest (0.8 m) leaves it dry."""
+
+    free_surface: float = field(default=1.0, metadata=_POSITIVE)
+    t_end: float = field(default=1.0, metadata=_POSITIVE)
+
+    steady = True
+    at_rest = True
+    domain = bump2d.DOMAIN
+
+    def topography(self, x, y):
+        return bump2d.topography(x, y)
+
+    def initial(self, x, y):
+        return bump2d.lake_at_rest(x, y, self.free_surface)
+
+    def exact(self, x, y, t):
+        return bump2d.lake_at_rest(x, y, self.free_surface)
+
+
+@dataclass(frozen=True, kw_only=True)
+class DamBreak2D(Case2D):
+    """Stoker's (wet) or Ritter's (dry) dam break across a square basin, the dam along ``x =
+    x_dam``: the flow is invariant in ``y`` and the exact solution is the 1D one."""
+
+    length: float = field(default=10.0, metadata=_POSITIVE)
+    x_dam: float = field(default=5.0, metadata=_POSITIVE)
+    h_left: float = field(default=0.005, metadata=_POSITIVE)
+    h_right: float = field(default=0.001, metadata={"minimum": 0.0})
+    t_end: float = field(default=6.0, metadata=_POSITIVE)
+
+    def __post_init__(self):
+        DamBreak.__post_init__(self)
+
+    @property
+    def domain(self):
+        return ((0.0, self.length), (0.0, self.length))
+
+    def initial(self, x, y):
+        h, q = DamBreak.initial(self, x)
+        return h, q, np.zeros_like(h)
+
+    def exact(self, x, y, t):
+        h, q = DamBreak.exact(self, x, t)
+        return h, q, np.zeros_like(h)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Thacker2D(Case2D):
+    """Thacker's radially symmetric paraboloid (SWASHES 2D oscillation case 1): the water's free
+    surface, a paraboloid, breathes in a paraboloid bowl with a circular moving shoreline."""
+
+    length: float = field(default=thacker2d.LENGTH, metadata=_POSITIVE)
+    h0: float = field(default=thacker2d.DEPTH, metadata=_POSITIVE)
+    a: float = field(default=thacker2d.HALF_WIDTH, metadata=_POSITIVE)
+    r0: float = field(default=thacker2d.RADIUS, metadata=_POSITIVE)
+    periods: float = field(default=1.0, metadata=_POSITIVE)
+    t_end: float = field(default=0.0, metadata={"minimum": 0.0})  # 0: ``periods`` periods
+
+    def __post_init__(self):
+        radius = thacker2d.largest_radius(self.a, self.r0)
+        if radius > 0.5 * self.length:
+            raise InputError(f"r0={self.r0!r} with a={self.a!r} gives a largest shoreline radius {radius:.4g} beyond "
+                             f"length/2={0.5 * self.length!r}: the water would reach the walls")
+
+    @property
+    def domain(self):
+        return ((0.0, self.length), (0.0, self.length))
+
+    @property
+    def period(self):
+        return thacker2d.period(self.h0, self.a, self.g)
+
+    @property
+    def duration(self):
+        return self.t_end if self.t_end > 0 else self.periods * self.period
+
+    def topography(self, x, y):
+        return thacker2d.topography(x, y, self.length, self.length, self.h0, self.a)
+
+    def initial(self, x, y):
+        return self.exact(x, y, 0.0)
+
+    def exact(self, x, y, t):
+        return thacker2d.radial(x, y, t, self.length, self.length, self.h0, self.a, self.r0, self.g)
+
+
 CATALOGUE = {
     case.name: case
     for case in (
@@ -247,6 +362,10 @@ CATALOGUE = {
         BumpFlow(name="bump-tf", q_in=1.53, h_out=0.66),
         BumpFlow(name="bump-tfs", q_in=0.18, h_out=0.33),
         Thacker(name="thacker"),
+        LakeAtRest2D(name="lake-at-rest-2d", free_surface=1.0),
+        LakeAtRest2D(name="lake-at-rest-2d-emerged", free_surface=0.5),
+        DamBreak2D(name="dam-break-wet-2d", h_right=0.001),
+        Thacker2D(name="thacker-2d"),
     )
 }
 

@@ -28,6 +28,12 @@ def error_norms(error, w):
     }
 
 
+def magnitude(v):
+    """``|v|`` point by point: the absolute value in 1D, the length of the vector (rows) in 2D."""
+    v = np.asarray(v, dtype=float)
+    return np.abs(v) if v.ndim == 1 else np.sqrt(np.sum(v * v, axis=0))
+
+
 def unweighted_l2(error):
     error = np.asarray(error, dtype=float)
     return float(np.sqrt(np.sum(error * error)))
@@ -53,8 +59,8 @@ def relative_mass_drift(mass_initial, mass_final):
 
 
 def well_balance_residual(q):
-    """Largest discharge left in a flow that should stay at rest."""
-    return float(np.max(np.abs(q)))
+    """Largest discharge (its length in 2D) left in a flow that should stay at rest."""
+    return float(np.max(magnitude(q)))
 
 
 def shoreline_positions(x, h, threshold):

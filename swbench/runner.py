@@ -43,9 +43,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from swbench import metrics, stepping
-from swbench.boundary import fill_ghosts
-from swbench.errors import SwbenchError
-from swbench.grid import uniform_points, with_ghosts
+from swbench.boundary import fill_ghosts, fill_wall_ghosts_2d
+from swbench.errors import InputError, SwbenchError
+from swbench.grid import lattice_points, uniform_points, with_ghosts, with_ghosts_2d
 
 from swbench.status import DIVERGED, ERROR, FAILED, OK, STATUSES, TIMEOUT, UNCONVERGED  # noqa: F401
 _HISTORY_EVERY = stepping.HISTORY_EVERY
@@ -72,6 +72,7 @@ class RunSettings:
 
 @dataclass(repr=False)
 class RunResult:
+    # in 2D, ``x`` and ``q`` (and ``q_exact``) have two rows: ``(x, y)`` and ``(qx, qy)``
     x: np.ndarray
     w: np.ndarray
     h: np.ndarray
@@ -100,7 +101,7 @@ class RunResult:
     def __repr__(self):
         # a notebook shows this, not every array in full
         h_l1 = self.errors()["h"]["L1"] if self.h.size else float("nan")
-        return (f"<RunResult {self.status} ({self.stop_reason}) n={self.x.size} t={self.t:.6g} "
+        return (f"<RunResult {self.status} ({self.stop_reason}) points={self.h.size} t={self.t:.6g} "
                 f"steps={self.steps} L1(h)={h_l1:.3e}>")
 
     @property
@@ -109,15 +110,34 @@ class RunResult:
         any record)."""
         return float(self.residual_history[-1, 2]) if len(self.residual_history) else float("nan")
 
+    @property
+    def dim(self):
+        return self.q.shape[0] if self.q.ndim == 2 else 1
+
     def errors(self):
-        """Norms of the errors of ``h`` and ``q`` against the exact solution."""
+        """Norms of the errors of ``h`` and ``q`` against the exact solution (in 2D the error of
+        ``q`` at a point is the length of the vector ``q - q_exact``)."""
         return {
             "h": metrics.error_norms(self.h - self.h_exact, self.w),
-            "q": metrics.error_norms(self.q - self.q_exact, self.w),
+            "q": metrics.error_norms(metrics.magnitude(self.q - self.q_exact), self.w),
         }
 
 
+def supported_dims(solver):
+    """The space dimensions a solver declares (``dims``; 1D only when it does not say)."""
+    return tuple(getattr(solver, "dims", (1,)))
+
+
 def _discretise(case, solver, n):
+    if case.dim not in supported_dims(solver):
+        raise InputError(f"solver {solver.name} does not run {case.dim}D cases such as {case.name} "
+                         f"(it supports dim {', '.join(map(str, supported_dims(solver)))})")
+    if case.dim == 2:
+        layout = getattr(solver, "layout_2d", None)
+        points = layout(case.domain, n) if layout is not None else None
+        x, y, w = points if points is not None else lattice_points(case.domain, n)
+        return with_ghosts_2d(np.asarray(x, float), np.asarray(y, float), np.asarray(w, float),
+                              int(solver.ghost_layers), case.domain, n)
     x_min, x_max = case.domain
     layout = getattr(solver, "layout", None)
     points = layout(x_min, x_max, n) if layout is not None else None
@@ -192,7 +212,7 @@ class _Loop:
 
     def implausible(self, h, q):
         """Diverged when the state is beyond what the case's data allow (module docstring)."""
-        depth, discharge = float(np.max(h)), float(np.max(np.abs(q)))
+        depth, discharge = float(np.max(h)), float(np.max(metrics.magnitude(q)))
         if depth > self.case.implausible_depth:
             self.diverged("implausible", f"depth {depth:.3g} m above {self.case.implausible_depth:.3g} m "
                           "(100 times the case's largest depth)")
@@ -218,21 +238,30 @@ class _Loop:
         self.message = f"{message} at step {self.steps}, t={self.t:.6g}"
 
 
+def _ghost_filler(case, grid):
+    """``fill(h, q, z)``: the ghost points' values from the case's boundaries, in place."""
+    if grid.dim == 2:
+        return lambda h, q, z: fill_wall_ghosts_2d(h, q, z, grid)
+    return lambda h, q, z: fill_ghosts(h, q, z, grid.ng, case.left, case.right, case.g)
+
+
 def _numpy_loop(loop, op, h, q, z, grid):
+    """The reference loop, in 1D and 2D: ``q[..., inner]`` is the discharge (its rows in 2D)."""
     case, settings = loop.case, loop.settings
-    inner, ng, g = grid.interior, grid.ng, case.g
+    inner = grid.interior
+    fill = _ghost_filler(case, grid)
 
     def advance(h, q, dt):
         dh, dq = op.rhs(h, q, z)
         h_new, q_new = h.copy(), q.copy()
         h_new[inner] += dt * dh
-        q_new[inner] += dt * dq
+        q_new[..., inner] += dt * dq
         return h_new, q_new, dq
 
     x = grid.x[inner]
     loop.record_shorelines(x, h[inner])
     while loop.t < loop.t_end and not loop.should_stop():
-        fill_ghosts(h, q, z, ng, case.left, case.right, g)
+        fill(h, q, z)
         dt = settings.cfl * op.max_dt(h, q, z)
         if not np.isfinite(dt) or dt <= 0:
             loop.diverged("non-finite", f"time step {dt!r}")
@@ -248,23 +277,23 @@ def _numpy_loop(loop, op, h, q, z, grid):
                 loop.t = loop.t + dt if loop.t_end - loop.t > dt else loop.t_end
                 loop.diverged("negative-depth", f"negative depth {np.min(h1[inner]):.3g} {_IN_STAGE}")
                 break
-            fill_ghosts(h1, q1, z, ng, case.left, case.right, g)
+            fill(h1, q1, z)
             h2, q2, _ = advance(h1, q1, dt)
             h_new, q_new = 0.5 * (h + h2), 0.5 * (q + q2)
         loop.steps += 1
         loop.t = loop.t + dt if loop.t_end - loop.t > dt else loop.t_end
         h_inner = h_new[inner]
-        if not (np.all(np.isfinite(h_inner)) and np.all(np.isfinite(q_new[inner]))):
+        if not (np.all(np.isfinite(h_inner)) and np.all(np.isfinite(q_new[..., inner]))):
             loop.diverged("non-finite", "non-finite state")
             break
         h, q = h_new, q_new
         if np.min(h_inner) < 0:
             loop.diverged("negative-depth", f"negative depth {np.min(h_inner):.3g}")
             break
-        if loop.implausible(h_inner, q[inner]):
+        if loop.implausible(h_inner, q[..., inner]):
             break
         loop.record_shorelines(x, h_inner)
-        scale = max(np.max(np.abs(q[inner])), loop.q_scale)
+        scale = max(np.max(np.abs(q[..., inner])), loop.q_scale)
         residual = float(np.max(np.abs(dq)) / scale) if scale > 0 else float(np.max(np.abs(dq)))
         if loop.steps % _HISTORY_EVERY == 0:
             loop.history.append((loop.steps, loop.t, residual))
@@ -373,18 +402,25 @@ def _own_integrator_loop(loop, op, h, q, z, grid):
 def _compiled_kernel(op, case):
     """(kernel, args) when the operator has a compiled kernel and the loop can run compiled."""
     compiled = getattr(op, "compiled", None)
-    if compiled is None or not stepping.AVAILABLE or case.left.code is None or case.right.code is None:
+    # the compiled loop fills 1D ghost layers: 2D operators run in the numpy loop
+    if compiled is None or case.dim != 1 or not stepping.AVAILABLE or case.left.code is None or case.right.code is None:
         return None
     return compiled()
+
+
+def _state(values):
+    """``(h, q)`` as float arrays from a case's ``(h, q)`` (1D) or ``(h, qx, qy)`` (2D)."""
+    h, *q = (np.array(a, dtype=float) for a in values)
+    return h, (q[0] if len(q) == 1 else np.stack(q))
 
 
 def run(case, solver, n, settings=RunSettings()):
     """Run ``solver`` on ``case`` with ``n`` points; never raises for a run that goes bad."""
     grid = _discretise(case, solver, n)
-    inner, ng, g = grid.interior, grid.ng, case.g
-    z = case.topography(grid.x).astype(float)
-    h, q = (np.asarray(a, dtype=float).copy() for a in case.initial(grid.x))
-    fill_ghosts(h, q, z, ng, case.left, case.right, g)
+    inner, g = grid.interior, case.g
+    z = np.asarray(case.topography(*grid.coordinates), dtype=float)
+    h, q = _state(case.initial(*grid.coordinates))
+    _ghost_filler(case, grid)(h, q, z)
     w = grid.w[inner]
     mass_initial = metrics.mass(h[inner], w)
     started = time.perf_counter()
@@ -411,12 +447,12 @@ def run(case, solver, n, settings=RunSettings()):
         loop.message = f"{type(exc).__name__}: {exc}".splitlines()[0]
     loop.verdict()
     wall = time.perf_counter() - started
-    x = grid.x[inner]
+    points = tuple(c[inner] for c in grid.coordinates)
     t = loop.t
-    h_exact, q_exact = case.exact(x, t if t > 0 else 0.0)
+    h_exact, q_exact = _state(case.exact(*points, t if t > 0 else 0.0))
     return RunResult(
-        x=x, w=w, h=h[inner].copy(), q=q[inner].copy(), z=z[inner].copy(),
-        h_exact=np.asarray(h_exact, float), q_exact=np.asarray(q_exact, float),
+        x=points[0] if grid.dim == 1 else np.stack(points), w=w, h=h[inner].copy(), q=q[..., inner].copy(),
+        z=z[inner].copy(), h_exact=h_exact, q_exact=q_exact,
         t=float(t), steps=loop.steps, status=loop.status, stop_reason=loop.reason, message=loop.message,
         wall_time=wall, mass_initial=mass_initial, mass_final=metrics.mass(h[inner], w),
         residual_history=np.array(loop.history, dtype=float).reshape(-1, 3),

@@ -9,6 +9,10 @@ of the free surface ``H``) and returns the flux of mass and momentum
   ``u + 2c`` of the wet side (Toro 2001, *Shock-capturing methods for free-surface shallow
   flows*, eq. 10.23); both sides dry give a zero flux.
 - Rusanov (local Lax–Friedrichs): ``(f_L + f_R)/2 - a/2 (U_R - U_L)``, ``a = max(|u| + c)``.
+
+In 2D a face (or a particle pair) with unit normal ``n`` sees the 1D system in ``u_n = u . n``
+plus the tangential velocity ``u_t`` carried by the water, a passive quantity whose flux is the
+mass flux times the upwind ``u_t`` (Toro 2001, § 10.4.4; ``normal_fluxes``).
 """
 
 from __future__ import annotations
@@ -50,6 +54,14 @@ def rusanov(h_l, u_l, h_r, u_r, g):
 
 
 FLUXES = {"hll": hll, "rusanov": rusanov}
+
+
+def normal_fluxes(flux, h_l, un_l, ut_l, h_r, un_r, ut_r, g):
+    """Mass, normal-momentum and tangential-momentum fluxes through a face of normal ``n`` from
+    the left (``-n``) side to the right: the 1D ``flux`` in the normal velocity, and the
+    tangential velocity upwinded by the sign of the mass flux."""
+    f_mass, f_normal = flux(h_l, un_l, h_r, un_r, g)
+    return f_mass, f_normal, f_mass * np.where(f_mass > 0, ut_l, ut_r)
 
 
 def velocity(h, q, dry=1e-12):

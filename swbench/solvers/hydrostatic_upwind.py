@@ -36,6 +36,25 @@ Non-uniform cells (``jitter > 0``): the cells are the Voronoi cells of jittered 
 cell's value. The update stays conservative (fluxes cancel between neighbours) and the lake at
 rest is kept (the balance is face by face); the exact solution is compared at the points,
 which are not the cells' centroids: a first-order difference, of the scheme's own order.
+
+Two dimensions (Berthon & Foucher 2012, § 5: the scheme face by face). On Cartesian cells of
+sides ``dx, dy`` each face applies the 1D scheme in its normal direction: the flux on
+``V = (H, H u, H v)`` in the normal velocity with the tangential velocity upwinded by the mass
+flux (``fluxes.normal_fluxes``), ``X`` and ``H`` of the face upwinded by the sign of its mass
+flux, and the hydrostatic source of each direction from that direction's faces:
+
+    h_i' = -[X F^H]_x / dx - [X F^H]_y / dy,
+    (hu)_i' = (S^x_i - [X F^{Hu}]_x) / dx - [X G^{Hu}]_y / dy,   S^x_i = (g/2) H_i [H (X - X_i)]_x
+
+and the same for ``hv`` with the roles of the directions exchanged (``[.]_x`` is the difference
+of the east and west faces' values). At rest (``F^H = 0``, the normal momentum flux ``g H^2 / 2``,
+no tangential flux) each direction's source cancels its pressure terms as in 1D: the lake is at
+rest on any bed where water covers it. A flow invariant in ``y`` (``v = 0``, walls at ``y``) has
+no mass and no tangential flux through the ``y`` faces, so its ``h`` and ``hu`` updates are the 1D
+scheme's (to round-off: the HLL normal flux of two equal states is ``g H^2 / 2`` up to rounding).
+Stability: with outgoing fluxes carrying ``X_i`` as in 1D, ``h_i^{n+1} >= 0`` while
+``dt [(max(0, F_e) - min(0, F_w)) / dx + (max(0, F_n) - min(0, F_s)) / dy] <= H_i``; the wave bound
+is ``dt max_i((|u| + c) / dx + (|v| + c) / dy) <= 1``. Only uniform cells (``jitter = 0``) in 2D.
 """
 
 from __future__ import annotations
@@ -44,8 +63,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from swbench.errors import InputError
 from swbench.solvers import compiled
-from swbench.solvers.fluxes import FLUXES, velocity
+from swbench.solvers.fluxes import FLUXES, normal_fluxes, velocity
 from swbench.solvers.layout import JITTER_FIELD, SEED_FIELD, jittered_layout
 
 GRAVITY = 9.81
@@ -118,6 +138,64 @@ class HydrostaticUpwindOperator:
         return float(dt)
 
 
+class HydrostaticUpwind2DOperator:
+    """The scheme on the Cartesian cells of a ``Grid2D`` with one ghost ring (module docstring)."""
+
+    def __init__(self, grid, params, g):
+        self.params, self.g = params, g
+        self.flux = FLUXES[params.flux]
+        self.shape, self.dx, self.dy = grid.shape, grid.dx, grid.dy
+
+    def _faces(self, big_h, fraction, un, ut, axis):
+        """Upwinded fluxes and face values of every face normal to ``axis`` (1: x, 0: y) between
+        interior cells and their neighbours, as arrays over the faces."""
+        inner = slice(1, -1)
+        pick = (lambda a: (a[inner, :-1], a[inner, 1:])) if axis == 1 else (lambda a: (a[:-1, inner], a[1:, inner]))
+        (h_l, h_r), (x_l, x_r) = pick(big_h), pick(fraction)
+        (un_l, un_r), (ut_l, ut_r) = pick(un), pick(ut)
+        f_mass, f_normal, f_tangent = normal_fluxes(self.flux, h_l, un_l, ut_l, h_r, un_r, ut_r, self.g)
+        from_left = f_mass > 0
+        x_face = np.where(from_left, x_l, x_r)
+        h_face = np.where(from_left, h_l, h_r)
+        if self.params.shoreline == "wet-side":
+            upwind_dry = x_face == 0
+            h_face = np.where(upwind_dry & (x_l > 0), h_l, h_face)
+            h_face = np.where(upwind_dry & (x_r > 0), h_r, h_face)
+        return f_mass, x_face * f_mass, x_face * f_normal, x_face * f_tangent, x_face, h_face
+
+    def _fields(self, h, q, z):
+        big_h, fraction, u = interface_state(h, q[0], z, self.params.datum_offset)
+        v = velocity(h, q[1])
+        return [a.reshape(self.shape) for a in (big_h, fraction, u, v)]
+
+    def rhs(self, h, q, z):
+        big_h, fraction, u, v = self._fields(h, q, z)
+        inner_h, inner_x = big_h[1:-1, 1:-1], fraction[1:-1, 1:-1]
+        _, mass_x, normal_x, tangent_x, x_fx, h_fx = self._faces(big_h, fraction, u, v, axis=1)
+        _, mass_y, normal_y, tangent_y, x_fy, h_fy = self._faces(big_h, fraction, v, u, axis=0)
+        half_g = 0.5 * self.g
+        source_x = half_g * inner_h * (h_fx[:, 1:] * (x_fx[:, 1:] - inner_x) - h_fx[:, :-1] * (x_fx[:, :-1] - inner_x))
+        source_y = half_g * inner_h * (h_fy[1:] * (x_fy[1:] - inner_x) - h_fy[:-1] * (x_fy[:-1] - inner_x))
+        dh = -(mass_x[:, 1:] - mass_x[:, :-1]) / self.dx - (mass_y[1:] - mass_y[:-1]) / self.dy
+        dqx = (source_x - (normal_x[:, 1:] - normal_x[:, :-1])) / self.dx - (tangent_y[1:] - tangent_y[:-1]) / self.dy
+        dqy = -(tangent_x[:, 1:] - tangent_x[:, :-1]) / self.dx + (source_y - (normal_y[1:] - normal_y[:-1])) / self.dy
+        return dh.ravel(), np.stack([dqx.ravel(), dqy.ravel()])
+
+    def max_dt(self, h, q, z):
+        big_h, fraction, u, v = self._fields(h, q, z)
+        c = np.sqrt(self.g * big_h[1:-1, 1:-1])
+        rate = np.max((np.abs(u[1:-1, 1:-1]) + c) / self.dx + (np.abs(v[1:-1, 1:-1]) + c) / self.dy)
+        dt = 1.0 / rate if rate > 0 else np.inf
+        f_x = self._faces(big_h, fraction, u, v, axis=1)[0]
+        f_y = self._faces(big_h, fraction, v, u, axis=0)[0]
+        outflow = ((np.maximum(0.0, f_x[:, 1:]) - np.minimum(0.0, f_x[:, :-1])) / self.dx
+                   + (np.maximum(0.0, f_y[1:]) - np.minimum(0.0, f_y[:-1])) / self.dy)
+        active = outflow > 0
+        if np.any(active):
+            dt = min(dt, float(np.min(big_h[1:-1, 1:-1][active] / outflow[active])))
+        return float(dt)
+
+
 class HydrostaticUpwind:
     """First-order hydrostatic upwind FV scheme (Berthon & Foucher 2012) with HLL or Rusanov."""
 
@@ -126,6 +204,7 @@ class HydrostaticUpwind:
     well_balanced = True
     Params = HydrostaticUpwindParams
     ghost_layers = 1
+    dims = (1, 2)
 
     def __init__(self, params=None):
         self.params = params or HydrostaticUpwindParams()
@@ -137,4 +216,8 @@ class HydrostaticUpwind:
         return jittered_layout(x_min, x_max, n, self.params.jitter, self.params.seed)
 
     def bind(self, grid, g=GRAVITY):
+        if grid.dim == 2:
+            if self.params.jitter != 0:
+                raise InputError(f"jitter={self.params.jitter!r}: {self.name} runs on uniform Cartesian cells in 2D (jitter = 0)")
+            return HydrostaticUpwind2DOperator(grid, self.params, g)
         return HydrostaticUpwindOperator(grid, self.params, g)

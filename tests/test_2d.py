@@ -1,0 +1,188 @@
+"""Two space dimensions: the 2D grid and walls, the 2D cases and references, the 2D solvers."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from test_reference import _swashes
+
+from swbench import cases, registry, runner
+from swbench.boundary import fill_wall_ghosts_2d
+from swbench.errors import InputError
+from swbench.grid import lattice_points, with_ghosts_2d
+from swbench.reference import thacker2d
+
+
+def _grid(n=6, ng=2, domain=((0.0, 3.0), (0.0, 2.0))):
+    x, y, w = lattice_points(domain, n)
+    return with_ghosts_2d(x, y, w, ng, domain, n)
+
+
+def test_ghosts_are_mirror_images_across_the_walls():
+    grid = _grid()
+    (x0, x1), (y0, y1) = grid.domain
+    xs, ys = grid.x[grid.source], grid.y[grid.source]
+    gx, gy = grid.x[grid.ghost], grid.y[grid.ghost]
+    # a ghost is its source reflected across x = x0 or x1 where flip_x, else at the same x
+    reflected_x = np.where(gx < x0, 2 * x0 - xs, np.where(gx > x1, 2 * x1 - xs, xs))
+    reflected_y = np.where(gy < y0, 2 * y0 - ys, np.where(gy > y1, 2 * y1 - ys, ys))
+    assert np.array_equal(gx, reflected_x) and np.array_equal(gy, reflected_y)
+    assert np.array_equal(grid.flip_x, (gx < x0) | (gx > x1))
+    assert np.array_equal(grid.flip_y, (gy < y0) | (gy > y1))
+    assert np.all(np.isin(grid.source, grid.interior))
+    assert grid.interior.size == 36 and grid.ghost.size == 10 * 10 - 36
+
+
+def test_wall_ghosts_reverse_the_normal_discharge_only():
+    grid = _grid()
+    rng = np.random.default_rng(0)
+    h, z, q = rng.random(grid.x.size), rng.random(grid.x.size), rng.standard_normal((2, grid.x.size))
+    fill_wall_ghosts_2d(h, q, z, grid)
+    g, s = grid.ghost, grid.source
+    assert np.array_equal(h[g], h[s]) and np.array_equal(z[g], z[s])
+    assert np.array_equal(q[0, g], np.where(grid.flip_x, -1, 1) * q[0, s])
+    assert np.array_equal(q[1, g], np.where(grid.flip_y, -1, 1) * q[1, s])
+
+
+# --- references -------------------------------------------------------------------------------
+def test_radial_thacker_solves_the_equations():
+    """Residuals of the 2D shallow-water equations by centred differences in space and time at
+    wet points: second order in the step, so ~1e-6 of the terms at step 1e-4."""
+    rng = np.random.default_rng(1)
+    # points well inside the wet disc at t (its radius is >= a sqrt(r0 / a) ~ 0.89)
+    r, theta = 0.7 * np.sqrt(rng.random(50)), 2 * np.pi * rng.random(50)
+    x, y, t, e = 2.0 + r * np.cos(theta), 2.0 + r * np.sin(theta), 0.37, 1e-4
+    g = 9.81
+
+    def state(x, y, t):
+        h, qx, qy = thacker2d.radial(x, y, t)
+        return h, qx, qy, thacker2d.topography(x, y)
+
+    h, qx, qy, z = state(x, y, t)
+    dt = [(a - b) / (2 * e) for a, b in zip(state(x, y, t + e), state(x, y, t - e))]
+    px, mx = state(x + e, y, t), state(x - e, y, t)
+    py, my = state(x, y + e, t), state(x, y - e, t)
+
+    def d(plus, minus, f):
+        return (f(*plus) - f(*minus)) / (2 * e)
+
+    mass = dt[0] + d(px, mx, lambda h, qx, qy, z: qx) + d(py, my, lambda h, qx, qy, z: qy)
+    mom_x = (dt[1] + d(px, mx, lambda h, qx, qy, z: qx * qx / h + 0.5 * g * h * h)
+             + d(py, my, lambda h, qx, qy, z: qx * qy / h) + g * h * d(px, mx, lambda h, qx, qy, z: z))
+    mom_y = (dt[2] + d(px, mx, lambda h, qx, qy, z: qx * qy / h)
+             + d(py, my, lambda h, qx, qy, z: qy * qy / h + 0.5 * g * h * h) + g * h * d(py, my, lambda h, qx, qy, z: z))
+    scale = g * np.max(h) * thacker2d.DEPTH  # the size of g h dZ/dx
+    assert np.max(np.abs(mass)) < 1e-6 * scale
+    assert np.max(np.abs(mom_x)) < 1e-6 * scale and np.max(np.abs(mom_y)) < 1e-6 * scale
+
+
+def test_radial_thacker_shoreline_is_where_the_depth_vanishes():
+    t = np.linspace(0, 2 * thacker2d.period(), 9)
+    for time, radius in zip(t, thacker2d.shoreline_radius(t)):
+        h, _, _ = thacker2d.radial(np.array([2.0 + radius * (1 - 1e-9), 2.0 + radius * (1 + 1e-9)]), np.array([2.0, 2.0]), time)
+        assert h[0] > 0 and h[1] == 0
+
+
+@pytest.mark.parametrize("n", [20, 64])
+def test_radial_thacker_agrees_with_swashes(n):
+    """SWASHES prints the solution at t = 3 periods with about 7 significant digits."""
+    data = _swashes(2, 1, 1, 1, n, n)
+    x, y, h_swashes, u_swashes = data[:, 0], data[:, 1], data[:, 2], data[:, 3]
+    h, qx, _ = thacker2d.radial(x, y, 3 * thacker2d.period())
+    assert np.allclose(h, h_swashes, rtol=1e-6, atol=1e-7)
+    assert np.max(np.abs(u_swashes)) < 1e-7 and np.max(np.abs(qx)) < 1e-12  # at rest at whole periods
+
+
+def test_2d_cases_refuse_water_at_the_walls():
+    with pytest.raises(InputError, match="r0=0.1"):
+        cases.with_overrides(cases.get_case("thacker-2d"), {"r0": "0.1"})
+
+
+# --- the 2D finite-volume scheme ------------------------------------------------------------
+def _bound(name, case, n, **params):
+    solver = registry.make_solver(name, {"backend": "numpy", **params} if name != "pyclaw-fwave" else params)
+    grid = runner._discretise(case, solver, n)
+    return solver.bind(grid, case.g), grid
+
+
+def test_fv_2d_lake_at_rest_on_a_rough_random_bed():
+    """Berthon & Foucher's balance face by face: a bed random at every cell, water everywhere."""
+    case = cases.get_case("lake-at-rest-2d")
+    op, grid = _bound("hydrostatic-upwind", case, 24)
+    rng = np.random.default_rng(3)
+    z = 0.5 * rng.random(grid.x.size)
+    h, q = 1.0 - z, np.zeros((2, grid.x.size))
+    for _ in range(50):
+        fill_wall_ghosts_2d(h, q, z, grid)
+        dt = 0.5 * op.max_dt(h, q, z)
+        dh, dq = op.rhs(h, q, z)
+        h[grid.interior] += dt * dh
+        q[:, grid.interior] += dt * dq
+    assert np.max(np.abs(q)) < 1e-12
+    assert np.max(np.abs(h + z - 1.0)) < 1e-12
+
+
+def test_fv_2d_lake_at_rest_over_the_bump_to_round_off():
+    result = runner.run(cases.get_case("lake-at-rest-2d"), registry.make_solver("hydrostatic-upwind"), 32)
+    assert result.status == "ok"
+    assert np.max(np.hypot(*result.q)) < 1e-12
+
+
+def test_fv_2d_wet_side_keeps_the_emerged_lake_at_rest():
+    case = cases.get_case("lake-at-rest-2d-emerged")
+    as_written = runner.run(case, registry.make_solver("hydrostatic-upwind"), 32)
+    wet_side = runner.run(case, registry.make_solver("hydrostatic-upwind", {"shoreline": "wet-side"}), 32)
+    assert np.max(np.hypot(*as_written.q)) > 1e-4 and as_written.status == "unconverged"
+    assert np.max(np.hypot(*wet_side.q)) < 1e-12 and wet_side.status == "ok"
+
+
+def test_fv_2d_conserves_mass_on_the_closed_basin():
+    result = runner.run(cases.get_case("thacker-2d"), registry.make_solver("hydrostatic-upwind"), 32)
+    assert result.status == "ok"
+    assert abs(result.mass_final - result.mass_initial) < 1e-13 * result.mass_initial
+
+
+def test_fv_2d_y_invariant_dam_break_is_the_1d_scheme():
+    """The same steps of the 1D and 2D schemes from Stoker's initial state: every row of the 2D
+    state is the 1D state to round-off (the y faces carry no mass and no tangential flux)."""
+    n = 40
+    case_2d, case_1d = cases.get_case("dam-break-wet-2d"), cases.get_case("dam-break-wet")
+    op2, grid2 = _bound("hydrostatic-upwind", case_2d, n)
+    op1, grid1 = _bound("hydrostatic-upwind", case_1d, n)
+    h2, q2 = runner._state(case_2d.initial(grid2.x, grid2.y))
+    z2 = np.zeros_like(h2)
+    h1, q1 = runner._state(case_1d.initial(grid1.x))
+    z1 = np.zeros_like(h1)
+    from swbench.boundary import fill_ghosts
+
+    for _ in range(60):
+        fill_wall_ghosts_2d(h2, q2, z2, grid2)
+        fill_ghosts(h1, q1, z1, grid1.ng, case_1d.left, case_1d.right, case_1d.g)
+        dt = 0.5 * op1.max_dt(h1, q1, z1)
+        dh2, dq2 = op2.rhs(h2, q2, z2)
+        dh1, dq1 = op1.rhs(h1, q1, z1)
+        h2[grid2.interior] += dt * dh2
+        q2[:, grid2.interior] += dt * dq2
+        h1[grid1.interior] += dt * dh1
+        q1[grid1.interior] += dt * dq1
+    rows_h = h2[grid2.interior].reshape(n, n)
+    rows_q = q2[0, grid2.interior].reshape(n, n)
+    assert np.max(np.abs(rows_h - h1[grid1.interior])) < 1e-14 * case_1d.h_left
+    assert np.max(np.abs(rows_q - q1[grid1.interior])) < 1e-14 * case_1d.h_left * np.sqrt(9.81 * case_1d.h_left)
+    assert np.max(np.abs(q2[1])) < 1e-14 * case_1d.h_left * np.sqrt(9.81 * case_1d.h_left)
+    assert np.max(np.abs(h1[grid1.interior] - 0.003)) > 1e-4  # the waves have moved
+
+
+def test_fv_2d_converges_on_radial_thacker():
+    case = cases.get_case("thacker-2d")
+    errors = [runner.run(case, registry.make_solver("hydrostatic-upwind"), n).errors()["h"]["L1"] for n in (16, 32, 64)]
+    assert errors[0] > errors[1] > errors[2]
+    assert np.log2(errors[1] / errors[2]) > 0.5  # first order at best on a moving shoreline
+
+
+# --- dimensions as a property of cases and solvers -------------------------------------------
+def test_a_1d_solver_on_a_2d_case_is_refused_in_one_line():
+    solver = registry.make_solver("muscl-hydrostatic")
+    with pytest.raises(InputError) as info:
+        runner.run(cases.get_case("thacker-2d"), solver, 16)
+    assert "muscl-hydrostatic" in str(info.value) and "2D" in str(info.value) and "\n" not in str(info.value)
