@@ -186,3 +186,124 @@ def test_a_1d_solver_on_a_2d_case_is_refused_in_one_line():
     with pytest.raises(InputError) as info:
         runner.run(cases.get_case("thacker-2d"), solver, 16)
     assert "muscl-hydrostatic" in str(info.value) and "2D" in str(info.value) and "\n" not in str(info.value)
+
+
+# --- the 2D SPH family ------------------------------------------------------------------------
+@pytest.mark.parametrize("name", ["wendland", "cubic-spline"])
+def test_2d_kernels_integrate_to_one(name):
+    from scipy.integrate import quad
+
+    from swbench.solvers.kernels import kernel
+
+    value, derivative = kernel(name, dim=2)
+    for h in (0.1, 1.7):
+        total = quad(lambda r: 2 * np.pi * r * value(r, h), 0, 2 * h, points=[h], epsabs=1e-14, epsrel=1e-13)[0]
+        assert abs(total - 1.0) < 1e-12
+        # dW/dr is the radial derivative of W
+        r = np.linspace(0.05, 1.95, 7) * h
+        step = 1e-6 * h
+        assert np.allclose(derivative(r, h), (value(r + step, h) - value(r - step, h)) / (2 * step), rtol=1e-7, atol=1e-9 / h**3)
+
+
+def _geometry(n=16, jitter=0.0, name="sph-wb"):
+    case = cases.get_case("lake-at-rest-2d")
+    op, grid = _bound(name, case, n, jitter=jitter, seed=2)
+    return op, grid, case
+
+
+def test_lattice_sums_are_symmetric():
+    """On lattice particles ``C_i = sum_j w_j grad W_ij = 0`` to round-off and ``B_i`` is a
+    multiple of the identity (the lattice's symmetries), the conditions of the balance."""
+    op, grid, _ = _geometry()
+    geo = op.geometry
+    scale = np.max(geo.abs_sum)
+    assert np.max(np.abs(geo.C)) < 1e-13 * scale
+    assert np.max(np.abs(geo.B[0, 1])) < 1e-13 and np.max(np.abs(geo.B[1, 0])) < 1e-13
+    assert np.max(np.abs(geo.B[0, 0] - geo.B[1, 1])) < 1e-13
+    assert abs(geo.B[0, 0, 0] - 1.0) > 1e-3  # Wendland at h = dx: B != 1, the naive sums' error
+
+
+def test_pair_fluxes_are_antisymmetric():
+    """``G(Phi_b, Phi_a; -n) = -G(Phi_a, Phi_b; n)``: what makes the pair sums conservative."""
+    op, grid, _ = _geometry()
+    geo = op.geometry
+    rng = np.random.default_rng(5)
+    h, u, v = 0.1 + rng.random(grid.x.size), rng.standard_normal(grid.x.size), rng.standard_normal(grid.x.size)
+    forward = geo.pair_fluxes(op.flux, h, u, v, 9.81)
+    backward = geo.pair_fluxes(op.flux, h, u, v, 9.81, geo.b, geo.a, -geo.normal)
+    assert np.allclose(forward[0], -backward[0], rtol=1e-14, atol=1e-14)
+    assert np.allclose(forward[1], -backward[1], rtol=1e-14, atol=1e-14)
+
+
+def _lake_steps(op, grid, z, free_surface=1.0, steps=30):
+    h, q = free_surface - z, np.zeros((2, grid.x.size))
+    for _ in range(steps):
+        fill_wall_ghosts_2d(h, q, z, grid)
+        dt = 0.5 * op.max_dt(h, q, z)
+        dh, dq = op.rhs(h, q, z)
+        h[grid.interior] += dt * dh
+        q[:, grid.interior] += dt * dq
+    return h, q
+
+
+def test_sph_wb_2d_lake_at_rest_on_a_rough_random_bed():
+    op, grid, _ = _geometry(20)
+    z = 0.5 * np.random.default_rng(7).random(grid.x.size)
+    _, q = _lake_steps(op, grid, z)
+    assert np.max(np.abs(q)) < 1e-12
+
+
+def test_one_scalar_average_cannot_balance_two_components():
+    """The derivation's point: on a bed without symmetry the two components' balancing averages
+    differ; taking the x one for both leaves the y momentum far from rest."""
+    op, grid, case = _geometry(20)
+    z = 0.5 * np.random.default_rng(7).random(grid.x.size)
+    h, q = 1.0 - z, np.zeros((2, grid.x.size))
+    fill_wall_ghosts_2d(h, q, z, grid)
+    balanced = op.x_bar(np.ones(op.pairs), np.ones(grid.interior.size))  # shape check on a flat lake
+    assert balanced.shape == (2, grid.interior.size)
+    _, dq = op.rhs(h, q, z)
+    original = op.x_bar
+    op.x_bar = lambda x_pair, x_i: np.broadcast_to(original(x_pair, x_i)[0], (2, x_i.size))
+    try:
+        _, dq_scalar = op.rhs(h, q, z)
+    finally:
+        op.x_bar = original
+    assert np.max(np.abs(dq)) < 1e-12
+    assert np.max(np.abs(dq_scalar[1])) > 1e-3
+
+
+def test_naive_sph_2d_is_visibly_not_at_rest():
+    result = runner.run(cases.get_case("lake-at-rest-2d"), registry.make_solver("sph-naive"), 16)
+    assert np.max(np.hypot(*result.q)) > 1e-6 and result.status == "unconverged"
+
+
+def test_sph_wb_2d_keeps_the_bump_lake_at_rest():
+    result = runner.run(cases.get_case("lake-at-rest-2d"), registry.make_solver("sph-wb"), 16)
+    assert result.status == "ok" and np.max(np.hypot(*result.q)) < 1e-12
+
+
+def test_renormalised_gradient_is_exact_for_linear_fields_on_jittered_particles():
+    op, grid, case = _geometry(12, jitter=0.3, name="sph-renormalised")
+    geo = op.geometry
+    f = 0.3 * grid.x - 0.7 * grid.y + 2.0
+    gradient = np.einsum("pkl,lp->kp", op.inverse_t, geo.vector_sum(f[geo.b] - f[geo.a], symmetric=False))
+    assert np.max(np.abs(gradient[0] - 0.3)) < 1e-12 and np.max(np.abs(gradient[1] + 0.7)) < 1e-12
+    # and a constant state does not move
+    h, q = np.full(grid.x.size, 0.4), np.zeros((2, grid.x.size))
+    dh, dq = op.rhs(h, q, np.zeros_like(h))
+    assert np.max(np.abs(dh)) < 1e-13 and np.max(np.abs(dq)) < 1e-13
+
+
+@pytest.mark.parametrize("name", ["sph-naive", "sph-wb"])
+def test_conservative_sph_2d_conserves_mass(name):
+    result = runner.run(cases.get_case("thacker-2d"), registry.make_solver(name), 16)
+    assert result.status == "ok"
+    assert abs(result.mass_final - result.mass_initial) < 1e-13 * result.mass_initial
+
+
+@pytest.mark.parametrize("name", ["sph-naive", "sph-renormalised", "sph-wb"])
+def test_sph_2d_depth_error_falls_on_radial_thacker(name):
+    case = dataclasses.replace(cases.get_case("thacker-2d"), periods=0.5)
+    errors = [runner.run(case, registry.make_solver(name), n).errors()["h"]["L1"] for n in (12, 24)]
+    assert errors[1] < 0.8 * errors[0]

@@ -8,6 +8,12 @@ With ``q = |r| / h`` and support ``|r| < 2h``:
   ``W = 3 (2 - q)^4 (1 + 2q) / (64 h)`` on ``[0, 2]``, so ``dW/dq = -30 q (2 - q)^3 / (64 h)``.
 
 Both integrate to one and are even, so ``dW/dr`` is odd: ``W'(-r) = -W'(r)``.
+
+In 2D (``kernel(name, dim=2)``) the same polynomials in ``q = |r| / h`` carry the planar
+normalisations: the cubic spline's ``10 / (7 pi h^2)`` (Monaghan 1992, eq. 2.6) and Wendland
+C2's ``7 / (4 pi h^2)`` for ``(1 - q/2)^4 (1 + 2q)`` (Dehnen & Aly 2012, MNRAS 425, 1068, table 1,
+with support ``2h``), so each 2D kernel is its 1D form times ``15 / (7 pi h)`` and ``7 / (3 pi h)``;
+``2 pi int_0^2h W(r) r dr = 1`` is checked by a test. ``dW/dr`` is then the radial derivative.
 """
 
 from __future__ import annotations
@@ -55,9 +61,17 @@ KERNELS = {
 }
 
 
-def kernel(name):
-    """``(W, dW/dr)`` of the kernel called ``name``."""
+#: the 2D normalisation over the 1D one, times h (module docstring)
+PLANAR_FACTOR = {"cubic-spline": 15.0 / (7.0 * np.pi), "wendland": 7.0 / (3.0 * np.pi)}
+
+
+def kernel(name, dim=1):
+    """``(W, dW/dr)`` of the kernel called ``name`` in ``dim`` dimensions (1 or 2)."""
     try:
-        return KERNELS[name]
+        value, derivative = KERNELS[name]
     except KeyError:
         raise ValueError(f"unknown kernel {name!r}; known: {', '.join(KERNELS)}") from None
+    if dim == 1:
+        return value, derivative
+    factor = PLANAR_FACTOR[name]
+    return (lambda r, h: factor / h * value(r, h)), (lambda r, h: factor / h * derivative(r, h))

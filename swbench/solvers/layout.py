@@ -5,6 +5,10 @@ seed) and gives each point its Voronoi volume: the cell between the midpoints to
 neighbours (the domain ends for the first and last). SPH takes the points as particles with
 those volumes; the FV solvers take the Voronoi cells as a non-uniform mesh whose faces are the
 midpoints, so both families are compared on the same points.
+
+In 2D, ``jittered_lattice`` moves the centres of ``n x n`` equal cells by up to ``jitter * dx / 2``
+in each direction and keeps the cell areas ``dx dy`` as the particles' volumes (the points stay
+inside their cells, so the areas still tile the domain).
 """
 
 from __future__ import annotations
@@ -25,3 +29,17 @@ def jittered_layout(x_min, x_max, n, jitter, seed):
     mid = 0.5 * (x[1:] + x[:-1])
     edges = np.concatenate([[x_min], mid, [x_max]])
     return x, np.diff(edges)
+
+
+def jittered_lattice(domain, n, jitter, seed):
+    """Cell centres of an ``n x n`` lattice moved by up to ``jitter * dx / 2`` in x and y, with the
+    cells' areas, row by row."""
+    from swbench.grid import lattice_points
+
+    x, y, w = lattice_points(domain, n)
+    if jitter > 0:
+        (x0, x1), (y0, y1) = domain
+        shift = np.random.default_rng(seed).random((2, n * n)) - 0.5
+        x = x + jitter * (x1 - x0) / n * shift[0]
+        y = y + jitter * (y1 - y0) / n * shift[1]
+    return x, y, w

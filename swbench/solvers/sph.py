@@ -142,7 +142,7 @@ import numpy as np
 from swbench.solvers import compiled
 from swbench.solvers.fluxes import FLUXES, desingularised_velocity, physical_flux, velocity
 from swbench.solvers.kernels import SUPPORT, kernel
-from swbench.solvers.layout import JITTER_FIELD, SEED_FIELD, jittered_layout
+from swbench.solvers.layout import JITTER_FIELD, SEED_FIELD, jittered_lattice, jittered_layout
 
 GRAVITY = 9.81
 _KERNEL = {"choices": ("wendland", "cubic-spline")}
@@ -424,6 +424,9 @@ class _SPHSolver:
     family = "sph"
     Params = SPHParams
     operator = NaiveOperator
+    dims = (1, 2)
+    #: the 2D operator class's name in swbench.solvers.sph2d
+    operator_2d = "Naive2D"
 
     def __init__(self, params=None):
         self.params = params or self.Params()
@@ -437,7 +440,14 @@ class _SPHSolver:
     def layout(self, x_min, x_max, n):
         return jittered_layout(x_min, x_max, n, self.params.jitter, self.params.seed)
 
+    def layout_2d(self, domain, n):
+        return jittered_lattice(domain, n, self.params.jitter, self.params.seed)
+
     def bind(self, grid, g=GRAVITY):
+        if grid.dim == 2:
+            from swbench.solvers import sph2d
+
+            return getattr(sph2d, self.operator_2d)(grid, self.params, g)
         return self.operator(grid, self.params, g)
 
 
@@ -455,6 +465,7 @@ class SPHRenormalised(_SPHSolver):
     well_balanced = False
     Params = SPHRenormalisedParams
     operator = RenormalisedOperator
+    operator_2d = "Renormalised2D"
 
 
 class SPHWellBalanced(_SPHSolver):
@@ -464,6 +475,7 @@ class SPHWellBalanced(_SPHSolver):
     well_balanced = True
     Params = SPHWellBalancedParams
     operator = WellBalancedOperator
+    operator_2d = "WellBalanced2D"
 
     def __init__(self, params=None):
         super().__init__(params)
