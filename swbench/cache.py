@@ -48,7 +48,7 @@ TRAJECTORY = "shoreline_history"
 #: swbench modules whose code changes a run's numbers (reporting, gating and the CLI do not)
 RUN_MODULES = ("__init__", "boundary", "cache", "cases", "errors", "grid", "matrix", "metrics", "params",
                "registry", "runner", "status", "stepping")
-_FORMAT = 4  # bump when the entry layout changes
+_FORMAT = 5  # bump when the entry layout changes
 
 
 @functools.lru_cache(maxsize=None)
@@ -165,7 +165,7 @@ def run_key(run_spec, settings):
 
 
 # --- entries --------------------------------------------------------------------------------
-_NUMBER_FIELDS = ("steps", "stages", "pairs", "wall_time", "t_final", "steady_residual", "mass_drift", "well_balance",
+_NUMBER_FIELDS = ("steps", "stages", "pairs", "points", "wall_time", "t_final", "steady_residual", "mass_drift", "well_balance",
                   "shoreline_error", "shoreline_trajectory_error", "error_unweighted_h", "error_unweighted_q")
 _TEXT_FIELDS = ("label", "case", "status", "message", "stop_reason")
 
@@ -185,6 +185,17 @@ def _record_is_sound(record, run_spec):
     return record["status"] in REUSABLE and math.isfinite(record["steps"])
 
 
+def _profile_shapes(run_spec):
+    """The shapes of ``PROFILE_FIELDS`` of a run: ``(n,)`` in 1D; in 2D ``(n^2,)`` for ``h``, ``z``,
+    ``h_exact`` and ``(2, n^2)`` for the points and discharges."""
+    from swbench import cases
+
+    n = run_spec.n
+    if cases.get_case(run_spec.case).dim == 1:
+        return [(n,)] * len(PROFILE_FIELDS)
+    return [(2, n * n) if name in ("x", "q", "q_exact") else (n * n,) for name in PROFILE_FIELDS]
+
+
 def load(cache_dir, run_spec, digest, payload):
     """The cached (record, profile) of this run, or None when there is no sound entry for it."""
     if digest is None:
@@ -202,7 +213,8 @@ def load(cache_dir, run_spec, digest, payload):
         return None
     if stored_key != payload or not _record_is_sound(record, run_spec):
         return None
-    if any(a.shape != (run_spec.n,) for a in profile.values()) or trajectory.ndim != 2 or trajectory.shape[1] != 3:
+    if any(a.shape != shape for a, shape in zip(profile.values(), _profile_shapes(run_spec))) \
+            or trajectory.ndim != 2 or trajectory.shape[1] != 3:
         return None
     profile[TRAJECTORY] = trajectory
     record["label"] = run_spec.label  # the same physics under another label

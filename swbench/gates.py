@@ -42,7 +42,7 @@ import numpy as np
 
 from swbench import params, results
 from swbench.errors import SpecError
-from swbench.status import REUSABLE, STATUSES
+from swbench.status import MISSING, REUSABLE, SKIPPED, STATUSES
 
 SELECTORS = ("solver", "family", "well_balanced", "case", "n", "variable", "norm")
 BOUNDS = ("max", "min", "max_ratio", "min_ratio", "min_order", "status", "max_growth")
@@ -51,7 +51,7 @@ QUANTITIES = ("error", "error_unweighted_l2", "well_balance", "mass_drift", "ste
               "shoreline_trajectory_error")
 #: per-run scalars (no variable or norm); NaN where the quantity does not apply to the case
 SCALARS = ("well_balance", "mass_drift", "steady_residual", "shoreline_error", "shoreline_trajectory_error")
-KNOWN_STATUSES = STATUSES + ("missing",)
+KNOWN_STATUSES = STATUSES + (MISSING, SKIPPED)
 FAMILIES = ("fv", "sph")
 
 
@@ -227,6 +227,8 @@ def _values(ds, rule, picked):
             if not _applies(ds, rule.quantity, c):
                 continue
             for n in ns:
+                if str(ds.status.sel(solver=s, case=c, n=n).values) == SKIPPED:
+                    continue  # the solver does not run the case's dimension: not a result
                 if rule.quantity in SCALARS:
                     value = float(ds[rule.quantity].sel(solver=s, case=c, n=n))
                     if math.isnan(value) and _flag(ds, rule.quantity, c) is None \
@@ -294,6 +296,7 @@ def _check_bound(ds, rule, picked):
 def _check_status(ds, rule, picked):
     solvers, case_names, ns, _, _ = picked
     cells = [(str(ds.status.sel(solver=s, case=c, n=n).values), f"{s}/{c}/n={n}") for s in solvers for c in case_names for n in ns]
+    cells = [(status, where) for status, where in cells if status != SKIPPED]
     if not cells:
         _nothing(rule)
     wanted = " or ".join(rule.bound)

@@ -210,13 +210,22 @@ def load_spec(name_or_path):
     return parse_spec(text, str(name_or_path))
 
 
+def dimension_skips(spec):
+    """(label, case) of the spec whose case has a dimension the solver does not support: the
+    matrix skips them (their cells stay ``missing``) and says so."""
+    return [(entry.label, case) for entry in spec.solvers for case in spec.cases
+            if cases.get_case(case).dim not in runner.supported_dims(registry.get_solver_class(entry.name))]
+
+
 def expand(spec):
-    """Every (solver, case, n) of the spec, largest n first (for load balance)."""
+    """Every (solver, case, n) of the spec that can run, largest n first (for load balance)."""
+    skips = set(dimension_skips(spec))
     runs = [
         RunSpec(entry.label, entry.name, entry.params, case, n, {**spec.run, **entry.run, **spec.overrides})
         for n in sorted(spec.resolutions, reverse=True)
         for entry in spec.solvers
         for case in spec.cases
+        if (entry.label, case) not in skips
     ]
     return runs
 
@@ -234,7 +243,7 @@ def execute_run(run_spec):
         "label": run_spec.label, "case": run_spec.case, "n": run_spec.n,
         "status": result.status, "message": result.message, "stop_reason": result.stop_reason,
         "steps": result.steps, "wall_time": result.wall_time, "t_final": result.t,
-        "stages": result.stages, "pairs": result.pairs,
+        "stages": result.stages, "pairs": result.pairs, "points": int(result.h.size),
         "steady_residual": result.steady_residual,
         "mass_drift": metrics.relative_mass_drift(result.mass_initial, result.mass_final)
         if case.closed else float("nan"),
@@ -250,7 +259,7 @@ def execute_run(run_spec):
         for norm, value in norms.items():
             record[f"error_{var}_{norm}"] = value if finite else float("nan")
     record["error_unweighted_h"] = metrics.unweighted_l2(result.h - result.h_exact) if finite else float("nan")
-    record["error_unweighted_q"] = metrics.unweighted_l2(result.q - result.q_exact) if finite else float("nan")
+    record["error_unweighted_q"] = metrics.unweighted_l2(metrics.magnitude(result.q - result.q_exact)) if finite else float("nan")
     profile = {k: getattr(result, k) for k in (*cache.PROFILE_FIELDS, cache.TRAJECTORY)}
     return record, profile
 
@@ -529,6 +538,9 @@ def run_from_cli(args, out, err, overrides=None, spec=None, default_out=None):
     with outdir.FolderLock(out_dir):
         for label, why in spec.skipped:
             err.write(f"swbench: note: skipping solver {label}: unavailable ({why})\n")
+        for label, case in dimension_skips(spec):
+            err.write(f"swbench: note: skipping {label} on {case}: the solver does not run "
+                      f"{cases.get_case(case).dim}D cases\n")
         outdir.remove_stale_temporaries(out_dir)
         show = _progress_printer(err, not args.quiet)
         records, profiles, computed = execute(spec, out_dir, jobs, args.executor or "local", args.scheduler,

@@ -45,7 +45,7 @@ MATRIX_ATTRS = {
     "shoreline_error": ("m", "largest distance between the numerical and exact shorelines at the final time"),
     "shoreline_trajectory_error": ("m", "largest distance between the numerical and exact shorelines over the "
                                         "times recorded during the run (profiles.nc: shoreline_time)"),
-    "status": (None, "run status: ok, unconverged, diverged, timeout, error, missing"),
+    "status": (None, "run status: ok, unconverged, diverged, timeout, error, missing, skipped"),
     "stop_reason": (None, "why the run stopped: t_end, steady, stalled, max_steps, wall, non-finite, "
                           "negative-depth, implausible, exception"),
 }
@@ -183,15 +183,23 @@ def write_netcdf(ds, path):
 
 
 def run_dataset(result, case, solver, n):
-    """One run's final state, exact solution and metadata as a Dataset on coordinate ``x``."""
-    coords = {"x": ("x", result.x, {"units": "m", "long_name": "position"})}
+    """One run's final state, exact solution and metadata as a Dataset on coordinate ``x`` (1D)
+    or on dim ``point`` with coordinates ``x``, ``y`` (2D, discharges ``q`` and ``qy``)."""
+    flat = _flat_profile({k: getattr(result, k) for k in ("x", "h", "q", "z", "h_exact", "q_exact")})
+    dim = "x" if result.dim == 1 else "point"
+    coords = {"x": (dim, flat["x"], {"units": "m", "long_name": "position"})}
+    if result.dim == 2:
+        coords["y"] = (dim, flat["y"], {"units": "m", "long_name": "position y"})
     data = {
-        "h": ("x", result.h, {"units": "m", "long_name": "water depth"}),
-        "q": ("x", result.q, {"units": "m2 s-1", "long_name": "discharge"}),
-        "z": ("x", result.z, {"units": "m", "long_name": "bed elevation"}),
-        "h_exact": ("x", result.h_exact, {"units": "m", "long_name": "exact water depth"}),
-        "q_exact": ("x", result.q_exact, {"units": "m2 s-1", "long_name": "exact discharge"}),
+        "h": (dim, flat["h"], {"units": "m", "long_name": "water depth"}),
+        "q": (dim, flat["q"], {"units": "m2 s-1", "long_name": "discharge" if result.dim == 1 else "discharge x"}),
+        "z": (dim, flat["z"], {"units": "m", "long_name": "bed elevation"}),
+        "h_exact": (dim, flat["h_exact"], {"units": "m", "long_name": "exact water depth"}),
+        "q_exact": (dim, flat["q_exact"], {"units": "m2 s-1", "long_name": "exact discharge" if result.dim == 1 else "exact discharge x"}),
     }
+    if result.dim == 2:
+        data["qy"] = (dim, flat["qy"], {"units": "m2 s-1", "long_name": "discharge y"})
+        data["qy_exact"] = (dim, flat["qy_exact"], {"units": "m2 s-1", "long_name": "exact discharge y"})
     attrs = {
         "solver": solver.name, "case": case.name, "n": n, "status": result.status,
         "stop_reason": result.stop_reason, "message": result.message, "steps": result.steps,
@@ -244,10 +252,12 @@ def matrix_dataset(records, spec):
     stop_reason = np.full(shape, "", dtype=object)
     message = np.full(shape, "", dtype=object)
     work = {k: np.full(shape, np.nan) for k in ("stages", "cell_steps", "pair_steps")}
+    for label, case in _dimension_skips(spec):
+        status[labels.index(label), case_names.index(case)] = "skipped"
     for r in records:
         i, j, k = labels.index(r["label"]), case_names.index(r["case"]), resolutions.index(r["n"])
         work["stages"][i, j, k] = r["stages"]
-        work["cell_steps"][i, j, k] = r["steps"] * r["n"]
+        work["cell_steps"][i, j, k] = r["steps"] * r["points"]
         work["pair_steps"][i, j, k] = r["steps"] * r["pairs"] if r["pairs"] > 0 else np.nan
         for a, var in enumerate(VARIABLES):
             for b, norm in enumerate(NORMS):
@@ -285,7 +295,7 @@ def matrix_dataset(records, spec):
                         {"long_name": "the exact solution is water at rest (1): well_balance applies"}),
             "moving_shoreline": ("case", np.array([int(_case(c).shorelines is not None) for c in case_names]),
                                  {"long_name": "the case has moving shorelines (1): shoreline_error applies"}),
-            "n": ("n", np.array(resolutions), {"long_name": "number of cells or particles", "units": "1"}),
+            "n": ("n", np.array(resolutions), {"long_name": "number of cells or particles (per side in 2D)", "units": "1"}),
             "variable": ("variable", list(VARIABLES), {"long_name": "h: depth (m), q: discharge (m2 s-1)"}),
             "norm": ("norm", list(NORMS)),
         },
@@ -322,6 +332,12 @@ def matrix_dataset(records, spec):
     return ds
 
 
+def _dimension_skips(spec):
+    from swbench import matrix
+
+    return matrix.dimension_skips(spec)
+
+
 def _solver_code(spec):
     """Every solver label's code: module, class, distribution and version, and the sha256 of its
     package's source (``swbench.cache.plugin_fingerprint``; None where it cannot be read)."""
@@ -353,16 +369,23 @@ def profiles_dataset(records, profiles):
     labels = list(dict.fromkeys(r["label"] for r in records))
     case_names = list(dict.fromkeys(r["case"] for r in records))
     resolutions = sorted({r["n"] for r in records})
-    width = max(resolutions)
+    flat = [_flat_profile(p) for p in profiles]
+    width = max(p["h"].size for p in flat)
     names = ("x", "h", "q", "z", "h_exact", "q_exact")
+    if any("y" in p for p in flat):  # a 2D run: its points' y and the discharge's second component
+        names += ("y", "qy", "qy_exact")
     arrays = {k: np.full((len(labels), len(case_names), len(resolutions), width), np.nan) for k in names}
-    for r, prof in zip(records, profiles):
+    for r, prof in zip(records, flat):
         i, j, k = labels.index(r["label"]), case_names.index(r["case"]), resolutions.index(r["n"])
         for name in names:
-            arrays[name][i, j, k, : prof[name].size] = prof[name]
+            if name in prof:
+                arrays[name][i, j, k, : prof[name].size] = prof[name]
     attrs = {
-        "x": ("m", "particle or cell position"), "h": ("m", "water depth"), "q": ("m2 s-1", "discharge"),
-        "z": ("m", "bed elevation"), "h_exact": ("m", "exact water depth"), "q_exact": ("m2 s-1", "exact discharge"),
+        "x": ("m", "particle or cell position (x in 2D)"), "h": ("m", "water depth"),
+        "q": ("m2 s-1", "discharge (its x component in 2D)"), "z": ("m", "bed elevation"),
+        "h_exact": ("m", "exact water depth"), "q_exact": ("m2 s-1", "exact discharge (its x component in 2D)"),
+        "y": ("m", "particle or cell position y (2D runs)"), "qy": ("m2 s-1", "discharge y component (2D runs)"),
+        "qy_exact": ("m2 s-1", "exact discharge y component (2D runs)"),
     }
     dims = ("solver", "case", "n", "point")
     data = {k: (dims, v, {"units": attrs[k][0], "long_name": attrs[k][1]}) for k, v in arrays.items()}
@@ -371,6 +394,17 @@ def profiles_dataset(records, profiles):
     ds.attrs.update(provenance())
     ds.attrs["layout"] = "select with ds.sel(solver=..., case=..., n=...).dropna('point')"
     return ds
+
+
+def _flat_profile(profile):
+    """A run's profile as 1-D arrays over its points: a 2D run's ``(x, y)`` and ``(qx, qy)`` rows
+    become ``x``, ``y`` and ``q``, ``qy`` (and the exact discharge's likewise)."""
+    flat = {k: np.asarray(v) for k, v in profile.items()}
+    if flat["x"].ndim == 2:
+        flat["x"], flat["y"] = flat["x"]
+        flat["q"], flat["qy"] = flat["q"]
+        flat["q_exact"], flat["qy_exact"] = flat["q_exact"]
+    return flat
 
 
 def _trajectories(records, profiles, labels, case_names, resolutions):

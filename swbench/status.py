@@ -5,6 +5,10 @@
   (the state is not that steady state); the gate's rules decide about it, not the matrix;
 - ``diverged``: a non-finite time step or state, a negative or an implausible depth or discharge;
 - ``timeout``: the wall-clock limit; ``error``: the solver plugin raised.
+
+A results file also holds ``missing`` (a cell no record filled) and ``skipped``: the solver does
+not support the case's dimension, so the matrix did not run it (tables leave it out, rules do
+not match it).
 """
 
 OK, UNCONVERGED, DIVERGED, TIMEOUT, ERROR = "ok", "unconverged", "diverged", "timeout", "error"
@@ -13,3 +17,4 @@ STATUSES = (OK, UNCONVERGED, DIVERGED, TIMEOUT, ERROR)
 FAILED = (DIVERGED, TIMEOUT, ERROR)
 #: statuses of runs worth caching: the others are computed again on the next run
 REUSABLE = (OK, UNCONVERGED)
+MISSING, SKIPPED = "missing", "skipped"

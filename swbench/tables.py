@@ -20,7 +20,7 @@ PAPER_N = 200
 def _fmt(value):
     if isinstance(value, str):
         return value
-    if value is None or (isinstance(value, float) and math.isnan(value)):
+    if value is None or value is pd.NA or (isinstance(value, float) and math.isnan(value)):
         return "–"
     if isinstance(value, (int, np.integer)):
         return str(int(value))
@@ -115,7 +115,8 @@ def summary_frame(ds):
                 })
     frame = pd.DataFrame(rows)
     frame["steps"] = frame["steps"].astype("Int64")
-    return frame
+    # a solver that does not run a case's dimension has no row (the matrix said so when it ran)
+    return frame[frame.status != "skipped"].reset_index(drop=True)
 
 
 def summary_markdown(ds):

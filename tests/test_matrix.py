@@ -290,3 +290,52 @@ def test_latex_cells_are_typeset_numbers_and_escaped_text():
     assert tables.latex_number(-2.5e-12) == r"$-2.50 \times 10^{-12}$"
     assert tables.latex_number(0.0598) == "0.0598" and tables.latex_number(float("nan")) == "--"
     assert tables.latex_escape("a_b & 5% #1 {x} ~^\\") == r"a\_b \& 5\% \#1 \{x\} \textasciitilde{}\textasciicircum{}\textbackslash{}"
+
+
+MIXED = """
+[matrix]
+cases = ["lake-at-rest", "lake-at-rest-2d", "thacker-2d"]
+resolutions = [12, 24]
+[[matrix.solver]]
+name = "hydrostatic-upwind"
+[[matrix.solver]]
+name = "muscl-hydrostatic"
+[[matrix.solver]]
+name = "sph-wb"
+[matrix.run]
+t_end = 0.3
+"""
+
+
+def test_a_matrix_of_1d_and_2d_cases_skips_what_a_solver_cannot_run(tmp_path, capsys):
+    spec = tmp_path / "mixed.toml"
+    spec.write_text(MIXED)
+    out = tmp_path / "out"
+    code = cli.main(["run", "--matrix", str(spec), "--out", str(out), "--quiet", "--jobs", "1"])
+    captured = capsys.readouterr()
+    assert code == 0
+    assert "skipping muscl-hydrostatic on thacker-2d: the solver does not run 2D cases" in captured.err
+    assert "14 runs (14 computed" in captured.out
+    ds = results.read_matrix_dataset(out / "results.nc")
+    assert set(ds.status.sel(solver="muscl-hydrostatic", case=["lake-at-rest-2d", "thacker-2d"]).values.ravel()) == {"skipped"}
+    # 2D work: steps x n^2 points
+    sel = ds.sel(solver="sph-wb", case="thacker-2d", n=24)
+    assert int(sel.cell_steps) == int(sel.steps) * 24 * 24
+    summary = (out / "summary.md").read_text()
+    assert "| muscl-hydrostatic  | thacker-2d" not in summary and "14 runs:" in summary
+    profiles = results.read_dataset(out / "profiles.nc")
+    one = profiles.sel(solver="sph-wb", case="thacker-2d", n=24).dropna("point")
+    assert one.x.size == 24 * 24 and "qy" in one and float(abs(one.qy).max()) > 0
+    # a 2D run comes back from the cache (its profile's shapes check out)
+    assert cli.main(["run", "--matrix", str(spec), "--out", str(out), "--quiet", "--jobs", "1"]) == 0
+    assert "(0 computed, 14 from cache)" in capsys.readouterr().out
+    # the Dask executor gives the same 2D results
+    dask_out = tmp_path / "dask"
+    assert cli.main(["run", "--matrix", str(spec), "--out", str(dask_out), "--quiet", "--jobs", "2", "--executor", "dask"]) == 0
+    other = results.read_matrix_dataset(dask_out / "results.nc")
+    assert np.array_equal(ds.error.values, other.error.values, equal_nan=True)
+    # a rule over the FV family on a 2D case matches the solver that ran it, not the skipped one
+    rules = tmp_path / "rules.toml"
+    rules.write_text('[[rule]]\nname = "fv-2d-lake"\nfamily = "fv"\ncase = "lake-at-rest-2d"\nquantity = "well_balance"\n'
+                     'max = 1e-12\nwhy = "well balanced in 2D"\n')
+    assert cli.main(["gate", str(out / "results.nc"), "--rules", str(rules)]) == 0
