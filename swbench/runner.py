@@ -154,6 +154,8 @@ class _Loop:
         self.t_end = settings.t_end or case.duration
         self.check_steady = case.stop_when_steady and settings.steady_stop
         self.q_scale = case.discharge_scale
+        # the case's bounds, computed once (a 2D case samples its data on a fine lattice for them)
+        self.implausible_depth, self.implausible_discharge = case.implausible_depth, case.implausible_discharge
         self.t, self.steps, self.status, self.reason, self.message = 0.0, 0, OK, "t_end", ""
         self.history = []
         window = settings.stall_window
@@ -213,12 +215,12 @@ class _Loop:
     def implausible(self, h, q):
         """Diverged when the state is beyond what the case's data allow (module docstring)."""
         depth, discharge = float(np.max(h)), float(np.max(metrics.magnitude(q)))
-        if depth > self.case.implausible_depth:
-            self.diverged("implausible", f"depth {depth:.3g} m above {self.case.implausible_depth:.3g} m "
+        if depth > self.implausible_depth:
+            self.diverged("implausible", f"depth {depth:.3g} m above {self.implausible_depth:.3g} m "
                           "(100 times the case's largest depth)")
             return True
-        if discharge > self.case.implausible_discharge:
-            self.diverged("implausible", f"discharge {discharge:.3g} m2/s above {self.case.implausible_discharge:.3g} "
+        if discharge > self.implausible_discharge:
+            self.diverged("implausible", f"discharge {discharge:.3g} m2/s above {self.implausible_discharge:.3g} "
                           "m2/s (the critical discharge at 100 times the case's largest depth)")
             return True
         return False
@@ -251,8 +253,11 @@ def _numpy_loop(loop, op, h, q, z, grid):
     inner = grid.interior
     fill = _ghost_filler(case, grid)
 
-    def advance(h, q, dt):
-        dh, dq = op.rhs(h, q, z)
+    # an operator may give its rates and its bound from one evaluation (the 2D compiled kernels)
+    fused = getattr(op, "rates_and_max_dt", None)
+
+    def advance(h, q, dt, rates=None):
+        dh, dq = rates if rates is not None else (fused(h, q, z)[0] if fused is not None else op.rhs(h, q, z))
         h_new, q_new = h.copy(), q.copy()
         h_new[inner] += dt * dh
         q_new[..., inner] += dt * dq
@@ -262,15 +267,16 @@ def _numpy_loop(loop, op, h, q, z, grid):
     loop.record_shorelines(x, h[inner])
     while loop.t < loop.t_end and not loop.should_stop():
         fill(h, q, z)
-        dt = settings.cfl * op.max_dt(h, q, z)
+        rates, bound = fused(h, q, z) if fused is not None else (None, op.max_dt(h, q, z))
+        dt = settings.cfl * bound
         if not np.isfinite(dt) or dt <= 0:
             loop.diverged("non-finite", f"time step {dt!r}")
             break
         dt = min(dt, loop.t_end - loop.t)
         if loop.integrator == "euler":
-            h_new, q_new, dq = advance(h, q, dt)
+            h_new, q_new, dq = advance(h, q, dt, rates)
         else:
-            h1, q1, dq = advance(h, q, dt)
+            h1, q1, dq = advance(h, q, dt, rates)
             if np.min(h1[inner]) < 0:
                 h, q = h1, q1
                 loop.steps += 1
@@ -327,7 +333,7 @@ def _compiled_loop(loop, kernel, args, h, q, z, grid):
             h, q, z, grid.ng, left.code, float(left.value), right.code, float(right.value),
             case.g, settings.cfl, loop.t, loop.t_end, steps, settings.steady_tol, loop.check_steady,
             loop.integrator == "ssp-rk2", loop.steps, history, loop.next_pause(), loop.q_scale,
-            case.implausible_depth, case.implausible_discharge,
+            loop.implausible_depth, loop.implausible_discharge,
         )
         if time.perf_counter() - began < _CHUNK_SECONDS:
             chunk = min(2 * chunk, _CHUNK_MAX)

@@ -307,3 +307,22 @@ def test_sph_2d_depth_error_falls_on_radial_thacker(name):
     case = dataclasses.replace(cases.get_case("thacker-2d"), periods=0.5)
     errors = [runner.run(case, registry.make_solver(name), n).errors()["h"]["L1"] for n in (12, 24)]
     assert errors[1] < 0.8 * errors[0]
+
+
+# --- backends ---------------------------------------------------------------------------------
+SOLVERS_2D = [("hydrostatic-upwind", {}), ("hydrostatic-upwind", {"shoreline": "wet-side"}), ("sph-naive", {}),
+              ("sph-renormalised", {}), ("sph-renormalised", {"jitter": 0.2, "seed": 1}), ("sph-wb", {}),
+              ("sph-wb", {"shoreline": "wet-side"}), ("sph-naive", {"jitter": 0.2, "seed": 1})]
+CASES_2D = ["lake-at-rest-2d", "lake-at-rest-2d-emerged", "dam-break-wet-2d", "thacker-2d"]
+
+
+@pytest.mark.parametrize("name, params", SOLVERS_2D, ids=lambda v: v if isinstance(v, str) else ",".join(map(str, v.values())))
+def test_2d_backends_are_bit_identical(name, params):
+    """The compiled kernels repeat the numpy operators operation for operation (compiled2d)."""
+    for case_name in CASES_2D:
+        case = dataclasses.replace(cases.get_case(case_name), t_end=0.25) if case_name != "thacker-2d" \
+            else dataclasses.replace(cases.get_case(case_name), periods=0.25)
+        reference = runner.run(case, registry.make_solver(name, {**params, "backend": "numpy"}), 14)
+        compiled = runner.run(case, registry.make_solver(name, {**params, "backend": "numba"}), 14)
+        assert compiled.steps == reference.steps and compiled.status == reference.status
+        assert np.array_equal(compiled.h, reference.h) and np.array_equal(compiled.q, reference.q), case_name

@@ -145,6 +145,22 @@ class HydrostaticUpwind2DOperator:
         self.params, self.g = params, g
         self.flux = FLUXES[params.flux]
         self.shape, self.dx, self.dy = grid.shape, grid.dx, grid.dy
+        self.n = grid.n
+        if params.backend == "numba":
+            from swbench.solvers import compiled2d
+
+            self._kernel = compiled2d.fv2d_kernel
+            self._args = (int(grid.n), float(grid.dx), float(grid.dy), float(params.datum_offset), float(g),
+                          compiled.FLUX_CODES[params.flux], params.shoreline == "wet-side",
+                          compiled2d.fv2d_workspace(grid.n))
+            self.rates_and_max_dt = self._compiled_rates_and_max_dt
+
+    def _compiled_rates_and_max_dt(self, h, q, z):
+        """``(rhs(h, q, z), max_dt(h, q, z))`` from one compiled evaluation of the faces."""
+        size = self.n * self.n
+        dh, dq = np.empty(size), np.empty((2, size))
+        dt = self._kernel(h, q[0], q[1], z, dh, dq[0], dq[1], self._args)
+        return (dh, dq), float(dt)
 
     def _faces(self, big_h, fraction, un, ut, axis):
         """Upwinded fluxes and face values of every face normal to ``axis`` (1: x, 0: y) between

@@ -100,6 +100,12 @@ class PairGeometry2D:
         total = np.bincount(self.a, to_a, self.n_all) + np.bincount(self.b, to_b, self.n_all)
         return total[self.inner]
 
+    def compiled(self):
+        """The geometry as the compiled kernels take it: pairs, interior points and the static
+        weights ``w_b |grad W|`` and ``-w_a |grad W|`` of the sums (``swbench.solvers.compiled2d``)."""
+        return (self.a.astype(np.int64), self.b.astype(np.int64), np.asarray(self.inner, dtype=np.int64),
+                self.w_b * self.grad, -self.w_a * self.grad, np.ascontiguousarray(self.normal))
+
     def scalar_sum(self, value, symmetric=True):
         """``sum_j w_j v_ij |grad W_ij|`` at interior particles; ``symmetric``: ``v_ba = -v_ab``
         (a flux along ``n_ab``, which is ``-n_ba``), else ``v_ba = v_ab``."""
@@ -126,6 +132,7 @@ class PairGeometry2D:
 
 class _Operator2D:
     renormalise = False
+    kernel = None  # the name of the compiled kernel in swbench.solvers.compiled2d
 
     def __init__(self, grid, params, g):
         if params.jitter and params.h_over_dx < 1.0:
@@ -133,6 +140,29 @@ class _Operator2D:
         self.params, self.g = params, g
         self.geometry = PairGeometry2D(grid, params)
         self.flux = FLUXES[params.flux]
+        self._args = None
+        if params.backend == "numba" and self.kernel is not None:
+            self.rhs = self._compiled_rhs
+
+    def _static(self):
+        """The kernel's arguments between the flux code and the workspace."""
+        return ()
+
+    def _ordered_pairs(self):
+        return 0
+
+    def _compiled_rhs(self, h, q, z):
+        if self._args is None:  # built at the first call, once the subclass's static data exist
+            from swbench.solvers import compiled, compiled2d
+
+            geo = self.geometry
+            self._kernel = getattr(compiled2d, self.kernel)
+            self._args = (geo.compiled(), float(self.g), compiled.FLUX_CODES[self.params.flux], *self._static(),
+                          compiled2d.sph2d_workspace(geo.n_all, max(geo.a.size, self._ordered_pairs()), geo.inner.size))
+        size = self.geometry.inner.size
+        dh, dq = np.empty(size), np.empty((2, size))
+        self._kernel(h, q[0], q[1], z, dh, dq[0], dq[1], self._args)
+        return dh, dq
 
     @property
     def pairs(self):
@@ -147,6 +177,8 @@ class _Operator2D:
 
 
 class Naive2D(_Operator2D):
+    kernel = "sph2d_naive_kernel"
+
     def rhs(self, h, q, z):
         geo, inner = self.geometry, self.geometry.inner
         u, v = velocity(h, q[0]), velocity(h, q[1])
@@ -165,6 +197,11 @@ class Renormalised2D(_Operator2D):
     """The seed's difference form with corrected gradients ``B_i^{-T} grad W_ij`` (docstring)."""
 
     renormalise = True
+    kernel = "sph2d_renormalised_kernel"
+
+    def _static(self):
+        return (self.i.astype(np.int64), self.j.astype(np.int64), np.ascontiguousarray(self.m), self.weight,
+                self.position[self.i].astype(np.int64), np.ascontiguousarray(self.inverse_t))
 
     def __init__(self, grid, params, g):
         super().__init__(grid, params, g)
@@ -193,6 +230,9 @@ class Renormalised2D(_Operator2D):
     def _rate(self):
         return float(np.max(self.rate))
 
+    def _ordered_pairs(self):
+        return int(self.i.size)
+
     def _sum(self, value):
         return np.bincount(self.position[self.i], self.weight * value, self.geometry.inner.size)
 
@@ -208,8 +248,12 @@ class Renormalised2D(_Operator2D):
         own_mom = np.stack([hi * ui * um + 0.5 * g * hi * hi * m[0], hi * vi * um + 0.5 * g * hi * hi * m[1]])
         dh = -2.0 * self._sum(f_mass - own_mass)
         dq = np.stack([-2.0 * self._sum(f - o) for f, o in zip(f_mom, own_mom)])
-        bed = np.einsum("pkl,lp->kp", self.inverse_t, geo.vector_sum(z[geo.b] - z[geo.a], symmetric=False))
-        return dh, dq - g * h[inner] * bed
+        return dh, dq - g * h[inner] * self.corrected(geo.vector_sum(z[geo.b] - z[geo.a], symmetric=False))
+
+    def corrected(self, vector):
+        """``B_i^{-T} v_i`` at every interior particle, two products and a sum per component."""
+        m = self.inverse_t
+        return np.stack([m[:, 0, 0] * vector[0] + m[:, 0, 1] * vector[1], m[:, 1, 0] * vector[0] + m[:, 1, 1] * vector[1]])
 
     def max_dt(self, h, q, z):
         speed = np.hypot(velocity(h, q[0]), velocity(h, q[1])) + np.sqrt(self.g * h)
@@ -217,6 +261,11 @@ class Renormalised2D(_Operator2D):
 
 
 class WellBalanced2D(_Operator2D):
+    kernel = "sph2d_well_balanced_kernel"
+
+    def _static(self):
+        return float(_TIE), self.params.shoreline == "wet-side", np.ascontiguousarray(self.geometry.C)
+
     def __init__(self, grid, params, g):
         super().__init__(grid, params, g)
         if params.renormalise or params.form != "conservative":
