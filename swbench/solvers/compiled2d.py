@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from swbench.solvers.compiled import HLL, RUSANOV, _desingularised_velocity, _flux, _upwind, _velocity, jit
+from swbench.solvers.compiled import HLL, _desingularised_velocity, _hll, _rusanov, _upwind, _velocity, jit
 
 
 # --- hydrostatic upwind FV in 2D -------------------------------------------------------------
@@ -41,34 +41,62 @@ def _fv2d_points(h, qx, qy, z, datum_offset, g, big_h, fraction, u, v, c):
 
 
 @jit
-def _fv2d_face(code, g, wet_side, left, right, big_h, fraction, un, ut, c, f, faces):
-    f1, f2 = _flux(code, big_h[left], un[left], c[left], big_h[right], un[right], c[right], g)
-    ft = f1 * (ut[left] if f1 > 0 else ut[right])
+def _fv2d_face(f1, f2, wet_side, h_l, x_l, ut_l, h_r, x_r, ut_r):
+    """One face's mass flux and X F^H, X F_n, X F_t, X, H from its flux (scalars in and out:
+    arrays passed to a function called in a loop cost reference counting at every call)."""
+    ft = f1 * (ut_l if f1 > 0 else ut_r)
     from_left = f1 > 0
-    xf = fraction[left] if from_left else fraction[right]
-    hf = big_h[left] if from_left else big_h[right]
+    xf = x_l if from_left else x_r
+    hf = h_l if from_left else h_r
     upwind_dry = wet_side & (xf == 0)
-    hf = big_h[left] if upwind_dry & (fraction[left] > 0) else hf
-    hf = big_h[right] if upwind_dry & (fraction[right] > 0) else hf
-    faces[0, f] = f1
-    faces[1, f] = xf * f1
-    faces[2, f] = xf * f2
-    faces[3, f] = xf * ft
-    faces[4, f] = xf
-    faces[5, f] = hf
+    hf = h_l if upwind_dry & (x_l > 0) else hf
+    hf = h_r if upwind_dry & (x_r > 0) else hf
+    return f1, xf * f1, xf * f2, xf * ft, xf, hf
+
+
+# One pass per flux: the flux code as an argument, tested in the loop, kept it from vectorising
+# (measured 19.7 against 5.3 ns a face); every array a 1-D view indexed by the loop counter (an
+# index computed from the row, ``r * side + k``, may be negative as far as the compiler knows,
+# and numba's wraparound select on it turns each load into a gather).
+@jit
+def _fv2d_face_pass_hll(g, wet_side, h_l, x_l, un_l, ut_l, c_l, h_r, x_r, un_r, ut_r, c_r, f0, f1, f2, f3, f4, f5):
+    for k in range(f0.size):
+        mass, normal = _hll(h_l[k], un_l[k], c_l[k], h_r[k], un_r[k], c_r[k], g)
+        f0[k], f1[k], f2[k], f3[k], f4[k], f5[k] = _fv2d_face(mass, normal, wet_side, h_l[k], x_l[k], ut_l[k],
+                                                              h_r[k], x_r[k], ut_r[k])
+
+
+@jit
+def _fv2d_face_pass_rusanov(g, wet_side, h_l, x_l, un_l, ut_l, c_l, h_r, x_r, un_r, ut_r, c_r, f0, f1, f2, f3, f4, f5):
+    for k in range(f0.size):
+        mass, normal = _rusanov(h_l[k], un_l[k], c_l[k], h_r[k], un_r[k], c_r[k], g)
+        f0[k], f1[k], f2[k], f3[k], f4[k], f5[k] = _fv2d_face(mass, normal, wet_side, h_l[k], x_l[k], ut_l[k],
+                                                              h_r[k], x_r[k], ut_r[k])
+
+
+@jit
+def _fv2d_face_pass(code, g, wet_side, h_l, x_l, un_l, ut_l, c_l, h_r, x_r, un_r, ut_r, c_r, f0, f1, f2, f3, f4, f5):
+    if code == HLL:
+        _fv2d_face_pass_hll(g, wet_side, h_l, x_l, un_l, ut_l, c_l, h_r, x_r, un_r, ut_r, c_r, f0, f1, f2, f3, f4, f5)
+    else:
+        _fv2d_face_pass_rusanov(g, wet_side, h_l, x_l, un_l, ut_l, c_l, h_r, x_r, un_r, ut_r, c_r, f0, f1, f2, f3, f4, f5)
 
 
 @jit
 def _fv2d_faces(code, g, wet_side, n, big_h, fraction, u, v, c, x_faces, y_faces):
     side = n + 2
     for r in range(1, n + 1):  # x faces of the interior rows: between columns k and k + 1
-        for k in range(n + 1):
-            left = r * side + k
-            _fv2d_face(code, g, wet_side, left, left + 1, big_h, fraction, u, v, c, (r - 1) * (n + 1) + k, x_faces)
+        lo, out = r * side, (r - 1) * (n + 1)
+        lft, rgt, dst = slice(lo, lo + n + 1), slice(lo + 1, lo + n + 2), slice(out, out + n + 1)
+        _fv2d_face_pass(code, g, wet_side, big_h[lft], fraction[lft], u[lft], v[lft], c[lft],
+                        big_h[rgt], fraction[rgt], u[rgt], v[rgt], c[rgt], x_faces[0, dst], x_faces[1, dst],
+                        x_faces[2, dst], x_faces[3, dst], x_faces[4, dst], x_faces[5, dst])
     for r in range(n + 1):  # y faces of the interior columns: between rows r and r + 1
-        for k in range(1, n + 1):
-            lower = r * side + k
-            _fv2d_face(code, g, wet_side, lower, lower + side, big_h, fraction, v, u, c, r * n + k - 1, y_faces)
+        lo, out = r * side + 1, r * n
+        low, up, dst = slice(lo, lo + n), slice(lo + side, lo + side + n), slice(out, out + n)
+        _fv2d_face_pass(code, g, wet_side, big_h[low], fraction[low], v[low], u[low], c[low],
+                        big_h[up], fraction[up], v[up], u[up], c[up], y_faces[0, dst], y_faces[1, dst],
+                        y_faces[2, dst], y_faces[3, dst], y_faces[4, dst], y_faces[5, dst])
 
 
 @jit
@@ -79,96 +107,182 @@ def fv2d_kernel(h, qx, qy, z, dh, dqx, dqy, args):
     points, x_faces, y_faces = workspace
     big_h, fraction, u, v, c = points[0], points[1], points[2], points[3], points[4]
     _fv2d_points(h, qx, qy, z, datum_offset, g, big_h, fraction, u, v, c)
-    if code == HLL:
-        _fv2d_faces(HLL, g, wet_side, n, big_h, fraction, u, v, c, x_faces, y_faces)
-    else:
-        _fv2d_faces(RUSANOV, g, wet_side, n, big_h, fraction, u, v, c, x_faces, y_faces)
+    _fv2d_faces(code, g, wet_side, n, big_h, fraction, u, v, c, x_faces, y_faces)
+    _fv2d_rates(n, dx, dy, 0.5 * g, big_h, fraction, x_faces[1], x_faces[2], x_faces[3], x_faces[4], x_faces[5],
+                y_faces[1], y_faces[2], y_faces[3], y_faces[4], y_faces[5], dh, dqx, dqy)
+    return _fv2d_bound(n, dx, dy, big_h, u, v, c, x_faces[0], y_faces[0])
+
+
+@jit
+def _fv2d_rates(n, dx, dy, half_g, big_h, fraction, mx, nx, tx, xx, hx, my, ny, ty, xy, hy, dh, dqx, dqy):
+    """The rates of the interior cells, row by row, from the faces' values (row views)."""
     side = n + 2
-    half_g = 0.5 * g
+    for i in range(n):
+        p, o, w, s = (i + 1) * side + 1, i * n, i * (n + 1), i * n
+        _fv2d_rate_row(dx, dy, half_g, big_h[p:p + n], fraction[p:p + n], mx[w:w + n + 1], nx[w:w + n + 1],
+                       tx[w:w + n + 1], xx[w:w + n + 1], hx[w:w + n + 1], my[s:s + 2 * n], ny[s:s + 2 * n],
+                       ty[s:s + 2 * n], xy[s:s + 2 * n], hy[s:s + 2 * n], dh[o:o + n], dqx[o:o + n], dqy[o:o + n])
+
+
+@jit
+def _fv2d_rate_row(dx, dy, half_g, big_h, fraction, mx, nx, tx, xx, hx, my, ny, ty, xy, hy, dh, dqx, dqy):
+    n = dh.size
+    for j in range(n):
+        inner_h, inner_x = big_h[j], fraction[j]
+        source_x = half_g * inner_h * (hx[j + 1] * (xx[j + 1] - inner_x) - hx[j] * (xx[j] - inner_x))
+        source_y = half_g * inner_h * (hy[j + n] * (xy[j + n] - inner_x) - hy[j] * (xy[j] - inner_x))
+        dh[j] = -(mx[j + 1] - mx[j]) / dx - (my[j + n] - my[j]) / dy
+        dqx[j] = (source_x - (nx[j + 1] - nx[j])) / dx - (ty[j + n] - ty[j]) / dy
+        dqy[j] = -(tx[j + 1] - tx[j]) / dx + (source_y - (ny[j + n] - ny[j])) / dy
+
+
+@jit
+def _fv2d_bound(n, dx, dy, big_h, u, v, c, mass_x, mass_y):
+    """``max_dt``: the wave bound and the time for a cell's outflow to empty it (reductions apart)."""
+    side = n + 2
     rate, emptying = 0.0, np.inf
     for i in range(n):
         for j in range(n):
             p = (i + 1) * side + j + 1
-            o = i * n + j
-            west = i * (n + 1) + j
-            east = west + 1
-            south = i * n + j
-            north = south + n
-            inner_h, inner_x = big_h[p], fraction[p]
-            source_x = half_g * inner_h * (x_faces[5, east] * (x_faces[4, east] - inner_x)
-                                           - x_faces[5, west] * (x_faces[4, west] - inner_x))
-            source_y = half_g * inner_h * (y_faces[5, north] * (y_faces[4, north] - inner_x)
-                                           - y_faces[5, south] * (y_faces[4, south] - inner_x))
-            dh[o] = -(x_faces[1, east] - x_faces[1, west]) / dx - (y_faces[1, north] - y_faces[1, south]) / dy
-            dqx[o] = (source_x - (x_faces[2, east] - x_faces[2, west])) / dx - (y_faces[3, north] - y_faces[3, south]) / dy
-            dqy[o] = -(x_faces[3, east] - x_faces[3, west]) / dx + (source_y - (y_faces[2, north] - y_faces[2, south])) / dy
             rate = max(rate, (abs(u[p]) + c[p]) / dx + (abs(v[p]) + c[p]) / dy)
-            outflow = ((max(0.0, x_faces[0, east]) - min(0.0, x_faces[0, west])) / dx
-                       + (max(0.0, y_faces[0, north]) - min(0.0, y_faces[0, south])) / dy)
-            if outflow > 0:
-                emptying = min(emptying, inner_h / outflow)
+    for i in range(n):
+        for j in range(n):
+            p = (i + 1) * side + j + 1
+            west = i * (n + 1) + j
+            south = i * n + j
+            outflow = ((max(0.0, mass_x[west + 1]) - min(0.0, mass_x[west])) / dx
+                       + (max(0.0, mass_y[south + n]) - min(0.0, mass_y[south])) / dy)
+            active = outflow > 0
+            emptying = min(emptying, big_h[p] / (outflow if active else 1.0) if active else np.inf)
     dt = 1.0 / rate if rate > 0 else np.inf
     return min(dt, emptying)
 
 
 # --- SPH in 2D -----------------------------------------------------------------------------
 @jit
-def _accumulate(a, b, to_a, to_b, inner, total_a, total_b, out):
-    """``(bincount(a, to_a) + bincount(b, to_b))[inner]``, in the same order."""
-    total_a[:] = 0.0
-    total_b[:] = 0.0
-    for p in range(a.size):
-        total_a[a[p]] += to_a[p]
-    for p in range(b.size):
-        total_b[b[p]] += to_b[p]
+def _finish(inner, total_a, total_b, out):
     for k in range(inner.size):
         out[k] = total_a[inner[k]] + total_b[inner[k]]
 
 
 @jit
 def _scalar_sum(geo, value, out, scratch):
-    """``PairGeometry2D.scalar_sum(value)`` (symmetric): weights ``w_b |grad W|``, ``-w_a |grad W|``."""
+    """``PairGeometry2D.scalar_sum(value)`` (symmetric): ``(bincount(a, (w_b |grad W|) v) +
+    bincount(b, (-w_a |grad W|) v))[inner]``, the two sides accumulated apart in pair order as
+    bincount does, in one pass over the pairs."""
     a, b, inner, weight_a, weight_b, normal = geo
-    to_a, to_b, total_a, total_b = scratch
+    total_a, total_b = scratch[2], scratch[3]
+    total_a[:] = 0.0
+    total_b[:] = 0.0
     for p in range(a.size):
-        to_a[p] = weight_a[p] * value[p]
-        to_b[p] = weight_b[p] * value[p]
-    _accumulate(a, b, to_a, to_b, inner, total_a, total_b, out)
+        total_a[a[p]] += weight_a[p] * value[p]
+        total_b[b[p]] += weight_b[p] * value[p]
+    _finish(inner, total_a, total_b, out)
 
 
 @jit
 def _vector_sum(geo, value, symmetric, out_x, out_y, scratch):
-    """``PairGeometry2D.vector_sum(value, symmetric)``: rows ``((w v) n_k)`` of ``a`` and
-    ``((+-w_a |grad W|) v) n_k`` of ``b``."""
+    """``PairGeometry2D.vector_sum(value, symmetric)``: rows ``((w_b |grad W|) v) n_k`` to ``a``
+    and ``((-+w_a |grad W|) v) n_k`` to ``b``, both components in one pass over the pairs."""
     a, b, inner, weight_a, weight_b, normal = geo
-    to_a, to_b, total_a, total_b = scratch
-    for k, out in ((0, out_x), (1, out_y)):
-        for p in range(a.size):
-            to_a[p] = weight_a[p] * value[p] * normal[k, p]
-            wb = weight_b[p] if symmetric else -weight_b[p]
-            to_b[p] = wb * value[p] * normal[k, p]
-        _accumulate(a, b, to_a, to_b, inner, total_a, total_b, out)
+    xa, xb, ya, yb = scratch[0], scratch[1], scratch[2], scratch[3]
+    for t in (xa, xb, ya, yb):
+        t[:] = 0.0
+    for p in range(a.size):
+        wa = weight_a[p] * value[p]
+        wb = (weight_b[p] if symmetric else -weight_b[p]) * value[p]
+        n0, n1 = normal[0, p], normal[1, p]
+        xa[a[p]] += wa * n0
+        xb[b[p]] += wb * n0
+        ya[a[p]] += wa * n1
+        yb[b[p]] += wb * n1
+    _finish(inner, xa, xb, out_x)
+    _finish(inner, ya, yb, out_y)
+
+
+@jit
+def _scalar_sums3(geo, v0, v1, v2, out0, out1, out2, acc):
+    """Three ``_scalar_sum`` in one pass over the pairs (each accumulator in pair order)."""
+    a, b, inner, weight_a, weight_b, normal = geo
+    acc[:6] = 0.0
+    a0, b0, a1, b1, a2, b2 = acc[0], acc[1], acc[2], acc[3], acc[4], acc[5]
+    for p in range(a.size):
+        i, j, wa, wb = a[p], b[p], weight_a[p], weight_b[p]
+        a0[i] += wa * v0[p]
+        b0[j] += wb * v0[p]
+        a1[i] += wa * v1[p]
+        b1[j] += wb * v1[p]
+        a2[i] += wa * v2[p]
+        b2[j] += wb * v2[p]
+    _finish(inner, a0, b0, out0)
+    _finish(inner, a1, b1, out1)
+    _finish(inner, a2, b2, out2)
+
+
+@jit
+def _vector_sums2(geo, v0, v1, out, acc):
+    """Two symmetric ``_vector_sum`` in one pass: rows x, y of ``v0`` then of ``v1`` into ``out[0:4]``."""
+    a, b, inner, weight_a, weight_b, normal = geo
+    acc[:8] = 0.0
+    for p in range(a.size):
+        i, j = a[p], b[p]
+        n0, n1 = normal[0, p], normal[1, p]
+        wa0, wb0 = weight_a[p] * v0[p], weight_b[p] * v0[p]
+        wa1, wb1 = weight_a[p] * v1[p], weight_b[p] * v1[p]
+        acc[0, i] += wa0 * n0
+        acc[1, j] += wb0 * n0
+        acc[2, i] += wa0 * n1
+        acc[3, j] += wb0 * n1
+        acc[4, i] += wa1 * n0
+        acc[5, j] += wb1 * n0
+        acc[6, i] += wa1 * n1
+        acc[7, j] += wb1 * n1
+    for r in range(4):
+        _finish(inner, acc[2 * r], acc[2 * r + 1], out[r])
+
+
+@jit
+def _pair_flux(f1, fn, n0, n1, ut_a, ut_b):
+    """The tangential velocity upwinded by the mass flux and the momentum flux rotated back."""
+    ft = f1 * (ut_a if f1 > 0 else ut_b)
+    return fn * n0 - ft * n1, fn * n1 + ft * n0
+
+
+@jit
+def _pair_fluxes_hll(g, a, b, normal, wave, c, u, v, f_mass, mom_x, mom_y):
+    for p in range(a.size):
+        i, j = a[p], b[p]
+        n0, n1 = normal[0, p], normal[1, p]
+        f1, fn = _hll(wave[i], u[i] * n0 + v[i] * n1, c[i], wave[j], u[j] * n0 + v[j] * n1, c[j], g)
+        f_mass[p] = f1
+        mom_x[p], mom_y[p] = _pair_flux(f1, fn, n0, n1, -u[i] * n1 + v[i] * n0, -u[j] * n1 + v[j] * n0)
+
+
+@jit
+def _pair_fluxes_rusanov(g, a, b, normal, wave, c, u, v, f_mass, mom_x, mom_y):
+    for p in range(a.size):
+        i, j = a[p], b[p]
+        n0, n1 = normal[0, p], normal[1, p]
+        f1, fn = _rusanov(wave[i], u[i] * n0 + v[i] * n1, c[i], wave[j], u[j] * n0 + v[j] * n1, c[j], g)
+        f_mass[p] = f1
+        mom_x[p], mom_y[p] = _pair_flux(f1, fn, n0, n1, -u[i] * n1 + v[i] * n0, -u[j] * n1 + v[j] * n0)
 
 
 @jit
 def _pair_fluxes(code, g, a, b, normal, wave, c, u, v, f_mass, mom_x, mom_y):
-    """``PairGeometry2D.pair_fluxes``: the 1D flux along ``n_ab``, the tangential velocity upwind."""
-    for p in range(a.size):
-        i, j = a[p], b[p]
-        n0, n1 = normal[0, p], normal[1, p]
-        un_a, un_b = u[i] * n0 + v[i] * n1, u[j] * n0 + v[j] * n1
-        ut_a, ut_b = -u[i] * n1 + v[i] * n0, -u[j] * n1 + v[j] * n0
-        f1, fn = _flux(code, wave[i], un_a, c[i], wave[j], un_b, c[j], g)
-        ft = f1 * (ut_a if f1 > 0 else ut_b)
-        f_mass[p] = f1
-        mom_x[p] = fn * n0 - ft * n1
-        mom_y[p] = fn * n1 + ft * n0
+    """``PairGeometry2D.pair_fluxes``: the 1D flux along ``n_ab``, the tangential velocity upwind
+    (one loop per flux, as the FV faces)."""
+    if code == HLL:
+        _pair_fluxes_hll(g, a, b, normal, wave, c, u, v, f_mass, mom_x, mom_y)
+    else:
+        _pair_fluxes_rusanov(g, a, b, normal, wave, c, u, v, f_mass, mom_x, mom_y)
 
 
 def sph2d_workspace(n_points, n_pairs, n_inner):
-    """Per point u, v, c, H, X; per pair 8 values; 8 sums per interior point; the scratch of the sums."""
-    return (np.empty((5, n_points)), np.empty((8, n_pairs)), np.empty((8, n_inner)),
-            (np.empty(n_pairs), np.empty(n_pairs), np.empty(n_points), np.empty(n_points)))
+    """Per point u, v, c, H, X; per pair 8 values (at least one per interior point: the last four
+    rows hold sums at the end); 8 sums per interior point; eight accumulators."""
+    return (np.empty((5, n_points)), np.empty((8, max(n_pairs, n_inner))), np.empty((8, n_inner)),
+            np.empty((8, n_points)))
 
 
 @jit
@@ -183,15 +297,10 @@ def sph2d_naive_kernel(h, qx, qy, z, dh, dqx, dqy, args):
         v[k] = _velocity(h[k], qy[k])
         c[k] = math.sqrt(g * h[k])
     f_mass, mom_x, mom_y, dz = pairs[0], pairs[1], pairs[2], pairs[3]
-    if code == HLL:
-        _pair_fluxes(HLL, g, a, b, geo[5], h, c, u, v, f_mass, mom_x, mom_y)
-    else:
-        _pair_fluxes(RUSANOV, g, a, b, geo[5], h, c, u, v, f_mass, mom_x, mom_y)
+    _pair_fluxes(code, g, a, b, geo[5], h, c, u, v, f_mass, mom_x, mom_y)
     for p in range(a.size):
         dz[p] = z[b[p]] - z[a[p]]
-    _scalar_sum(geo, f_mass, sums[0], scratch)
-    _scalar_sum(geo, mom_x, sums[1], scratch)
-    _scalar_sum(geo, mom_y, sums[2], scratch)
+    _scalar_sums3(geo, f_mass, mom_x, mom_y, sums[0], sums[1], sums[2], scratch)
     _vector_sum(geo, dz, False, sums[3], sums[4], scratch)
     for k in range(inner.size):
         h_i = h[inner[k]]
@@ -218,10 +327,7 @@ def sph2d_well_balanced_kernel(h, qx, qy, z, dh, dqx, dqy, args):
         largest = max(largest, big_h[k] * c[k])
     tie = tie_factor * largest
     f_mass, mom_x, mom_y = pairs[0], pairs[1], pairs[2]
-    if code == HLL:
-        _pair_fluxes(HLL, g, a, b, geo[5], big_h, c, u, v, f_mass, mom_x, mom_y)
-    else:
-        _pair_fluxes(RUSANOV, g, a, b, geo[5], big_h, c, u, v, f_mass, mom_x, mom_y)
+    _pair_fluxes(code, g, a, b, geo[5], big_h, c, u, v, f_mass, mom_x, mom_y)
     x_pair, h_pair, square, less, pressure, dry = pairs[3], pairs[4], pairs[5], pairs[6], pairs[7], pairs[2]
     # mass and momentum flux sums first (mom_y's row is reused below)
     for p in range(a.size):
@@ -235,9 +341,7 @@ def sph2d_well_balanced_kernel(h, qx, qy, z, dh, dqx, dqy, args):
         f_mass[p] = xp * f_mass[p]
         mom_x[p] = xp * mom_x[p]
         mom_y[p] = xp * mom_y[p]
-    _scalar_sum(geo, f_mass, sums[0], scratch)
-    _scalar_sum(geo, mom_x, sums[1], scratch)
-    _scalar_sum(geo, mom_y, sums[2], scratch)
+    _scalar_sums3(geo, f_mass, mom_x, mom_y, sums[0], sums[1], sums[2], scratch)
     for p in range(a.size):
         xp, hp = x_pair[p], h_pair[p]
         square[p] = xp * xp
@@ -245,29 +349,24 @@ def sph2d_well_balanced_kernel(h, qx, qy, z, dh, dqx, dqy, args):
         d = 1.0 - xp
         pressure[p] = xp * hp * hp * d
         dry[p] = hp * d
-    _vector_sum(geo, square, True, sums[3], sums[4], scratch)  # A
-    _vector_sum(geo, less, True, sums[5], sums[6], scratch)  # B
+    _vector_sums2(geo, square, less, sums[3:7], scratch)  # A (rows 3, 4) and B (rows 5, 6)
     for k in range(inner.size):
-        x_i, h_i = fraction[inner[k]], big_h[inner[k]]
+        x_i = fraction[inner[k]]
         for row, comp in ((3, 0), (4, 1)):
             denominator = 2.0 * (sums[row + 2, k] + (1.0 - x_i) * C[comp, k])
             safe = denominator if denominator != 0 else 1.0
             sums[row, k] = sums[row, k] / safe if denominator != 0 else x_i  # Xbar, component comp
-    _vector_sum(geo, pressure, True, sums[5], sums[6], scratch)
-    for k in range(inner.size):  # the first source term and the flux terms, before sums[0..2] are reused
         dh[k] = -2.0 * sums[0, k]
-        dqx[k] = sums[1, k]
-        dqy[k] = sums[2, k]
-    pressure_x, pressure_y = sums[5].copy(), sums[6].copy()
-    _vector_sum(geo, dry, True, sums[5], sums[6], scratch)
+    _vector_sums2(geo, pressure, dry, pairs[4:8], scratch)  # on pair rows no longer needed, as (4, n_inner)
+    pressure_x, pressure_y, dry_x, dry_y = pairs[4, :inner.size], pairs[5, :inner.size], pairs[6, :inner.size], pairs[7, :inner.size]
     for k in range(inner.size):
         x_i, h_i = fraction[inner[k]], big_h[inner[k]]
-        source_x = (g * pressure_x[k] - 2.0 * g * sums[3, k] * h_i * sums[5, k]
+        source_x = (g * pressure_x[k] - 2.0 * g * sums[3, k] * h_i * dry_x[k]
                     + 2.0 * g * h_i * h_i * sums[3, k] * (1.0 - x_i) * C[0, k])
-        source_y = (g * pressure_y[k] - 2.0 * g * sums[4, k] * h_i * sums[6, k]
+        source_y = (g * pressure_y[k] - 2.0 * g * sums[4, k] * h_i * dry_y[k]
                     + 2.0 * g * h_i * h_i * sums[4, k] * (1.0 - x_i) * C[1, k])
-        dqx[k] = -2.0 * dqx[k] + source_x
-        dqy[k] = -2.0 * dqy[k] + source_y
+        dqx[k] = -2.0 * sums[1, k] + source_x
+        dqy[k] = -2.0 * sums[2, k] + source_y
 
 
 @jit
@@ -283,10 +382,7 @@ def sph2d_renormalised_kernel(h, qx, qy, z, dh, dqx, dqy, args):
         v[k] = _velocity(h[k], qy[k])
         c[k] = math.sqrt(g * h[k])
     f_mass, mom_x, mom_y = pairs[0], pairs[1], pairs[2]
-    if code == HLL:
-        _pair_fluxes(HLL, g, first, second, m, h, c, u, v, f_mass, mom_x, mom_y)
-    else:
-        _pair_fluxes(RUSANOV, g, first, second, m, h, c, u, v, f_mass, mom_x, mom_y)
+    _pair_fluxes(code, g, first, second, m, h, c, u, v, f_mass, mom_x, mom_y)
     sums[0:3] = 0.0
     for p in range(first.size):
         i = first[p]
