@@ -47,7 +47,7 @@ BUILT_IN_SOLVERS = "swbench.solvers"
 TRAJECTORY = "shoreline_history"
 #: swbench modules whose code changes a run's numbers (reporting, gating and the CLI do not)
 RUN_MODULES = ("__init__", "boundary", "cache", "cases", "errors", "grid", "matrix", "metrics", "params",
-               "registry", "runner", "status", "stepping")
+               "registry", "runner", "status", "stepping", "stepping2d")
 _FORMAT = 5  # bump when the entry layout changes
 
 

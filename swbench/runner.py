@@ -214,7 +214,10 @@ class _Loop:
 
     def implausible(self, h, q):
         """Diverged when the state is beyond what the case's data allow (module docstring)."""
-        depth, discharge = float(np.max(h)), float(np.max(metrics.magnitude(q)))
+        return self.beyond_bounds(float(np.max(h)), float(np.max(metrics.magnitude(q))))
+
+    def beyond_bounds(self, depth, discharge):
+        """``implausible`` from the largest depth and discharge (length) of the state."""
         if depth > self.implausible_depth:
             self.diverged("implausible", f"depth {depth:.3g} m above {self.implausible_depth:.3g} m "
                           "(100 times the case's largest depth)")
@@ -247,24 +250,85 @@ def _ghost_filler(case, grid):
     return lambda h, q, z: fill_ghosts(h, q, z, grid.ng, case.left, case.right, case.g)
 
 
+class _PointOps:
+    """The loop's operations on a state, in numpy form (``q[..., inner]``: the discharge, its rows
+    in 2D): the update by the rates, the stage average, the checks."""
+
+    def __init__(self, grid):
+        self.inner = grid.interior
+
+    def updated(self, h, q, dh, dq, dt):
+        h_new, q_new = h.copy(), q.copy()
+        h_new[self.inner] += dt * dh
+        q_new[..., self.inner] += dt * dq
+        return h_new, q_new
+
+    def average(self, h, q, h2, q2):
+        return 0.5 * (h + h2), 0.5 * (q + q2)
+
+    def smallest_depth(self, h):
+        return np.min(h[self.inner])
+
+    def summary(self, h, q):
+        """(finite, smallest depth, largest depth, largest discharge component, largest discharge length)."""
+        h_inner, q_inner = h[self.inner], q[..., self.inner]
+        if not (np.all(np.isfinite(h_inner)) and np.all(np.isfinite(q_inner))):
+            return False, np.nan, np.nan, np.nan, np.nan
+        return (True, np.min(h_inner), float(np.max(h_inner)), np.max(np.abs(q_inner)),
+                float(np.max(metrics.magnitude(q_inner))))
+
+    def largest_rate(self, dq):
+        return np.max(np.abs(dq))
+
+
+class _CompiledPointOps(_PointOps):
+    """The same on a 2D point set through ``swbench.stepping2d`` (one pass each, the numpy forms'
+    arithmetic): the numpy forms' scatters through the interior index array cost 3/4 of a run."""
+
+    def __init__(self, grid):
+        from swbench import stepping2d
+
+        super().__init__(grid)
+        self.ops = stepping2d
+        self.inner = np.asarray(grid.interior, dtype=np.int64)
+
+    def updated(self, h, q, dh, dq, dt):
+        h_new, qx, qy = self.ops.updated(h, q[0], q[1], dh, dq[0], dq[1], dt, self.inner)
+        return h_new, np.stack([qx, qy])
+
+    def average(self, h, q, h2, q2):
+        return self.ops.average(h, h2), np.stack([self.ops.average(q[0], q2[0]), self.ops.average(q[1], q2[1])])
+
+    def smallest_depth(self, h):
+        return self.ops.smallest_depth(h, self.inner)
+
+    def summary(self, h, q):
+        bad, low, high, component, length = self.ops.summary(h, q[0], q[1], self.inner)
+        return (bad == 0, low, float(high), component, float(length)) if bad == 0 else (False, np.nan, np.nan, np.nan, np.nan)
+
+    def largest_rate(self, dq):
+        return self.ops.largest_rate(dq[0], dq[1])
+
+
 def _numpy_loop(loop, op, h, q, z, grid):
     """The reference loop, in 1D and 2D: ``q[..., inner]`` is the discharge (its rows in 2D)."""
     case, settings = loop.case, loop.settings
     inner = grid.interior
     fill = _ghost_filler(case, grid)
+    ops = _CompiledPointOps(grid) if grid.dim == 2 and stepping.AVAILABLE else _PointOps(grid)
 
     # an operator may give its rates and its bound from one evaluation (the 2D compiled kernels)
     fused = getattr(op, "rates_and_max_dt", None)
 
     def advance(h, q, dt, rates=None):
         dh, dq = rates if rates is not None else (fused(h, q, z)[0] if fused is not None else op.rhs(h, q, z))
-        h_new, q_new = h.copy(), q.copy()
-        h_new[inner] += dt * dh
-        q_new[..., inner] += dt * dq
+        h_new, q_new = ops.updated(h, q, dh, dq, dt)
         return h_new, q_new, dq
 
     x = grid.x[inner]
-    loop.record_shorelines(x, h[inner])
+    shorelines = loop.shoreline_times.size > 0
+    if shorelines:
+        loop.record_shorelines(x, h[inner])
     while loop.t < loop.t_end and not loop.should_stop():
         fill(h, q, z)
         rates, bound = fused(h, q, z) if fused is not None else (None, op.max_dt(h, q, z))
@@ -277,30 +341,32 @@ def _numpy_loop(loop, op, h, q, z, grid):
             h_new, q_new, dq = advance(h, q, dt, rates)
         else:
             h1, q1, dq = advance(h, q, dt, rates)
-            if np.min(h1[inner]) < 0:
+            if ops.smallest_depth(h1) < 0:
                 h, q = h1, q1
                 loop.steps += 1
                 loop.t = loop.t + dt if loop.t_end - loop.t > dt else loop.t_end
-                loop.diverged("negative-depth", f"negative depth {np.min(h1[inner]):.3g} {_IN_STAGE}")
+                loop.diverged("negative-depth", f"negative depth {ops.smallest_depth(h1):.3g} {_IN_STAGE}")
                 break
             fill(h1, q1, z)
             h2, q2, _ = advance(h1, q1, dt)
-            h_new, q_new = 0.5 * (h + h2), 0.5 * (q + q2)
+            h_new, q_new = ops.average(h, q, h2, q2)
         loop.steps += 1
         loop.t = loop.t + dt if loop.t_end - loop.t > dt else loop.t_end
-        h_inner = h_new[inner]
-        if not (np.all(np.isfinite(h_inner)) and np.all(np.isfinite(q_new[..., inner]))):
+        finite, low, depth, component, discharge = ops.summary(h_new, q_new)
+        if not finite:
             loop.diverged("non-finite", "non-finite state")
             break
         h, q = h_new, q_new
-        if np.min(h_inner) < 0:
-            loop.diverged("negative-depth", f"negative depth {np.min(h_inner):.3g}")
+        if low < 0:
+            loop.diverged("negative-depth", f"negative depth {low:.3g}")
             break
-        if loop.implausible(h_inner, q[..., inner]):
+        if loop.beyond_bounds(depth, discharge):
             break
-        loop.record_shorelines(x, h_inner)
-        scale = max(np.max(np.abs(q[..., inner])), loop.q_scale)
-        residual = float(np.max(np.abs(dq)) / scale) if scale > 0 else float(np.max(np.abs(dq)))
+        if shorelines:
+            loop.record_shorelines(x, h[inner])
+        scale = max(component, loop.q_scale)
+        largest = ops.largest_rate(dq)
+        residual = float(largest / scale) if scale > 0 else float(largest)
         if loop.steps % _HISTORY_EVERY == 0:
             loop.history.append((loop.steps, loop.t, residual))
         if loop.check_steady and residual < settings.steady_tol:
