@@ -213,8 +213,9 @@ def load_spec(name_or_path):
 def dimension_skips(spec):
     """(label, case) of the spec whose case has a dimension the solver does not support: the
     matrix skips them (their cells stay ``missing``) and says so."""
+    dims = {entry.label: runner.supported_dims(registry.make_solver(entry.name, entry.params)) for entry in spec.solvers}
     return [(entry.label, case) for entry in spec.solvers for case in spec.cases
-            if cases.get_case(case).dim not in runner.supported_dims(registry.get_solver_class(entry.name))]
+            if cases.get_case(case).dim not in dims[entry.label]]
 
 
 def expand(spec):

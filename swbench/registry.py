@@ -8,6 +8,10 @@ A solver plugin is a class (named by an entry point of the group ``swbench.solve
   defaults;
 - ``__init__(self, params)`` taking a ``Params`` instance;
 - ``ghost_layers``: ghost points needed on each side (stencil or kernel support);
+- optionally ``dims``, the space dimensions it runs (default ``(1,)``; an instance may narrow it
+  for its parameters); in 2D ``bind`` receives a ``swbench.grid.Grid2D`` and the operator works
+  on ``h`` and ``q`` with rows ``(qx, qy)``, returning ``dq`` with two rows; ``layout_2d(domain,
+  n) -> (x, y, w)`` gives its own points;
 - ``bind(grid, g) -> operator`` where the operator has ``max_dt(h, q, z)`` (its stability bound,
   which the runner scales by the CFL number) and ``rhs(h, q, z) -> (dh/dt, dq/dt)`` on arrays that
   carry the ghost layers, returning interior values only;

@@ -130,7 +130,7 @@ def supported_dims(solver):
 
 def _discretise(case, solver, n):
     if case.dim not in supported_dims(solver):
-        raise InputError(f"solver {solver.name} does not run {case.dim}D cases such as {case.name} "
+        raise InputError(f"solver {solver.name} with these parameters does not run {case.dim}D cases such as {case.name} "
                          f"(it supports dim {', '.join(map(str, supported_dims(solver)))})")
     if case.dim == 2:
         layout = getattr(solver, "layout_2d", None)

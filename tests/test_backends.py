@@ -19,7 +19,8 @@ SOLVERS = {
                {"h_over_dx": 1.5, "shoreline": "wet-side"}, {"h_over_dx": 2.0, "form": "difference", "flux": "rusanov"}],
     "muscl-hydrostatic": [{}, {"limiter": "van-leer", "flux": "rusanov"}, {"jitter": 0.3}, {"jitter": 0.3, "limiter": "van-leer"}],
 }
-CASES = list(cases.CATALOGUE)
+# the 1D cases (tests/test_2d.py checks the 2D backends)
+CASES = [name for name, case in cases.CATALOGUE.items() if case.dim == 1]
 
 
 @pytest.mark.parametrize("case", CASES)

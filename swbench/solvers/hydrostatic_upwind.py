@@ -220,7 +220,11 @@ class HydrostaticUpwind:
     well_balanced = True
     Params = HydrostaticUpwindParams
     ghost_layers = 1
-    dims = (1, 2)
+
+    @property
+    def dims(self):
+        """1D; 2D too on uniform Cartesian cells (``jitter = 0``)."""
+        return (1, 2) if self.params.jitter == 0 else (1,)
 
     def __init__(self, params=None):
         self.params = params or HydrostaticUpwindParams()

@@ -424,6 +424,7 @@ class _SPHSolver:
     family = "sph"
     Params = SPHParams
     operator = NaiveOperator
+    #: the space dimensions of these parameters (a subclass narrows it where 2D lacks a variant)
     dims = (1, 2)
     #: the 2D operator class's name in swbench.solvers.sph2d
     operator_2d = "Naive2D"
@@ -467,6 +468,10 @@ class SPHRenormalised(_SPHSolver):
     operator = RenormalisedOperator
     operator_2d = "Renormalised2D"
 
+    def __init__(self, params=None):
+        super().__init__(params)
+        self.dims = (1, 2) if self.params.form == "difference" else (1,)  # 2D: the difference form
+
 
 class SPHWellBalanced(_SPHSolver):
     """The seed's conservative well-balanced hybrid SPH scheme on (H, Hu) with X = h / H."""
@@ -484,3 +489,5 @@ class SPHWellBalanced(_SPHSolver):
         # -A + 2 Xbar_i (B + (1 - X_i) C) = 0 when C_i != 0. Jittered, the seed's form claims
         # nothing; the difference form balances on any particle set (module docstring).
         self.well_balanced = self.params.jitter == 0 or self.params.form == "difference"
+        # 2D has the seed's conservative form without renormalisation (swbench.solvers.sph2d)
+        self.dims = (1, 2) if not self.params.renormalise and self.params.form == "conservative" else (1,)
