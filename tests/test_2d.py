@@ -326,3 +326,13 @@ def test_2d_backends_are_bit_identical(name, params):
         compiled = runner.run(case, registry.make_solver(name, {**params, "backend": "numba"}), 14)
         assert compiled.steps == reference.steps and compiled.status == reference.status
         assert np.array_equal(compiled.h, reference.h) and np.array_equal(compiled.q, reference.q), case_name
+
+
+@pytest.mark.parametrize("shoreline", ["as-written", "wet-side"])
+def test_sph_wb_2d_keeps_the_drying_shoreline_non_negative(shoreline):
+    """Thacker's drying front: without the emptying time and with water carried by ties, depths
+    went to -1e-85 .. -1e-54 (sph2d's docstring); now the run ends ok and conserves mass."""
+    result = runner.run(cases.get_case("thacker-2d"), registry.make_solver("sph-wb", {"shoreline": shoreline}), 50)
+    assert result.status == "ok", result.message
+    assert np.min(result.h) >= 0
+    assert abs(result.mass_final - result.mass_initial) < 1e-13 * result.mass_initial

@@ -338,9 +338,12 @@ def sph2d_well_balanced_kernel(h, qx, qy, z, dh, dqx, dqy, args):
         hp = big_h[i] if upwind_dry & (fraction[i] > 0) else hp
         hp = big_h[j] if upwind_dry & (fraction[j] > 0) else hp
         x_pair[p], h_pair[p] = xp, hp
-        f_mass[p] = xp * f_mass[p]
+        f_mass[p] = f_mass[p] if abs(f_mass[p]) > tie else 0.0  # a tie carries no water (sph2d)
         mom_x[p] = xp * mom_x[p]
         mom_y[p] = xp * mom_y[p]
+    emptying = _emptying_time(geo, big_h, f_mass, sums[7], scratch)
+    for p in range(a.size):
+        f_mass[p] = x_pair[p] * f_mass[p]
     _scalar_sums3(geo, f_mass, mom_x, mom_y, sums[0], sums[1], sums[2], scratch)
     for p in range(a.size):
         xp, hp = x_pair[p], h_pair[p]
@@ -367,6 +370,26 @@ def sph2d_well_balanced_kernel(h, qx, qy, z, dh, dqx, dqy, args):
                     + 2.0 * g * h_i * h_i * sums[4, k] * (1.0 - x_i) * C[1, k])
         dqx[k] = -2.0 * sums[1, k] + source_x
         dqy[k] = -2.0 * sums[2, k] + source_y
+    return emptying
+
+
+@jit
+def _emptying_time(geo, big_h, f_mass, outflow, acc):
+    """``WellBalanced2D._emptying_time``: ``min H_i / L_i`` over the particles with an outflow."""
+    a, b, inner, weight_a, weight_b, normal = geo
+    total_a, total_b = acc[0], acc[1]
+    total_a[:] = 0.0
+    total_b[:] = 0.0
+    for p in range(a.size):
+        total_a[a[p]] += weight_a[p] * max(0.0, f_mass[p])
+        total_b[b[p]] += -weight_b[p] * max(0.0, -f_mass[p])
+    _finish(inner, total_a, total_b, outflow)
+    emptying = np.inf
+    for k in range(inner.size):
+        loss = 2.0 * outflow[k]
+        active = loss > 0
+        emptying = min(emptying, big_h[inner[k]] / (loss if active else 1.0) if active else np.inf)
+    return emptying
 
 
 @jit

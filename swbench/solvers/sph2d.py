@@ -48,7 +48,17 @@ to round-off). Where a component's denominator is zero ``Xbar_i^k = X_i``. ``sho
 Only the seed's conservative form without ``renormalise`` is built in 2D.
 
 Stability bound: as in 1D, ``max_dt = 1 / (s max_i sum_j w_j |grad W_ij|)`` (times ``|B_i^{-T}|``
-renormalised), the convex-combination argument pair by pair.
+renormalised), the convex-combination argument pair by pair. In 2D a particle can lose water
+to every neighbour at once (a draining front): ``sph-wb``'s update is
+``h_i' = -2 sum_j w_j X_ij G^H_ij |grad W_ij|`` and an outgoing pair carries ``X_ij = X_i``, so
+``h_i^{n+1} >= X_i (H_i - dt L_i)`` with ``L_i = 2 sum_j w_j max(0, G^H_ij) |grad W_ij|``: positive
+while ``dt <= H_i / L_i``, which ``max_dt`` adds (the FV scheme's emptying time). Without it the
+drying shoreline of Thacker's paraboloid went below zero. So did a dry particle next to a wet
+one through ties: a mass flux at round-off (``|G^H| <= tie``) has no direction and takes the
+centred ``X_ij = (X_i + X_j) / 2 > X_i = 0``, so a round-off outflow drained it (depths of
+-1e-85 to -1e-54 on Thacker and the emerged lake, n = 50..200); in 2D a tie carries no water
+(``G^H_ij = 0`` in the mass sum and the emptying time; the momentum sums keep the tie's
+centred values, which the balance on irregular particles needs).
 """
 
 from __future__ import annotations
@@ -143,6 +153,8 @@ class _Operator2D:
         self._args = None
         if params.backend == "numba" and self.kernel is not None:
             self.rhs = self._compiled_rhs
+            if hasattr(self, "_compiled_rates_and_max_dt"):
+                self.rates_and_max_dt = self._compiled_rates_and_max_dt
 
     def _static(self):
         """The kernel's arguments between the flux code and the workspace."""
@@ -151,7 +163,7 @@ class _Operator2D:
     def _ordered_pairs(self):
         return 0
 
-    def _compiled_rhs(self, h, q, z):
+    def _compiled_rhs(self, h, q, z, with_bound=False):
         if self._args is None:  # built at the first call, once the subclass's static data exist
             from swbench.solvers import compiled, compiled2d
 
@@ -161,8 +173,8 @@ class _Operator2D:
                           compiled2d.sph2d_workspace(geo.n_all, max(geo.a.size, self._ordered_pairs()), geo.inner.size))
         size = self.geometry.inner.size
         dh, dq = np.empty(size), np.empty((2, size))
-        self._kernel(h, q[0], q[1], z, dh, dq[0], dq[1], self._args)
-        return dh, dq
+        bound = self._kernel(h, q[0], q[1], z, dh, dq[0], dq[1], self._args)
+        return ((dh, dq), bound) if with_bound else (dh, dq)
 
     @property
     def pairs(self):
@@ -286,6 +298,9 @@ class WellBalanced2D(_Operator2D):
             return np.where(f_mass > tie, left, np.where(f_mass < -tie, right, 0.5 * (left + right)))
 
         x_pair, h_pair = upwind(fraction[a], fraction[b]), upwind(big_h[a], big_h[b])
+        # a tie carries no water: with the centred X_ij a round-off flux out of a dry particle
+        # next to a wet one drained it below zero (module docstring)
+        f_mass = np.where(np.abs(f_mass) > tie, f_mass, 0.0)
         if self.params.shoreline == "wet-side":
             upwind_dry = x_pair == 0
             h_pair = np.where(upwind_dry & (fraction[a] > 0), big_h[a], h_pair)
@@ -313,6 +328,23 @@ class WellBalanced2D(_Operator2D):
         dq = np.stack([-2.0 * geo.scalar_sum(x_pair * f) for f in f_mom]) + source
         return dh, dq
 
-    def max_dt(self, h, q, z):
+    def _speed_bound(self, h, q, z):
         speed = np.hypot(desingularised_velocity(h, q[0]), desingularised_velocity(h, q[1])) + np.sqrt(self.g * (h + z))
         return self._stable_dt(speed)
+
+    def max_dt(self, h, q, z):
+        big_h, _, f_mass, *_ = self._pairs(h, q, z)
+        return min(self._speed_bound(h, q, z), self._emptying_time(big_h, f_mass))
+
+    def _emptying_time(self, big_h, f_mass):
+        """The time for a particle's outflow to empty it (module docstring's positivity bound)."""
+        geo = self.geometry
+        outflow = 2.0 * geo._accumulate(geo.w_b * geo.grad * np.maximum(0.0, f_mass),
+                                        geo.w_a * geo.grad * np.maximum(0.0, -f_mass))
+        active = outflow > 0
+        return float(np.min(big_h[geo.inner][active] / outflow[active])) if np.any(active) else np.inf
+
+    def _compiled_rates_and_max_dt(self, h, q, z):
+        """The rates and ``max_dt`` from one compiled evaluation of the pair fluxes."""
+        rates, emptying = self._compiled_rhs(h, q, z, with_bound=True)
+        return rates, min(self._speed_bound(h, q, z), float(emptying))
