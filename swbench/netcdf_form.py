@@ -38,7 +38,7 @@ INDICATORS = {
 COUNTS = ("steps", "stages")
 #: long names of the coordinates that carry labels or indices
 COORDINATE_NAMES = {
-    "solver": "solver label", "case": "case name", "n": "number of cells or particles",
+    "solver": "solver label", "case": "case name", "n": "number of cells or particles (per side in 2D)",
     "variable": "h: depth (m), q: discharge (m2 s-1)", "norm": "error norm: L1, L2 or Linf",
     "solver_name": "registry name of the solver", "family": "solver family: fv or sph",
     "point": "index of the cell or particle", "sample": "index of the recorded time",
@@ -79,6 +79,10 @@ def encode(ds):
             encoding[name] = {"dtype": "S1"}
         elif variable.dtype.kind == "f" and name not in encoding:
             encoding[name] = {"_FillValue": np.nan}
+            if "point" in variable.dims:
+                # the profiles: NaN-padded to the largest run (2D runs have n^2 points), which
+                # zlib shrinks to what the runs hold
+                encoding[name].update(zlib=True, complevel=4)
     return ds, encoding
 
 

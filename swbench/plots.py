@@ -294,9 +294,123 @@ def thacker_lake(results, profiles):
     return fig
 
 
+# --- two dimensions -----------------------------------------------------------------------
+LAKES_2D = (("lake-at-rest-2d", "immersed bump"), ("lake-at-rest-2d-emerged", "emerged bump"))
+
+
+def _profile_2d(profiles, solver, case, n):
+    """A 2D run's final state: points ``x, y`` and the fields, NaN padding dropped."""
+    sel = profiles.sel(solver=solver, case=case, n=n)
+    keep = np.isfinite(sel.x.values)
+    return {k: sel[k].values[keep] for k in ("x", "y", "h", "q", "qy", "z", "h_exact", "q_exact", "qy_exact")}
+
+
+def _on_lattice(p, n):
+    """The points are the lattice's cell centres, row by row (not a jittered set)."""
+    x, y = p["x"].reshape(n, n), p["y"].reshape(n, n)
+    return np.allclose(x, x[0]) and np.allclose(y, y[:, :1])
+
+
+def _map(ax, p, n, values, norm, cmap="viridis"):
+    """``values`` at the points: cells of the lattice, or dots at jittered points."""
+    if _on_lattice(p, n):
+        return ax.pcolormesh(p["x"].reshape(n, n), p["y"].reshape(n, n), values.reshape(n, n), norm=norm,
+                             cmap=cmap, shading="nearest", rasterized=True)
+    return ax.scatter(p["x"], p["y"], c=values, s=2, norm=norm, cmap=cmap, rasterized=True)
+
+
+def lake_at_rest_2d(results, profiles, n_preferred=100):
+    """The seed's 2D figure: departure of the free surface from rest and the speed |u| after the
+    run, log colour scale, per solver, over the immersed and the emerged bump: the well-balanced
+    schemes sit at round-off, naive SPH sets the lake in motion."""
+    from matplotlib.colors import LogNorm
+
+    lakes = [(case, title) for case, title in LAKES_2D if case in profiles.case.values]
+    if not lakes or "y" not in profiles:
+        return None
+    n = _n_for(profiles, n_preferred)
+    solvers = list(profiles.solver.values)
+    fig, axes = plt.subplots(len(solvers), 2 * len(lakes), figsize=(7.0, 1.45 * len(solvers) + 1.2), squeeze=False,
+                             layout="constrained")
+    surface_norm = speed_norm = LogNorm(1e-17, 1e0)  # one scale: one colour bar for both
+    for row, solver in enumerate(solvers):
+        for column, (case, title) in enumerate(lakes):
+            status = str(results.status.sel(solver=solver, case=case, n=n).values)
+            p = _profile_2d(profiles, solver, case, n)
+            surface_ax, speed_ax = axes[row, 2 * column], axes[row, 2 * column + 1]
+            if status == "skipped" or p["h"].size != n * n:
+                surface_ax.set_visible(False)
+                speed_ax.set_visible(False)
+                continue
+            wet = p["h"] > 0
+            at_rest = float(np.nanmax((p["h_exact"] + p["z"])[p["h_exact"] > 0]))  # the lake's surface H
+            departure = np.where(wet, np.abs(p["h"] + p["z"] - at_rest), np.nan)
+            speed = np.where(wet, np.hypot(p["q"], p["qy"]) / np.where(wet, p["h"], 1.0), np.nan)
+            surfaces = _map(surface_ax, p, n, np.maximum(departure, 1e-17), surface_norm)
+            _map(speed_ax, p, n, np.maximum(speed, 1e-17), speed_norm)
+            for ax in (surface_ax, speed_ax):
+                ax.set_aspect("equal")
+                ax.set_xticks([])
+                ax.set_yticks([])
+                ax.grid(False)
+            if row == 0:
+                surface_ax.set_title(f"{title}\n|h + Z - H| (m)", fontsize=7)
+                speed_ax.set_title(f"{title}\n|u| (m/s)", fontsize=7)
+            if column == 0:
+                surface_ax.set_ylabel(f"{solver}\n({status})" if status != "ok" else str(solver), fontsize=6)
+    fig.colorbar(surfaces, ax=axes.ravel().tolist(), location="bottom", shrink=0.7, aspect=40,
+                 label="|h + Z - H| (m), |u| (m/s)")
+    fig.suptitle(f"2D lake at rest, n = {n} per side, after t = {float(results.t_final.sel(case=lakes[0][0], n=n).max()):.3g} s"
+                 " (white: dry)")
+    return fig
+
+
+def thacker_2d(results, profiles):
+    """Thacker's radial paraboloid: the free surface and the discharge along the diameter y = l/2
+    at the end, every solver at the largest n against the exact solution."""
+    case = "thacker-2d"
+    if case not in profiles.case.values or "y" not in profiles:
+        return None
+    n = int(profiles.n.values[-1])
+    fig, (surface, discharge) = plt.subplots(1, 2, figsize=(7.0, 2.8))
+    drawn = False
+    for index, solver in enumerate(profiles.solver.values):
+        if str(results.status.sel(solver=solver, case=case, n=n).values) == "skipped":
+            continue
+        p = _profile_2d(profiles, solver, case, n)
+        centre = 0.5 * (np.nanmin(p["y"]) + np.nanmax(p["y"]))
+        nearest = p["y"][np.argmin(np.abs(p["y"] - centre))]
+        # the lattice row nearest the diameter (a band of half a spacing about it on jittered points)
+        row = np.abs(p["y"] - nearest) <= 0.5 * (np.nanmax(p["y"]) - np.nanmin(p["y"])) / n
+        order = np.argsort(p["x"][row])
+        x, h, z = p["x"][row][order], p["h"][row][order], p["z"][row][order]
+        if not drawn:
+            surface.fill_between(x, z.min(), z, color="0.8", label="bed")
+            exact_wet = p["h_exact"][row][order] > 0
+            surface.plot(x[exact_wet], (p["h_exact"][row][order] + z)[exact_wet], "k-", lw=2.0, label="exact")
+            discharge.plot(x, p["q_exact"][row][order], "k-", lw=2.0, label="exact")
+            drawn = True
+        style = dict(color=f"C{index % 10}", linestyle=_style(results, solver, case, n), lw=1.0)
+        wet = h > 1e-3 * float(np.nanmax(p["h_exact"]))
+        surface.plot(x[wet], (h + z)[wet], label=_label(results, solver, case, n), **style)
+        discharge.plot(x, p["q"][row][order], **style)
+    t_end = float(results.t_final.sel(case=case, n=n).max())
+    surface.set_title(f"{case}, n = {n}: free surface along y = l/2 at t = {t_end:.3g} s")
+    surface.set_xlabel("x (m)")
+    surface.set_ylabel("h + Z (m)")
+    surface.set_ylim(0, 0.35)
+    discharge.set_title("discharge q_x along y = l/2")
+    discharge.set_xlabel("x (m)")
+    discharge.set_ylabel("q_x (m2/s)")
+    _one_legend(fig, [surface])
+    return fig
+
+
 def single_run(ds):
     """One run (``swbench run --out``): free surface and bed, discharge, and both errors, each
-    against the exact solution at the run's final time."""
+    against the exact solution at the run's final time (maps of them for a 2D run)."""
+    if "point" in ds.dims:
+        return _single_run_2d(ds)
     x = ds.x.values
     h, q, z = ds.h.values, ds.q.values, ds.z.values
     h_exact, q_exact = ds.h_exact.values, ds.q_exact.values
@@ -324,6 +438,30 @@ def single_run(ds):
     return fig
 
 
+def _single_run_2d(ds):
+    p = {k: ds[k].values for k in ("x", "y", "h", "q", "qy", "z", "h_exact", "q_exact", "qy_exact")}
+    n = int(ds.attrs.get("n"))
+    fig, axes = plt.subplots(2, 2, figsize=(9, 8))
+    panels = [
+        (axes[0, 0], p["h"] + p["z"], "free surface h + Z (m)", None),
+        (axes[0, 1], np.hypot(p["q"], p["qy"]), "|q| (m2/s)", None),
+        (axes[1, 0], p["h"] - p["h_exact"], "h - h_exact (m)", "RdBu_r"),
+        (axes[1, 1], np.hypot(p["q"] - p["q_exact"], p["qy"] - p["qy_exact"]), "|q - q_exact| (m2/s)", None),
+    ]
+    for ax, values, title, cmap in panels:
+        mesh = _map(ax, p, n, values, None, cmap=cmap or "viridis")
+        fig.colorbar(mesh, ax=ax, shrink=0.8)
+        ax.set_title(title)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+    attrs = ds.attrs
+    fig.suptitle(f"{attrs.get('solver')} on {attrs.get('case')}, n = {n} per side: {attrs.get('status')} "
+                 f"at t = {float(attrs.get('t_final', float('nan'))):.4g} s", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
 FIGURES = {
     "bump-profiles.png": lambda r, p: bump_profiles(r, p),
     "lake-at-rest-velocity.png": lambda r, p: lake_at_rest_velocity(r, p),
@@ -333,6 +471,8 @@ FIGURES = {
     "particle-dam-break.png": lambda r, p: particle_dam_break(r, p),
     "thacker.png": lambda r, p: thacker_lake(r, p),
     "bump-discharge-error.png": lambda r, p: bump_discharge_error(r, p),
+    "lake-at-rest-2d.png": lambda r, p: lake_at_rest_2d(r, p),
+    "thacker-2d.png": lambda r, p: thacker_2d(r, p),
 }
 
 

@@ -96,7 +96,8 @@ def report_single_run(run_path, out_dir=None, csv=False):
     finally:
         plots.close(fig)
     if csv:
-        frame = ds[["h", "q", "z", "h_exact", "q_exact"]].to_dataframe().reset_index()
+        names = ["h", "q", "z", "h_exact", "q_exact"] + (["qy", "qy_exact"] if "qy" in ds else [])
+        frame = ds[names].to_dataframe().reset_index()
         written.append(results.write_atomic(out_dir / f"{run_path.stem}.csv", lambda tmp: frame.to_csv(tmp, index=False)))
     return written
 
@@ -104,7 +105,8 @@ def report_single_run(run_path, out_dir=None, csv=False):
 def is_single_run(path):
     """A file that ``swbench run --out`` wrote: one run's profile, its solver and case in the attributes."""
     ds = results.read_dataset(path)
-    return "x" in ds.dims and {"h", "q", "h_exact", "q_exact"} <= set(ds.data_vars) and "case" in ds.attrs
+    return ("x" in ds.dims or "point" in ds.dims) and {"h", "q", "h_exact", "q_exact"} <= set(ds.data_vars) \
+        and "case" in ds.attrs
 
 
 def report_from_file(results_path, out_dir=None, csv=False, jobs=1):

@@ -155,7 +155,8 @@ def summary_markdown(ds):
     return "\n".join(lines) + "\n"
 
 
-CONVERGENCE_CASES = ("bump-sf", "bump-tf", "bump-tfs", "dam-break-wet", "dam-break-dry", "thacker")
+CONVERGENCE_CASES = ("bump-sf", "bump-tf", "bump-tfs", "dam-break-wet", "dam-break-dry", "thacker", "dam-break-wet-2d",
+                     "thacker-2d")
 
 
 def convergence_frame(ds, case, solver, norm="L1"):

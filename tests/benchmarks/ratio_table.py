@@ -47,9 +47,43 @@ def ratio_table(report):
     return table, yard
 
 
+def table_2d(report):
+    """The 2D benchmarks (``test_speed_2d.py``): M cell-updates/s and M pair evaluations/s per
+    core, ns per cell-update, and where the same file holds the 1D compiled loop's benchmarks,
+    the ratio of the 2D operator's cost per cell to the 1D step's at the largest 1D n."""
+    one_d = {}
+    for bench in report["benchmarks"]:
+        info = bench["extra_info"]
+        if bench["name"].startswith("test_compiled_steps[") and "h_over_dx" not in info:
+            name, n = bench["params"]["name"], info["n"]
+            if n >= one_d.get(name, (0, 0))[0]:
+                one_d[name] = (n, bench["stats"]["median"] / (n * info["steps"]))
+    rows = []
+    for bench in report["benchmarks"]:
+        if not bench["name"].startswith(("test_2d_operator", "test_2d_runner_step")):
+            continue
+        info, median = bench["extra_info"], bench["stats"]["median"]
+        name = bench["params"]["name"]
+        per_cell = median / info["points"]
+        rows.append({
+            "solver": name, "what": "operator" if bench["name"].startswith("test_2d_operator") else "runner step",
+            "n per side": info["n"], "median (ms)": 1e3 * median, "IQR (ms)": 1e3 * bench["stats"]["iqr"],
+            "M cell-updates/s": 1e-6 / per_cell,
+            "M pair evaluations/s": 1e-6 * info["pairs"] / median if info["pairs"] else float("nan"),
+            "ratio to 1D per cell": per_cell / one_d[name][1] if name in one_d else float("nan"),
+        })
+    return pd.DataFrame(rows)
+
+
 if __name__ == "__main__":
     with open(sys.argv[1]) as stream:
-        table, yard = ratio_table(json.load(stream))
-    print(yard.to_markdown(index=False, floatfmt=".2f"))
-    print()
-    print(table.to_markdown(index=False, floatfmt=".2f"))
+        report = json.load(stream)
+    table, yard = ratio_table(report)
+    if len(table):
+        print(yard.to_markdown(index=False, floatfmt=".2f"))
+        print()
+        print(table.to_markdown(index=False, floatfmt=".2f"))
+    two_d = table_2d(report)
+    if len(two_d):
+        print()
+        print(two_d.to_markdown(index=False, floatfmt=".2f"))
