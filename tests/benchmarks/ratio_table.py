@@ -20,8 +20,10 @@ def ratio_table(report):
     rows, yardstick = [], {}
     for bench in report["benchmarks"]:
         info, stats = bench["extra_info"], bench["stats"]
-        cell_steps = info["n"] * info["steps"]
         name = bench["name"]
+        if "steps" not in info:  # a 2D benchmark (table_2d)
+            continue
+        cell_steps = info["n"] * info["steps"]
         if name.startswith("test_first_order_baseline_steps[vector"):
             yardstick[info["n"]] = stats["median"] / cell_steps
         if not name.startswith("test_compiled_steps"):
