@@ -41,7 +41,7 @@ import numpy as np
 from swbench import cache, cases, metrics, outdir, params, registry, runner, stepping
 from swbench.errors import InputError, SpecError
 
-SHIPPED = ("paper", "quick", "peers", "particles", "2d")
+SHIPPED = ("paper", "quick", "peers", "particles", "2d", "quick-2d")
 _LABEL = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._+-]*$")
 _SPEC_KEYS = {"cases", "resolutions", "solver", "run"}
 _SOLVER_KEYS = {"name", "label", "params", "run"}

@@ -274,3 +274,144 @@ MUTANTS = (
     Mutant("hydraulic-jump-position", "reference: the TFS hydraulic jump 0.25 m downstream of its place",
            _jump_shifted, (("hydrostatic-upwind", "bump-tfs"),), "fv-jump-height-error"),
 )
+
+
+# --- two dimensions (the quick-2d matrix, swbench/reference/gates-2d.toml) -------------------
+def _xbar_one_component(mp):
+    from swbench.solvers.sph2d import WellBalanced2D
+
+    x_bar = WellBalanced2D.x_bar
+
+    def scalar(self, x_pair, x_i):
+        # the defect: one scalar average, the x component's, for both momentum components
+        return np.broadcast_to(x_bar(self, x_pair, x_i)[0], (2, x_i.size))
+
+    mp.setattr(WellBalanced2D, "x_bar", scalar)
+
+
+def _fv_2d_rhs(y_source_sign=1.0, wet_side=None):
+    from swbench.solvers.hydrostatic_upwind import HydrostaticUpwind2DOperator
+
+    rhs = HydrostaticUpwind2DOperator.rhs
+
+    def mutated(self, h, q, z):
+        chosen = self.params
+        if wet_side is not None:
+            self.params = dataclasses.replace(chosen, shoreline=wet_side)
+        try:
+            dh, dq = rhs(self, h, q, z)
+            if y_source_sign != 1.0:
+                # the defect: the y-direction hydrostatic source with its sign flipped, i.e.
+                # dq_y gets -2 (S^y / dy) added to it (S^y recomputed as the operator does)
+                big_h, fraction, _, v = self._fields(h, q, z)
+                *_, x_fy, h_fy = self._faces(big_h, fraction, v, self._fields(h, q, z)[2], axis=0)
+                inner_h, inner_x = big_h[1:-1, 1:-1], fraction[1:-1, 1:-1]
+                source_y = 0.5 * self.g * inner_h * (h_fy[1:] * (x_fy[1:] - inner_x) - h_fy[:-1] * (x_fy[:-1] - inner_x))
+                dq = dq.copy()
+                dq[1] += (y_source_sign - 1.0) * source_y.ravel() / self.dy
+            return dh, dq
+        finally:
+            self.params = chosen
+
+    return mutated
+
+
+def _fv_2d_y_source_sign(mp):
+    from swbench.solvers.hydrostatic_upwind import HydrostaticUpwind2DOperator
+
+    mp.setattr(HydrostaticUpwind2DOperator, "rhs", _fv_2d_rhs(y_source_sign=-1.0))
+
+
+def _fv_2d_wet_side_ignored(mp):
+    from swbench.solvers.hydrostatic_upwind import HydrostaticUpwind2DOperator
+
+    mp.setattr(HydrostaticUpwind2DOperator, "rhs", _fv_2d_rhs(wet_side="as-written"))
+
+
+def _fv_2d_wet_side_always(mp):
+    from swbench.solvers.hydrostatic_upwind import HydrostaticUpwind2DOperator
+
+    mp.setattr(HydrostaticUpwind2DOperator, "rhs", _fv_2d_rhs(wet_side="wet-side"))
+
+
+def _naive_2d_stub(mp):
+    from swbench.solvers.sph2d import Naive2D
+
+    # the defect: a stub operator wired in, whose rates are zero
+    mp.setattr(Naive2D, "rhs", lambda self, h, q, z: (np.zeros(self.geometry.inner.size),
+                                                      np.zeros((2, self.geometry.inner.size))))
+
+
+def _wall_2d_wrong_component(mp):
+    from swbench import runner
+
+    def swapped(h, q, z, grid):
+        # the defect: each discharge component reversed across the other direction's walls
+        ghost, source = grid.ghost, grid.source
+        h[ghost], z[ghost] = h[source], z[source]
+        q[0, ghost] = np.where(grid.flip_y, -q[0, source], q[0, source])
+        q[1, ghost] = np.where(grid.flip_x, -q[1, source], q[1, source])
+
+    mp.setattr(runner, "fill_wall_ghosts_2d", swapped)
+
+
+def _kernel_2d_1d_normalisation(mp):
+    from swbench.solvers import kernels
+
+    # the defect: the 2D kernels keep their 1D normalisation (the planar factor forgotten)
+    for name in kernels.PLANAR_FACTOR:
+        mp.setitem(kernels.PLANAR_FACTOR, name, 1.0)
+
+
+def _sph_2d_pair_factor(mp):
+    from swbench.solvers.sph2d import Naive2D
+
+    rhs = Naive2D.rhs
+
+    def halved(self, h, q, z):
+        # the defect: sum_j w_j G_ij |grad W| instead of sum_j 2 w_j G_ij |grad W| in the flux term
+        geo, inner = self.geometry, self.geometry.inner
+        dh, dq = rhs(self, h, q, z)
+        bed = -self.g * h[inner] * geo.vector_sum(z[geo.b] - z[geo.a], symmetric=False)
+        return 0.5 * dh, 0.5 * (dq - bed) + bed
+
+    mp.setattr(Naive2D, "rhs", halved)
+
+
+def _dam_break_2d_transposed(mp):
+    exact = cases.DamBreak2D.exact
+    # the defect: the exact solution evaluated along y (an axis mix-up)
+    mp.setattr(cases.DamBreak2D, "exact", lambda self, x, y, t: exact(self, y, x, t))
+
+
+def _ties_carry_water(mp):
+    from swbench.solvers.sph2d import WellBalanced2D
+
+    # the defect: a round-off mass flux (a tie, centred X_ij) carries water, as in 1D
+    mp.setattr(WellBalanced2D, "_carried", staticmethod(lambda f_mass, tie: f_mass))
+
+
+MUTANTS_2D = (
+    Mutant("xbar-2d-one-component", "sph-wb 2D: one scalar Xbar_i (the x component's) for both momentum components",
+           _xbar_one_component, (("sph-wb", "lake-at-rest-2d"),), "well-balanced-2d-lake-at-rest"),
+    Mutant("fv-2d-y-source-sign", "hydrostatic-upwind 2D: the y direction's hydrostatic source with its sign flipped",
+           _fv_2d_y_source_sign, (("hydrostatic-upwind", "lake-at-rest-2d"),), "well-balanced-2d-lake-at-rest"),
+    Mutant("fv-2d-wet-side-ignored", "hydrostatic-upwind 2D: the wet-side option read but never applied",
+           _fv_2d_wet_side_ignored, (("hydrostatic-upwind-wet-side", "lake-at-rest-2d-emerged"),),
+           "wet-side-2d-emerged-lake-at-rest"),
+    Mutant("fv-2d-wet-side-always", "hydrostatic-upwind 2D: the wet-side option applied whatever the parameter",
+           _fv_2d_wet_side_always, (("hydrostatic-upwind", "lake-at-rest-2d-emerged"),), "as-written-2d-shoreline-moves"),
+    Mutant("naive-2d-stub", "sph-naive 2D: a stub operator (zero rates) wired in", _naive_2d_stub,
+           (("sph-naive", "lake-at-rest-2d"),), "not-well-balanced-2d-shows-it"),
+    Mutant("wall-2d-wrong-component", "2D walls: each discharge component reversed across the wrong walls",
+           _wall_2d_wrong_component, (("sph-naive", "lake-at-rest-2d"),), "mass-conserved-2d"),
+    Mutant("kernel-2d-1d-normalisation", "2D kernels: the 1D normalisation kept (the planar factor forgotten)",
+           _kernel_2d_1d_normalisation, (("sph-naive", "thacker-2d"),), "thacker-2d-depth-error"),
+    Mutant("sph-2d-pair-factor", "sph-naive 2D: the factor 2 of the hybrid flux sum dropped", _sph_2d_pair_factor,
+           (("sph-naive", "thacker-2d"),), "consistent-sph-2d-converges-on-thacker"),
+    Mutant("dam-break-2d-transposed", "reference: the 2D dam break's exact solution evaluated along y",
+           _dam_break_2d_transposed, (("hydrostatic-upwind", "dam-break-wet-2d"),), "dam-break-2d-depth-error"),
+    Mutant("ties-carry-water", "sph-wb 2D: a round-off mass flux with the centred X_ij carries water", _ties_carry_water,
+           (("sph-wb", "thacker-2d"), ("sph-wb", "lake-at-rest-2d-emerged"), ("sph-wb-wet-side", "thacker-2d")),
+           "no-2d-run-fails"),
+)

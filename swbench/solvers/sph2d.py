@@ -298,14 +298,18 @@ class WellBalanced2D(_Operator2D):
             return np.where(f_mass > tie, left, np.where(f_mass < -tie, right, 0.5 * (left + right)))
 
         x_pair, h_pair = upwind(fraction[a], fraction[b]), upwind(big_h[a], big_h[b])
-        # a tie carries no water: with the centred X_ij a round-off flux out of a dry particle
-        # next to a wet one drained it below zero (module docstring)
-        f_mass = np.where(np.abs(f_mass) > tie, f_mass, 0.0)
+        f_mass = self._carried(f_mass, tie)
         if self.params.shoreline == "wet-side":
             upwind_dry = x_pair == 0
             h_pair = np.where(upwind_dry & (fraction[a] > 0), big_h[a], h_pair)
             h_pair = np.where(upwind_dry & (fraction[b] > 0), big_h[b], h_pair)
         return big_h, fraction, f_mass, f_mom, x_pair, h_pair
+
+    @staticmethod
+    def _carried(f_mass, tie):
+        """The mass flux a pair carries: none at a tie (with the centred X_ij a round-off flux out
+        of a dry particle next to a wet one drained it below zero: module docstring)."""
+        return np.where(np.abs(f_mass) > tie, f_mass, 0.0)
 
     def x_bar(self, x_pair, x_i):
         """The per-component average that keeps the lake at rest (module docstring)."""
