@@ -312,30 +312,18 @@ class DamBreak2D(Case2D):
 
 
 @dataclass(frozen=True, kw_only=True)
-class Thacker2D(Case2D):
-    """Thacker's radially symmetric paraboloid (SWASHES 2D oscillation case 1): the water's free
-    surface, a paraboloid, breathes in a paraboloid bowl with a circular moving shoreline."""
+class _Paraboloid2D(Case2D):
+    """Common fields of Thacker's two solutions in the paraboloid bowl ``Z = h0 r^2 / a^2``."""
 
     length: float = field(default=thacker2d.LENGTH, metadata=_POSITIVE)
     h0: float = field(default=thacker2d.DEPTH, metadata=_POSITIVE)
     a: float = field(default=thacker2d.HALF_WIDTH, metadata=_POSITIVE)
-    r0: float = field(default=thacker2d.RADIUS, metadata=_POSITIVE)
     periods: float = field(default=1.0, metadata=_POSITIVE)
     t_end: float = field(default=0.0, metadata={"minimum": 0.0})  # 0: ``periods`` periods
-
-    def __post_init__(self):
-        radius = thacker2d.largest_radius(self.a, self.r0)
-        if radius > 0.5 * self.length:
-            raise InputError(f"r0={self.r0!r} with a={self.a!r} gives a largest shoreline radius {radius:.4g} beyond "
-                             f"length/2={0.5 * self.length!r}: the water would reach the walls")
 
     @property
     def domain(self):
         return ((0.0, self.length), (0.0, self.length))
-
-    @property
-    def period(self):
-        return thacker2d.period(self.h0, self.a, self.g)
 
     @property
     def duration(self):
@@ -347,8 +335,46 @@ class Thacker2D(Case2D):
     def initial(self, x, y):
         return self.exact(x, y, 0.0)
 
+
+@dataclass(frozen=True, kw_only=True)
+class Thacker2D(_Paraboloid2D):
+    """Thacker's radially symmetric paraboloid (SWASHES 2D oscillation case 1): the water's free
+    surface, a paraboloid, breathes in the bowl with a circular moving shoreline."""
+
+    r0: float = field(default=thacker2d.RADIUS, metadata=_POSITIVE)
+
+    def __post_init__(self):
+        radius = thacker2d.largest_radius(self.a, self.r0)
+        if radius > 0.5 * self.length:
+            raise InputError(f"r0={self.r0!r} with a={self.a!r} gives a largest shoreline radius {radius:.4g} beyond "
+                             f"length/2={0.5 * self.length!r}: the water would reach the walls")
+
+    @property
+    def period(self):
+        return thacker2d.period(self.h0, self.a, self.g)
+
     def exact(self, x, y, t):
         return thacker2d.radial(x, y, t, self.length, self.length, self.h0, self.a, self.r0, self.g)
+
+
+@dataclass(frozen=True, kw_only=True)
+class ThackerPlanar2D(_Paraboloid2D):
+    """Thacker's planar surface in the paraboloid (SWASHES 2D oscillation case 2): a disc of water
+    with a plane surface circling the bowl, its shoreline a moving circle."""
+
+    eta: float = field(default=thacker2d.PLANAR_AMPLITUDE, metadata={"minimum": 0.0})
+
+    def __post_init__(self):
+        if self.eta + self.a > 0.5 * self.length:
+            raise InputError(f"eta={self.eta!r} plus a={self.a!r} exceeds length/2={0.5 * self.length!r}: "
+                             "the water would reach the walls")
+
+    @property
+    def period(self):
+        return 2.0 * math.pi / thacker2d.planar_frequency(self.h0, self.a, self.g)
+
+    def exact(self, x, y, t):
+        return thacker2d.planar(x, y, t, self.length, self.length, self.h0, self.a, self.eta, self.g)
 
 
 CATALOGUE = {
@@ -366,6 +392,7 @@ CATALOGUE = {
         LakeAtRest2D(name="lake-at-rest-2d-emerged", free_surface=0.5),
         DamBreak2D(name="dam-break-wet-2d", h_right=0.001),
         Thacker2D(name="thacker-2d"),
+        ThackerPlanar2D(name="thacker-planar-2d"),
     )
 }
 

@@ -391,6 +391,28 @@ def _ties_carry_water(mp):
     mp.setattr(WellBalanced2D, "_carried", staticmethod(lambda f_mass, tie: f_mass))
 
 
+def _renormalisation_2d_removed(mp):
+    from swbench.solvers.sph2d import Renormalised2D
+
+    # the defect: the correction B_i^-T left out (identities): the difference form of naive SPH
+    mp.setattr(Renormalised2D, "_corrections", lambda self: np.broadcast_to(np.eye(2), (self.geometry.inner.size, 2, 2)))
+
+
+def _naive_2d_renormalised(mp):
+    from swbench.solvers.sph2d import Naive2D
+
+    rhs = Naive2D.rhs
+
+    def divided(self, h, q, z):
+        # the defect: naive SPH's rates divided by B_i (its x-x entry: the lattice's B is isotropic),
+        # a renormalisation applied where none belongs; the scheme becomes consistent
+        dh, dq = rhs(self, h, q, z)
+        b = self.geometry.B[0, 0]
+        return dh / b, dq / b
+
+    mp.setattr(Naive2D, "rhs", divided)
+
+
 MUTANTS_2D = (
     Mutant("xbar-2d-one-component", "sph-wb 2D: one scalar Xbar_i (the x component's) for both momentum components",
            _xbar_one_component, (("sph-wb", "lake-at-rest-2d"),), "well-balanced-2d-lake-at-rest"),
@@ -406,7 +428,13 @@ MUTANTS_2D = (
     Mutant("wall-2d-wrong-component", "2D walls: each discharge component reversed across the wrong walls",
            _wall_2d_wrong_component, (("sph-naive", "lake-at-rest-2d"),), "mass-conserved-2d"),
     Mutant("kernel-2d-1d-normalisation", "2D kernels: the 1D normalisation kept (the planar factor forgotten)",
-           _kernel_2d_1d_normalisation, (("sph-naive", "thacker-2d"),), "thacker-2d-depth-error"),
+           _kernel_2d_1d_normalisation, (("sph-naive", "thacker-2d"), ("sph-wb", "thacker-planar-2d")),
+           "thacker-2d-depth-error"),
+    Mutant("renormalisation-2d-removed", "sph-renormalised 2D: the correction B_i^-T left out",
+           _renormalisation_2d_removed, (("sph-renormalised", "thacker-planar-2d"),),
+           "consistent-schemes-converge-on-planar-thacker"),
+    Mutant("naive-2d-renormalised", "sph-naive 2D: its rates divided by B_i (a renormalisation where none belongs)",
+           _naive_2d_renormalised, (("sph-naive", "thacker-planar-2d"),), "inconsistent-naive-sph-stalls-on-planar-thacker"),
     Mutant("sph-2d-pair-factor", "sph-naive 2D: the factor 2 of the hybrid flux sum dropped", _sph_2d_pair_factor,
            (("sph-naive", "thacker-2d"),), "consistent-sph-2d-converges-on-thacker"),
     Mutant("dam-break-2d-transposed", "reference: the 2D dam break's exact solution evaluated along y",

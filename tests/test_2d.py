@@ -336,3 +336,43 @@ def test_sph_wb_2d_keeps_the_drying_shoreline_non_negative(shoreline):
     assert result.status == "ok", result.message
     assert np.min(result.h) >= 0
     assert abs(result.mass_final - result.mass_initial) < 1e-13 * result.mass_initial
+
+
+@pytest.mark.parametrize("n", [20, 64])
+def test_planar_thacker_agrees_with_swashes(n):
+    """SWASHES prints the planar surface at t = 3 periods, ~7 significant digits (its time is a
+    few 1e-9 s off whole periods, so its velocities are to ~1e-7)."""
+    data = _swashes(2, 1, 1, 2, n, n)
+    x, y, h_swashes, qx_swashes, qy_swashes = data[:, 0], data[:, 1], data[:, 2], data[:, 9], data[:, 10]
+    case = cases.get_case("thacker-planar-2d")
+    h, qx, qy = case.exact(x, y, 3 * case.period)
+    assert np.allclose(h, h_swashes, rtol=1e-6, atol=1e-7)
+    assert np.allclose(qx, qx_swashes, rtol=1e-5, atol=1e-7) and np.allclose(qy, qy_swashes, rtol=1e-5, atol=1e-7)
+
+
+def test_planar_thacker_solves_the_equations():
+    """Centred differences of the exact solution in space and time at wet points: second order."""
+    case = cases.get_case("thacker-planar-2d")
+    rng = np.random.default_rng(4)
+    t, e, g = 1.3, 1e-4, case.g
+    omega_t = 2 * np.pi * t / case.period
+    centre = np.array([2.0 + 0.5 * np.cos(omega_t), 2.0 + 0.5 * np.sin(omega_t)])
+    r, theta = 0.8 * np.sqrt(rng.random(40)), 2 * np.pi * rng.random(40)
+    x, y = centre[0] + r * np.cos(theta), centre[1] + r * np.sin(theta)
+
+    def f(x, y, t):
+        h, qx, qy = case.exact(x, y, t)
+        return h, qx, qy, case.topography(x, y)
+
+    h, qx, qy, z = f(x, y, t)
+    d = lambda k, plus, minus: (plus[k] - minus[k]) / (2 * e)  # noqa: E731
+    px, mx, py, my = f(x + e, y, t), f(x - e, y, t), f(x, y + e, t), f(x, y - e, t)
+    pt, mt = f(x, y, t + e), f(x, y, t - e)
+    flux = lambda s, a, b: s[a] * s[b] / s[0]  # noqa: E731
+    mass = d(0, pt, mt) + d(1, px, mx) + d(2, py, my)
+    mom_x = (d(1, pt, mt) + (flux(px, 1, 1) + 0.5 * g * px[0] ** 2 - flux(mx, 1, 1) - 0.5 * g * mx[0] ** 2) / (2 * e)
+             + (flux(py, 1, 2) - flux(my, 1, 2)) / (2 * e) + g * h * d(3, px, mx))
+    mom_y = (d(2, pt, mt) + (flux(px, 1, 2) - flux(mx, 1, 2)) / (2 * e)
+             + (flux(py, 2, 2) + 0.5 * g * py[0] ** 2 - flux(my, 2, 2) - 0.5 * g * my[0] ** 2) / (2 * e) + g * h * d(3, py, my))
+    scale = g * np.max(h) * 0.1
+    assert max(np.max(np.abs(mass)), np.max(np.abs(mom_x)), np.max(np.abs(mom_y))) < 1e-6 * scale

@@ -1,6 +1,6 @@
-"""Thacker's (1981) radially symmetric paraboloid: water oscillating in a paraboloid bowl without
-friction, the first two-dimensional oscillation case of SWASHES (Delestre et al. 2013, §4.2.2,
-"radially-symmetrical paraboloid"; the executable's ``swashes 2 1 1 1 NX NY``).
+"""Thacker's (1981) two solutions in a paraboloid bowl without friction: the radially symmetric
+paraboloid and the planar surface, the two-dimensional oscillation cases of SWASHES (Delestre et
+al. 2013, §4.2.2 and §4.2.3; the executable's ``swashes 2 1 1 1 NX NY`` and ``swashes 2 1 1 2 NX NY``).
 
 W. C. Thacker, "Some exact solutions to the nonlinear shallow-water wave equations", J. Fluid
 Mech. 107 (1981) 499–508, doi:10.1017/S0022112081001882; O. Delestre et al., "SWASHES: a
@@ -20,6 +20,19 @@ and ``h = h0 [sqrt(1 - A^2) / c - 1 - (r^2/a^2)((1 - A^2)/c^2 - 1)] - z``; with 
 ``h0`` (``Z >= 0``, which the schemes on ``H = h + Z`` with ``X = h / H`` need) that is the form
 above, the same depths and velocities. The water stays off the walls while the largest
 shoreline radius ``a sqrt(a / r0)`` (at ``cos = -1``) is below ``min(L, l) / 2``.
+
+The planar surface (``planar``): with ``omega = sqrt(2 g h0) / a`` and the amplitude ``eta``
+(SWASHES: 0.5), the lake is the disc of radius ``a`` about the centre moving on the circle
+``(L/2, l/2) + eta (cos omega t, sin omega t)``, with the uniform velocity of that centre and a
+plane free surface:
+
+    h = h0 (1 - |r - eta e(t)|^2 / a^2)  where positive, else 0,   e = (cos omega t, sin omega t),
+    (u, v) = eta omega (-sin omega t, cos omega t).
+
+Check (ours): ``h_t + u . grad h = 0`` since ``h`` is a function of ``r - eta e(t)`` and ``u =
+eta e'(t)`` is uniform (``div u = 0``); ``u_t = -omega^2 eta e`` and ``-g grad(h + Z) = -g (2 h0
+/ a^2) eta e`` agree because ``omega^2 = 2 g h0 / a^2``. The water stays off the walls while
+``eta + a <= min(L, l) / 2``.
 """
 
 from __future__ import annotations
@@ -85,3 +98,26 @@ def radial(x, y, t, length=LENGTH, width=WIDTH, h0=DEPTH, a=HALF_WIDTH, r0=RADIU
     h = np.maximum(h, 0.0)
     speed = omega * big_a * math.sin(omega * t) / (2.0 * c)
     return h, h * speed * dx, h * speed * dy
+
+
+PLANAR_AMPLITUDE = 0.5  # SWASHES' eta
+
+
+def planar_frequency(h0=DEPTH, a=HALF_WIDTH, g=GRAVITY):
+    """``omega = sqrt(2 g h0) / a`` of the planar surface."""
+    for name, value in (("h0", h0), ("a", a), ("g", g)):
+        _check(name, value)
+    return math.sqrt(2.0 * g * h0) / a
+
+
+def planar(x, y, t, length=LENGTH, width=WIDTH, h0=DEPTH, a=HALF_WIDTH, eta=PLANAR_AMPLITUDE, g=GRAVITY):
+    """Exact ``(h, qx, qy)`` of the planar surface at points ``(x, y)`` and time ``t >= 0``."""
+    if eta + a > 0.5 * min(length, width):
+        raise InputError(f"Thacker's planar amplitude eta={eta!r} plus a={a!r} exceeds half the domain "
+                         f"{0.5 * min(length, width)!r}: the water would reach the walls")
+    omega = planar_frequency(h0, a, g)
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    cos, sin = math.cos(omega * t), math.sin(omega * t)
+    dx, dy = x - 0.5 * length - eta * cos, y - 0.5 * width - eta * sin
+    h = np.maximum(h0 * (1.0 - (dx * dx + dy * dy) / (a * a)), 0.0)
+    return h, h * (-eta * omega * sin), h * (eta * omega * cos)

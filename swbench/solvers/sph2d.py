@@ -220,7 +220,7 @@ class Renormalised2D(_Operator2D):
         if params.form != "difference":
             raise InputError(f"form={params.form!r}: sph-renormalised in 2D has the difference form only")
         geo = self.geometry
-        inverse_t = np.linalg.inv(np.moveaxis(geo.B, -1, 0)).transpose(0, 2, 1)  # B_i^{-T}, (n, 2, 2)
+        inverse_t = self._corrections()
         position = np.full(geo.n_all, -1)
         position[geo.inner] = np.arange(geo.inner.size)
         # ordered pairs (i, j) with i interior: the pair's gradient at i is +-grad_a W_ab
@@ -238,6 +238,10 @@ class Renormalised2D(_Operator2D):
         self.position = position
         self.inverse_t = inverse_t
         self.rate = np.bincount(position[self.i], self.weight, geo.inner.size)
+
+    def _corrections(self):
+        """``B_i^{-T}`` of every interior particle, shape (n, 2, 2)."""
+        return np.linalg.inv(np.moveaxis(self.geometry.B, -1, 0)).transpose(0, 2, 1)
 
     def _rate(self):
         return float(np.max(self.rate))
