@@ -151,18 +151,19 @@ def _parser():
 
 
 def _cmd_list(args, out):
-    from swbench import cases, params, registry
+    from swbench import cases, params, registry, runner
 
     out.write("Solvers:\n")
     for name, cls in sorted(registry.solvers().items()):
         wb = "well-balanced" if cls.well_balanced else "not well-balanced"
-        out.write(f"  {name:<22} {cls.family:<4} {wb:<18} {params.describe(cls.Params)}\n")
+        dims = "/".join(f"{d}D" for d in runner.supported_dims(cls(cls.Params())))  # with its default parameters
+        out.write(f"  {name:<22} {cls.family:<4} {wb:<18} {dims:<6} {params.describe(cls.Params)}\n")
     for name, reason in sorted(registry.unavailable.items()):
         out.write(f"  {name:<22} unavailable: {reason}\n")
     out.write("Cases:\n")
     for name, case in cases.CATALOGUE.items():
         settings = " ".join(f"{k}={v}" for k, v in case.parameters().items())
-        out.write(f"  {name:<22} {'steady' if case.steady else 'transient':<9} {settings}\n")
+        out.write(f"  {name:<24} {case.dim}D {'steady' if case.steady else 'transient':<9} {settings}\n")
     return EXIT_OK
 
 
