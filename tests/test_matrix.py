@@ -200,6 +200,9 @@ resolutions = [100, 150, 200]
 [[matrix.solver]]
 name = "hydrostatic-upwind"
 params = { backend = "numpy" }
+[matrix.run]
+# a few tenths of a second a run: long enough for the kill to land between runs
+max_steps = 3000
 """
 
 
@@ -226,7 +229,8 @@ def test_killed_matrix_resumes_with_only_the_missing_runs(tmp_path):
     done = swbench("run", "--matrix", str(spec), "--out", str(clean), "--jobs", "1", "--quiet")
     assert done.returncode == 0, done.stderr
     with results.read_dataset(out / "results.nc") as resumed, results.read_dataset(clean / "results.nc") as fresh:
-        assert np.all(resumed.status.values == "ok")
+        assert np.array_equal(resumed.status.values, fresh.status.values)
+        assert set(resumed.status.values.ravel()) <= {"ok", "unconverged"}
         assert np.array_equal(resumed.error.values, fresh.error.values)
         assert np.array_equal(resumed.steps.values, fresh.steps.values)
 

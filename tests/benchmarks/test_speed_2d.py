@@ -35,9 +35,14 @@ def _info(grid, op):
     return {"n": grid.n, "points": int(grid.interior.size), "pairs": int(getattr(op, "pairs", 0) or 0)}
 
 
+def _n(benchmark):
+    """256 when measuring; a small lattice when the suite only runs the benchmarks to keep them working."""
+    return N if not benchmark.disabled else 32
+
+
 @pytest.mark.parametrize("name", SOLVERS_2D)
 def test_2d_operator(benchmark, name):
-    case, grid, op, h, q, z = _bound_2d(name)
+    case, grid, op, h, q, z = _bound_2d(name, _n(benchmark))
     evaluate = getattr(op, "rates_and_max_dt", None) or op.rhs
     evaluate(h, q, z)  # compile outside the measurement
     benchmark.extra_info.update(_info(grid, op))
@@ -47,7 +52,7 @@ def test_2d_operator(benchmark, name):
 @pytest.mark.parametrize("name", SOLVERS_2D)
 def test_2d_runner_step(benchmark, name):
     """A forward-Euler step as the runner's loop takes it on a 2D point set."""
-    case, grid, op, h, q, z = _bound_2d(name)
+    case, grid, op, h, q, z = _bound_2d(name, _n(benchmark))
     ops = runner._CompiledPointOps(grid)
     fused = getattr(op, "rates_and_max_dt", None)
 
