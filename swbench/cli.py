@@ -156,7 +156,10 @@ def _cmd_list(args, out):
     out.write("Solvers:\n")
     for name, cls in sorted(registry.solvers().items()):
         wb = "well-balanced" if cls.well_balanced else "not well-balanced"
-        dims = "/".join(f"{d}D" for d in runner.supported_dims(cls(cls.Params())))  # with its default parameters
+        try:  # the dimensions with its default parameters (an instance may narrow the class's)
+            dims = "/".join(f"{d}D" for d in runner.supported_dims(cls(cls.Params())))
+        except Exception:  # a plugin that cannot be built with its defaults: the class's claim
+            dims = "/".join(f"{d}D" for d in getattr(cls, "dims", (1,)) if isinstance(d, int)) or "?"
         out.write(f"  {name:<22} {cls.family:<4} {wb:<18} {dims:<6} {params.describe(cls.Params)}\n")
     for name, reason in sorted(registry.unavailable.items()):
         out.write(f"  {name:<22} unavailable: {reason}\n")

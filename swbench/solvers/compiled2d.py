@@ -166,21 +166,6 @@ def _finish(inner, total_a, total_b, out):
 
 
 @jit
-def _scalar_sum(geo, value, out, scratch):
-    """``PairGeometry2D.scalar_sum(value)`` (symmetric): ``(bincount(a, (w_b |grad W|) v) +
-    bincount(b, (-w_a |grad W|) v))[inner]``, the two sides accumulated apart in pair order as
-    bincount does, in one pass over the pairs."""
-    a, b, inner, weight_a, weight_b, normal = geo
-    total_a, total_b = scratch[2], scratch[3]
-    total_a[:] = 0.0
-    total_b[:] = 0.0
-    for p in range(a.size):
-        total_a[a[p]] += weight_a[p] * value[p]
-        total_b[b[p]] += weight_b[p] * value[p]
-    _finish(inner, total_a, total_b, out)
-
-
-@jit
 def _vector_sum(geo, value, symmetric, out_x, out_y, scratch):
     """``PairGeometry2D.vector_sum(value, symmetric)``: rows ``((w_b |grad W|) v) n_k`` to ``a``
     and ``((-+w_a |grad W|) v) n_k`` to ``b``, both components in one pass over the pairs."""
@@ -202,7 +187,9 @@ def _vector_sum(geo, value, symmetric, out_x, out_y, scratch):
 
 @jit
 def _scalar_sums3(geo, v0, v1, v2, out0, out1, out2, acc):
-    """Three ``_scalar_sum`` in one pass over the pairs (each accumulator in pair order)."""
+    """``PairGeometry2D.scalar_sum`` (symmetric) of three pair values in one pass over the pairs:
+    ``(bincount(a, (w_b |grad W|) v) + bincount(b, (-w_a |grad W|) v))[inner]`` for each, the two
+    sides accumulated apart in pair order as bincount does."""
     a, b, inner, weight_a, weight_b, normal = geo
     acc[:6] = 0.0
     a0, b0, a1, b1, a2, b2 = acc[0], acc[1], acc[2], acc[3], acc[4], acc[5]
