@@ -1,9 +1,12 @@
 """Realistic defects, planted one at a time in-process, for the mutation suite (test_mutants.py).
 
 Each mutant is a function of a ``pytest.MonkeyPatch`` that plants the defect, plus the runs it
-changes: the (solver label, case) rows of the quick matrix to recompute under it (with the numpy
-backend, the only one a monkeypatch reaches; it is bit-identical to the compiled one), and the
-shipped rule that must catch it. A row's every resolution is recomputed, so each verdict on such a
+changes: the (solver label, case) rows of the quick matrix to recompute under it, and the shipped
+rule that must catch it. The rows are recomputed with the numpy backend (bit-identical to the
+compiled one), the only one a monkeypatch of an operator reaches; a defect outside the compiled
+code (an exact solution, a case's data, the kernel normalisation the kernels are given as
+weights) is recomputed with the compiled backend, which it reaches as well (the mutation test
+checks that the rows changed). A row's every resolution is recomputed, so each verdict on such a
 row is the one the whole quick matrix run under the mutant would give.
 """
 
@@ -28,6 +31,7 @@ class Mutant:
     plant: object  # function(monkeypatch)
     rows: tuple  # (solver label, case) of the quick matrix that the defect changes
     caught_by: str  # the shipped rule expected to turn red
+    backend: str = "numpy"  # "numba" where the compiled code reaches the defect (module docstring)
 
 
 # --- sph-wb --------------------------------------------------------------------------------
@@ -261,18 +265,18 @@ MUTANTS = (
            _muscl_slopes_zero, (("muscl-hydrostatic", "dam-break-wet"),), "muscl-dam-break-error"),
     Mutant("stoker-middle-state", "reference: Stoker's middle depth h_m off by 1 %",
            _stoker_middle_off, (("hydrostatic-upwind", "dam-break-wet"), ("muscl-hydrostatic", "dam-break-wet")),
-           "muscl-dam-break-error"),
+           "muscl-dam-break-error", backend="numba"),
     Mutant("ritter-fan-depth", "reference: Ritter's rarefaction fan 1 % too deep",
            _ritter_fan_off, (("hydrostatic-upwind", "dam-break-dry"), ("muscl-hydrostatic", "dam-break-dry")),
-           "muscl-ritter-depth-linf"),
+           "muscl-ritter-depth-linf", backend="numba"),
     Mutant("muscl-velocity-singular", "MUSCL: q / h with a dry threshold instead of the desingularised velocity",
            _muscl_velocity_singular, (("muscl-hydrostatic", "thacker"),), "no-run-fails"),
     Mutant("wet-threshold-too-high", "shorelines: the wet region starts at 10 % of the depth scale, not 0.1 %",
-           _wet_threshold_too_high, (("hydrostatic-upwind", "thacker"),), "thacker-fv-shorelines-followed"),
+           _wet_threshold_too_high, (("hydrostatic-upwind", "thacker"),), "thacker-fv-shorelines-followed", backend="numba"),
     Mutant("thacker-frequency", "reference: Thacker's frequency sqrt(2 g h0) / a 1 % too high",
-           _thacker_frequency_off, (("hydrostatic-upwind", "thacker"),), "thacker-fv-depth-error"),
+           _thacker_frequency_off, (("hydrostatic-upwind", "thacker"),), "thacker-fv-depth-error", backend="numba"),
     Mutant("hydraulic-jump-position", "reference: the TFS hydraulic jump 0.25 m downstream of its place",
-           _jump_shifted, (("hydrostatic-upwind", "bump-tfs"),), "fv-jump-height-error"),
+           _jump_shifted, (("hydrostatic-upwind", "bump-tfs"),), "fv-jump-height-error", backend="numba"),
 )
 
 
@@ -429,7 +433,7 @@ MUTANTS_2D = (
            _wall_2d_wrong_component, (("sph-naive", "lake-at-rest-2d"),), "mass-conserved-2d"),
     Mutant("kernel-2d-1d-normalisation", "2D kernels: the 1D normalisation kept (the planar factor forgotten)",
            _kernel_2d_1d_normalisation, (("sph-naive", "thacker-2d"), ("sph-wb", "thacker-planar-2d")),
-           "thacker-2d-depth-error"),
+           "thacker-2d-depth-error", backend="numba"),
     Mutant("renormalisation-2d-removed", "sph-renormalised 2D: the correction B_i^-T left out",
            _renormalisation_2d_removed, (("sph-renormalised", "thacker-planar-2d"),),
            "consistent-schemes-converge-on-planar-thacker"),
@@ -438,7 +442,7 @@ MUTANTS_2D = (
     Mutant("sph-2d-pair-factor", "sph-naive 2D: the factor 2 of the hybrid flux sum dropped", _sph_2d_pair_factor,
            (("sph-naive", "thacker-2d"),), "consistent-sph-2d-converges-on-thacker"),
     Mutant("dam-break-2d-transposed", "reference: the 2D dam break's exact solution evaluated along y",
-           _dam_break_2d_transposed, (("hydrostatic-upwind", "dam-break-wet-2d"),), "dam-break-2d-depth-error"),
+           _dam_break_2d_transposed, (("hydrostatic-upwind", "dam-break-wet-2d"),), "dam-break-2d-depth-error", backend="numba"),
     Mutant("ties-carry-water", "sph-wb 2D: a round-off mass flux with the centred X_ij carries water", _ties_carry_water,
            (("sph-wb", "thacker-2d"), ("sph-wb", "lake-at-rest-2d-emerged"), ("sph-wb-wet-side", "thacker-2d")),
            "no-2d-run-fails"),

@@ -2,10 +2,10 @@
 quick matrix's gate red (shipped rules, committed baseline), caught by the rule named for it.
 
 The clean quick matrix is run once (compiled kernels) and must pass every rule; for each mutant
-the (solver, case) rows it changes are run again under it, at every resolution, with the numpy
-backend (bit-identical to the compiled one, and the only one a monkeypatch reaches), and spliced
-into the clean records. Every verdict on those rows is then the verdict the whole quick matrix,
-run under the mutant, would give; the other rows are not touched by the defect.
+the (solver, case) rows it changes are run again under it, at every resolution, with the backend
+that reaches the defect (tests/mutants.py), and spliced into the clean records. Every verdict on
+those rows is then the verdict the whole quick matrix, run under the mutant, would give; the
+other rows are not touched by the defect.
 """
 
 import numpy as np
@@ -49,12 +49,21 @@ def _mutant_records(mutant, spec, clean, tmp_path):
         entry = entries[label]
         for n in spec.resolutions:
             settings = {**spec.run, **entry.run}
-            todo.append(RunSpec(label, entry.name, {**entry.params, "backend": "numpy"}, case, n, settings))
+            todo.append(RunSpec(label, entry.name, {**entry.params, "backend": mutant.backend}, case, n, settings))
     with pytest.MonkeyPatch.context() as mp:
         mutant.plant(mp)
         fresh = [matrix.execute_run(run)[0] for run in todo]
     replaced = {(r["label"], r["case"], r["n"]): r for r in fresh}
-    return [replaced.get((r["label"], r["case"], r["n"]), r) for r in clean]
+    records = [replaced.get((r["label"], r["case"], r["n"]), r) for r in clean]
+    # the defect reached the runs: some row's numbers differ from the clean ones
+    assert any(_numbers(r) != _numbers(c) for r, c in zip(records, clean) if r is not c), \
+        f"{mutant.name}: the {mutant.backend} backend does not reach the defect"
+    return records
+
+
+def _numbers(record):
+    """A record's results (wall time aside), NaN equal to NaN."""
+    return tuple(repr(v) for k, v in sorted(record.items()) if k != "wall_time" and isinstance(v, (int, float, str)))
 
 
 @needs_committed

@@ -186,49 +186,6 @@ def _vector_sum(geo, value, symmetric, out_x, out_y, scratch):
 
 
 @jit
-def _scalar_sums3(geo, v0, v1, v2, out0, out1, out2, acc):
-    """``PairGeometry2D.scalar_sum`` (symmetric) of three pair values in one pass over the pairs:
-    ``(bincount(a, (w_b |grad W|) v) + bincount(b, (-w_a |grad W|) v))[inner]`` for each, the two
-    sides accumulated apart in pair order as bincount does."""
-    a, b, inner, weight_a, weight_b, normal = geo
-    acc[:6] = 0.0
-    a0, b0, a1, b1, a2, b2 = acc[0], acc[1], acc[2], acc[3], acc[4], acc[5]
-    for p in range(a.size):
-        i, j, wa, wb = a[p], b[p], weight_a[p], weight_b[p]
-        a0[i] += wa * v0[p]
-        b0[j] += wb * v0[p]
-        a1[i] += wa * v1[p]
-        b1[j] += wb * v1[p]
-        a2[i] += wa * v2[p]
-        b2[j] += wb * v2[p]
-    _finish(inner, a0, b0, out0)
-    _finish(inner, a1, b1, out1)
-    _finish(inner, a2, b2, out2)
-
-
-@jit
-def _vector_sums2(geo, v0, v1, out, acc):
-    """Two symmetric ``_vector_sum`` in one pass: rows x, y of ``v0`` then of ``v1`` into ``out[0:4]``."""
-    a, b, inner, weight_a, weight_b, normal = geo
-    acc[:8] = 0.0
-    for p in range(a.size):
-        i, j = a[p], b[p]
-        n0, n1 = normal[0, p], normal[1, p]
-        wa0, wb0 = weight_a[p] * v0[p], weight_b[p] * v0[p]
-        wa1, wb1 = weight_a[p] * v1[p], weight_b[p] * v1[p]
-        acc[0, i] += wa0 * n0
-        acc[1, j] += wb0 * n0
-        acc[2, i] += wa0 * n1
-        acc[3, j] += wb0 * n1
-        acc[4, i] += wa1 * n0
-        acc[5, j] += wb1 * n0
-        acc[6, i] += wa1 * n1
-        acc[7, j] += wb1 * n1
-    for r in range(4):
-        _finish(inner, acc[2 * r], acc[2 * r + 1], out[r])
-
-
-@jit
 def _pair_flux(f1, fn, n0, n1, ut_a, ut_b):
     """The tangential velocity upwinded by the mass flux and the momentum flux rotated back."""
     ft = f1 * (ut_a if f1 > 0 else ut_b)
@@ -272,11 +229,161 @@ def sph2d_workspace(n_points, n_pairs, n_inner):
             np.empty((8, n_points)))
 
 
+# --- banded pairs (PairGeometry2D.banded): the pairs (k, k + d) of one offset d read through
+# contiguous views, i-side values v[:count] and j-side v[d:], count = points - d, so every pass
+# vectorises (the scattered pair list's gathers and scatters kept the loops scalar). A sum adds
+# the bands of the a side in ascending d and of the b side in descending d: for a point i that is
+# the order of its pairs (i, j) and (j, i) in the list (sorted by a, then b), which is bincount's
+# order, so the sums are bit-identical to the numpy reference's. The sums run block by block of
+# points (``segments``: band, side, first point, first slot, count), all bands of a block at
+# once, so the block's accumulators stay in cache (each band's pass over every point streamed
+# them from memory: 1.9 -> measured below).
+def sph2d_banded_workspace(n_points, n_bands, n_inner):
+    """Per point u, v, c, H, X; per band slot 8 pair values; 12 sums per interior point; eight
+    accumulators over the points."""
+    return (np.empty((5, n_points)), np.empty((8, n_bands, n_points)), np.empty((12, n_inner)),
+            np.empty((8, n_points)))
+
+
+@jit
+def _largest_speed(inner, u, v, c):
+    """``max_i |u_i| + c_i`` over the interior points (``np.hypot``'s length; NaN if any is NaN, as
+    ``np.max``), the speed of the operators' ``_stable_dt``."""
+    largest, invalid = -np.inf, False
+    for k in range(inner.size):
+        i = inner[k]
+        s = math.hypot(u[i], v[i]) + c[i]
+        invalid |= s != s
+        largest = max(largest, s)
+    return np.nan if invalid else largest
+
+
+@jit
+def _add_vector(total_x, total_y, weight, value, sign, n0, n1):
+    for k in range(total_x.size):
+        t = (sign * weight[k]) * value[k]
+        total_x[k] += t * n0[k]
+        total_y[k] += t * n1[k]
+
+
+@jit
+def _add3(t0, t1, t2, weight, v0, v1, v2):
+    for k in range(t0.size):
+        t0[k] += weight[k] * v0[k]
+        t1[k] += weight[k] * v1[k]
+        t2[k] += weight[k] * v2[k]
+
+
+@jit
+def _add_vectors2(x0, y0, x1, y1, weight, v0, v1, n0, n1):
+    for k in range(x0.size):
+        t0, t1 = weight[k] * v0[k], weight[k] * v1[k]
+        x0[k] += t0 * n0[k]
+        y0[k] += t0 * n1[k]
+        x1[k] += t1 * n0[k]
+        y1[k] += t1 * n1[k]
+
+
+@jit
+def _band_scalar_sums3(bands, v0, v1, v2, out, acc):
+    """``PairGeometry2D.scalar_sum`` (symmetric) of three pair values, into ``out[0:3]``:
+    ``(w_b |grad W|) v`` to ``a`` (rows 0-2 of ``acc``), ``(-w_a |grad W|) v`` to ``b`` (rows 3-5)."""
+    offsets, weight_a, weight_b, normal, inner, segments = bands
+    for r in range(6):
+        acc[r, :] = 0.0
+    for s in range(segments.shape[0]):
+        m, side, at, slot, count = segments[s, 0], segments[s, 1], segments[s, 2], segments[s, 3], segments[s, 4]
+        weight = weight_a[m] if side == 0 else weight_b[m]
+        r, stop, end = 3 * side, at + count, slot + count
+        _add3(acc[r, at:stop], acc[r + 1, at:stop], acc[r + 2, at:stop], weight[slot:end], v0[m, slot:end],
+              v1[m, slot:end], v2[m, slot:end])
+    for r in range(3):
+        _finish(inner, acc[r], acc[3 + r], out[r])
+
+
+@jit
+def _band_vector_sum(bands, value, symmetric, out_x, out_y, acc):
+    """``PairGeometry2D.vector_sum(value, symmetric)``: rows ``((w_b |grad W|) v) n_k`` to ``a``
+    and ``((-+w_a |grad W|) v) n_k`` to ``b``."""
+    offsets, weight_a, weight_b, normal, inner, segments = bands
+    for r in range(4):
+        acc[r, :] = 0.0
+    sign_b = 1.0 if symmetric else -1.0
+    for s in range(segments.shape[0]):
+        m, side, at, slot, count = segments[s, 0], segments[s, 1], segments[s, 2], segments[s, 3], segments[s, 4]
+        weight = weight_a[m] if side == 0 else weight_b[m]
+        sign = 1.0 if side == 0 else sign_b
+        stop, end = at + count, slot + count
+        _add_vector(acc[side, at:stop], acc[2 + side, at:stop], weight[slot:end], value[m, slot:end], sign,
+                    normal[0, m, slot:end], normal[1, m, slot:end])
+    _finish(inner, acc[0], acc[1], out_x)
+    _finish(inner, acc[2], acc[3], out_y)
+
+
+@jit
+def _band_vector_sums2(bands, v0, v1, out, acc):
+    """Two symmetric ``_band_vector_sum``: rows x, y of ``v0`` then of ``v1`` into ``out[0:4]``
+    (``acc``: eight rows, the a side's four then the b side's)."""
+    offsets, weight_a, weight_b, normal, inner, segments = bands
+    for r in range(8):
+        acc[r, :] = 0.0
+    for s in range(segments.shape[0]):
+        m, side, at, slot, count = segments[s, 0], segments[s, 1], segments[s, 2], segments[s, 3], segments[s, 4]
+        weight = weight_a[m] if side == 0 else weight_b[m]
+        r, stop, end = 4 * side, at + count, slot + count
+        _add_vectors2(acc[r, at:stop], acc[r + 1, at:stop], acc[r + 2, at:stop], acc[r + 3, at:stop], weight[slot:end],
+                      v0[m, slot:end], v1[m, slot:end], normal[0, m, slot:end], normal[1, m, slot:end])
+    for r in range(4):
+        _finish(inner, acc[r], acc[4 + r], out[r])
+
+
+@jit
+def _band_fluxes_hll(g, n0, n1, wave_i, c_i, u_i, v_i, wave_j, c_j, u_j, v_j, f_mass, mom_x, mom_y):
+    for k in range(wave_i.size):
+        f1, fn = _hll(wave_i[k], u_i[k] * n0[k] + v_i[k] * n1[k], c_i[k], wave_j[k], u_j[k] * n0[k] + v_j[k] * n1[k],
+                      c_j[k], g)
+        f_mass[k] = f1
+        mom_x[k], mom_y[k] = _pair_flux(f1, fn, n0[k], n1[k], -u_i[k] * n1[k] + v_i[k] * n0[k],
+                                        -u_j[k] * n1[k] + v_j[k] * n0[k])
+
+
+@jit
+def _band_fluxes_rusanov(g, n0, n1, wave_i, c_i, u_i, v_i, wave_j, c_j, u_j, v_j, f_mass, mom_x, mom_y):
+    for k in range(wave_i.size):
+        f1, fn = _rusanov(wave_i[k], u_i[k] * n0[k] + v_i[k] * n1[k], c_i[k], wave_j[k], u_j[k] * n0[k] + v_j[k] * n1[k],
+                          c_j[k], g)
+        f_mass[k] = f1
+        mom_x[k], mom_y[k] = _pair_flux(f1, fn, n0[k], n1[k], -u_i[k] * n1[k] + v_i[k] * n0[k],
+                                        -u_j[k] * n1[k] + v_j[k] * n0[k])
+
+
+@jit
+def _band_fluxes(code, g, bands, wave, c, u, v, f_mass, mom_x, mom_y):
+    """``PairGeometry2D.pair_fluxes`` band by band (one loop per flux, as the FV faces)."""
+    offsets, normal = bands[0], bands[3]
+    for m in range(offsets.size):
+        d = offsets[m]
+        count = wave.size - d
+        n0, n1 = normal[0, m, :count], normal[1, m, :count]
+        if code == HLL:
+            _band_fluxes_hll(g, n0, n1, wave[:count], c[:count], u[:count], v[:count], wave[d:], c[d:], u[d:], v[d:],
+                             f_mass[m, :count], mom_x[m, :count], mom_y[m, :count])
+        else:
+            _band_fluxes_rusanov(g, n0, n1, wave[:count], c[:count], u[:count], v[:count], wave[d:], c[d:], u[d:], v[d:],
+                                 f_mass[m, :count], mom_x[m, :count], mom_y[m, :count])
+
+
+@jit
+def _band_differences(value_i, value_j, out):
+    for k in range(out.size):
+        out[k] = value_j[k] - value_i[k]
+
+
 @jit
 def sph2d_naive_kernel(h, qx, qy, z, dh, dqx, dqy, args):
-    """``sph2d.Naive2D.rhs``."""
-    geo, g, code, workspace = args
-    a, b, inner = geo[0], geo[1], geo[2]
+    """``sph2d.Naive2D.rhs``; returns ``inf`` (no emptying time) and the largest speed of ``max_dt``."""
+    bands, g, code, workspace = args
+    offsets, inner = bands[0], bands[4]
     points, pairs, sums, scratch = workspace
     u, v, c = points[0], points[1], points[2]
     for k in range(h.size):
@@ -284,23 +391,86 @@ def sph2d_naive_kernel(h, qx, qy, z, dh, dqx, dqy, args):
         v[k] = _velocity(h[k], qy[k])
         c[k] = math.sqrt(g * h[k])
     f_mass, mom_x, mom_y, dz = pairs[0], pairs[1], pairs[2], pairs[3]
-    _pair_fluxes(code, g, a, b, geo[5], h, c, u, v, f_mass, mom_x, mom_y)
-    for p in range(a.size):
-        dz[p] = z[b[p]] - z[a[p]]
-    _scalar_sums3(geo, f_mass, mom_x, mom_y, sums[0], sums[1], sums[2], scratch)
-    _vector_sum(geo, dz, False, sums[3], sums[4], scratch)
+    _band_fluxes(code, g, bands, h, c, u, v, f_mass, mom_x, mom_y)
+    for m in range(offsets.size):
+        d = offsets[m]
+        _band_differences(z[:h.size - d], z[d:], dz[m, :h.size - d])
+    _band_scalar_sums3(bands, f_mass, mom_x, mom_y, sums[0:3], scratch)
+    _band_vector_sum(bands, dz, False, sums[3], sums[4], scratch)
     for k in range(inner.size):
         h_i = h[inner[k]]
         dh[k] = -2.0 * sums[0, k]
         dqx[k] = -2.0 * sums[1, k] - g * h_i * sums[3, k]
         dqy[k] = -2.0 * sums[2, k] - g * h_i * sums[4, k]
+    return np.inf, _largest_speed(inner, u, v, c)
+
+
+@jit
+def _band_upwind(tie, wet_side, f_mass, mom_x, mom_y, x_pair, h_pair, x_i, x_j, h_i, h_j):
+    """The pair values ``X_ij``, ``H_ij`` upwinded by the mass flux (``WellBalanced2D._pairs``),
+    the carried mass flux (a tie carries none) and the momentum fluxes times ``X_ij``."""
+    for k in range(f_mass.size):
+        xp = _upwind(f_mass[k], tie, x_i[k], x_j[k])
+        hp = _upwind(f_mass[k], tie, h_i[k], h_j[k])
+        upwind_dry = wet_side & (xp == 0)
+        hp = h_i[k] if upwind_dry & (x_i[k] > 0) else hp
+        hp = h_j[k] if upwind_dry & (x_j[k] > 0) else hp
+        x_pair[k], h_pair[k] = xp, hp
+        f_mass[k] = f_mass[k] if abs(f_mass[k]) > tie else 0.0  # a tie carries no water (sph2d)
+        mom_x[k] = xp * mom_x[k]
+        mom_y[k] = xp * mom_y[k]
+
+
+@jit
+def _band_outflow(total, weight, f_mass, sign):
+    for k in range(total.size):
+        total[k] += (sign * weight[k]) * max(0.0, sign * f_mass[k])
+
+
+@jit
+def _band_emptying_time(bands, big_h, f_mass, outflow, acc):
+    """``WellBalanced2D._emptying_time``: ``min H_i / L_i`` over the particles with an outflow."""
+    offsets, weight_a, weight_b, normal, inner, segments = bands
+    acc[0, :] = 0.0
+    acc[1, :] = 0.0
+    for s in range(segments.shape[0]):
+        m, side, at, slot, count = segments[s, 0], segments[s, 1], segments[s, 2], segments[s, 3], segments[s, 4]
+        weight = weight_a[m] if side == 0 else weight_b[m]
+        _band_outflow(acc[side, at:at + count], weight[slot:slot + count], f_mass[m, slot:slot + count],
+                      1.0 if side == 0 else -1.0)
+    _finish(inner, acc[0], acc[1], outflow)
+    emptying = np.inf
+    for k in range(inner.size):
+        loss = 2.0 * outflow[k]
+        active = loss > 0
+        emptying = min(emptying, big_h[inner[k]] / (loss if active else 1.0) if active else np.inf)
+    return emptying
+
+
+@jit
+def _band_carried(f_mass, x_pair):
+    """The water a pair carries, ``X_ij G^H_ij``."""
+    for k in range(f_mass.size):
+        f_mass[k] = x_pair[k] * f_mass[k]
+
+
+@jit
+def _band_pair_values(x_pair, h_pair, square, less, pressure, dry):
+    """The pair values of the source sums."""
+    for k in range(x_pair.size):
+        xp, hp = x_pair[k], h_pair[k]
+        square[k] = xp * xp
+        less[k] = xp - 1.0
+        d = 1.0 - xp
+        pressure[k] = xp * hp * hp * d
+        dry[k] = hp * d
 
 
 @jit
 def sph2d_well_balanced_kernel(h, qx, qy, z, dh, dqx, dqy, args):
-    """``sph2d.WellBalanced2D.rhs``."""
-    geo, g, code, tie_factor, wet_side, C, workspace = args
-    a, b, inner = geo[0], geo[1], geo[2]
+    """``sph2d.WellBalanced2D.rhs``; returns the emptying time and the largest speed of ``max_dt``."""
+    bands, g, code, tie_factor, wet_side, C, workspace = args
+    offsets, inner = bands[0], bands[4]
     points, pairs, sums, scratch = workspace
     u, v, c, big_h, fraction = points[0], points[1], points[2], points[3], points[4]
     largest = -np.inf
@@ -314,32 +484,24 @@ def sph2d_well_balanced_kernel(h, qx, qy, z, dh, dqx, dqy, args):
         largest = max(largest, big_h[k] * c[k])
     tie = tie_factor * largest
     f_mass, mom_x, mom_y = pairs[0], pairs[1], pairs[2]
-    _pair_fluxes(code, g, a, b, geo[5], big_h, c, u, v, f_mass, mom_x, mom_y)
     x_pair, h_pair, square, less, pressure, dry = pairs[3], pairs[4], pairs[5], pairs[6], pairs[7], pairs[2]
-    # mass and momentum flux sums first (mom_y's row is reused below)
-    for p in range(a.size):
-        i, j = a[p], b[p]
-        xp = _upwind(f_mass[p], tie, fraction[i], fraction[j])
-        hp = _upwind(f_mass[p], tie, big_h[i], big_h[j])
-        upwind_dry = wet_side & (xp == 0)
-        hp = big_h[i] if upwind_dry & (fraction[i] > 0) else hp
-        hp = big_h[j] if upwind_dry & (fraction[j] > 0) else hp
-        x_pair[p], h_pair[p] = xp, hp
-        f_mass[p] = f_mass[p] if abs(f_mass[p]) > tie else 0.0  # a tie carries no water (sph2d)
-        mom_x[p] = xp * mom_x[p]
-        mom_y[p] = xp * mom_y[p]
-    emptying = _emptying_time(geo, big_h, f_mass, sums[7], scratch)
-    for p in range(a.size):
-        f_mass[p] = x_pair[p] * f_mass[p]
-    _scalar_sums3(geo, f_mass, mom_x, mom_y, sums[0], sums[1], sums[2], scratch)
-    for p in range(a.size):
-        xp, hp = x_pair[p], h_pair[p]
-        square[p] = xp * xp
-        less[p] = xp - 1.0
-        d = 1.0 - xp
-        pressure[p] = xp * hp * hp * d
-        dry[p] = hp * d
-    _vector_sums2(geo, square, less, sums[3:7], scratch)  # A (rows 3, 4) and B (rows 5, 6)
+    _band_fluxes(code, g, bands, big_h, c, u, v, f_mass, mom_x, mom_y)
+    for m in range(offsets.size):
+        d = offsets[m]
+        count = h.size - d
+        _band_upwind(tie, wet_side, f_mass[m, :count], mom_x[m, :count], mom_y[m, :count], x_pair[m, :count],
+                     h_pair[m, :count], fraction[:count], fraction[d:], big_h[:count], big_h[d:])
+    emptying = _band_emptying_time(bands, big_h, f_mass, sums[7], scratch)
+    # the flux sums first: mom_y's row holds the dry pair values after them
+    for m in range(offsets.size):
+        count = h.size - offsets[m]
+        _band_carried(f_mass[m, :count], x_pair[m, :count])
+    _band_scalar_sums3(bands, f_mass, mom_x, mom_y, sums[0:3], scratch)
+    for m in range(offsets.size):
+        count = h.size - offsets[m]
+        _band_pair_values(x_pair[m, :count], h_pair[m, :count], square[m, :count],
+                          less[m, :count], pressure[m, :count], dry[m, :count])
+    _band_vector_sums2(bands, square, less, sums[3:7], scratch)  # A (rows 3, 4) and B (rows 5, 6)
     for k in range(inner.size):
         x_i = fraction[inner[k]]
         for row, comp in ((3, 0), (4, 1)):
@@ -347,36 +509,16 @@ def sph2d_well_balanced_kernel(h, qx, qy, z, dh, dqx, dqy, args):
             safe = denominator if denominator != 0 else 1.0
             sums[row, k] = sums[row, k] / safe if denominator != 0 else x_i  # Xbar, component comp
         dh[k] = -2.0 * sums[0, k]
-    _vector_sums2(geo, pressure, dry, pairs[4:8], scratch)  # on pair rows no longer needed, as (4, n_inner)
-    pressure_x, pressure_y, dry_x, dry_y = pairs[4, :inner.size], pairs[5, :inner.size], pairs[6, :inner.size], pairs[7, :inner.size]
+    _band_vector_sums2(bands, pressure, dry, sums[8:12], scratch)
     for k in range(inner.size):
         x_i, h_i = fraction[inner[k]], big_h[inner[k]]
-        source_x = (g * pressure_x[k] - 2.0 * g * sums[3, k] * h_i * dry_x[k]
+        source_x = (g * sums[8, k] - 2.0 * g * sums[3, k] * h_i * sums[10, k]
                     + 2.0 * g * h_i * h_i * sums[3, k] * (1.0 - x_i) * C[0, k])
-        source_y = (g * pressure_y[k] - 2.0 * g * sums[4, k] * h_i * dry_y[k]
+        source_y = (g * sums[9, k] - 2.0 * g * sums[4, k] * h_i * sums[11, k]
                     + 2.0 * g * h_i * h_i * sums[4, k] * (1.0 - x_i) * C[1, k])
         dqx[k] = -2.0 * sums[1, k] + source_x
         dqy[k] = -2.0 * sums[2, k] + source_y
-    return emptying
-
-
-@jit
-def _emptying_time(geo, big_h, f_mass, outflow, acc):
-    """``WellBalanced2D._emptying_time``: ``min H_i / L_i`` over the particles with an outflow."""
-    a, b, inner, weight_a, weight_b, normal = geo
-    total_a, total_b = acc[0], acc[1]
-    total_a[:] = 0.0
-    total_b[:] = 0.0
-    for p in range(a.size):
-        total_a[a[p]] += weight_a[p] * max(0.0, f_mass[p])
-        total_b[b[p]] += -weight_b[p] * max(0.0, -f_mass[p])
-    _finish(inner, total_a, total_b, outflow)
-    emptying = np.inf
-    for k in range(inner.size):
-        loss = 2.0 * outflow[k]
-        active = loss > 0
-        emptying = min(emptying, big_h[inner[k]] / (loss if active else 1.0) if active else np.inf)
-    return emptying
+    return emptying, _largest_speed(inner, u, v, c)
 
 
 @jit
@@ -416,3 +558,4 @@ def sph2d_renormalised_kernel(h, qx, qy, z, dh, dqx, dqy, args):
         dh[k] = -2.0 * sums[0, k]
         dqx[k] = -2.0 * sums[1, k] - g * h_i * bed_x
         dqy[k] = -2.0 * sums[2, k] - g * h_i * bed_y
+    return np.inf, _largest_speed(inner, u, v, c)

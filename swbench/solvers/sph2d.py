@@ -116,6 +116,21 @@ class PairGeometry2D:
         return (self.a.astype(np.int64), self.b.astype(np.int64), np.asarray(self.inner, dtype=np.int64),
                 self.w_b * self.grad, -self.w_a * self.grad, np.ascontiguousarray(self.normal))
 
+    def banded(self):
+        """The pairs as the banded kernels take them: the offsets ``d = b - a`` present (ascending)
+        and, per offset, the slots ``k`` of the pairs ``(k, k + d)`` with their static weights
+        ``w_b |grad W|``, ``-w_a |grad W|`` and normal at slot ``k = a``, zero where ``(k, k + d)``
+        is not a pair (ghost slots, beyond the support). Every pair has its slot, so a sum over
+        the bands is a sum over the pairs; the zeros add ``0.0``, which changes no sum."""
+        offsets, band = np.unique(self.b - self.a, return_inverse=True)
+        shape = (offsets.size, self.n_all)
+        weight_a, weight_b, normal = np.zeros(shape), np.zeros(shape), np.zeros((2, *shape))
+        weight_a[band, self.a] = self.w_b * self.grad
+        weight_b[band, self.a] = -self.w_a * self.grad
+        normal[:, band, self.a] = self.normal
+        return (offsets.astype(np.int64), weight_a, weight_b, normal, np.asarray(self.inner, dtype=np.int64),
+                _segments(offsets, self.n_all))
+
     def scalar_sum(self, value, symmetric=True):
         """``sum_j w_j v_ij |grad W_ij|`` at interior particles; ``symmetric``: ``v_ba = -v_ab``
         (a flux along ``n_ab``, which is ``-n_ba``), else ``v_ba = v_ab``."""
@@ -140,9 +155,34 @@ class PairGeometry2D:
         return f_mass, np.stack([f_n * n[0] - f_t * n[1], f_n * n[1] + f_t * n[0]])
 
 
+#: points per block of the banded sums: a block's accumulators (up to eight rows) stay in cache
+SUM_BLOCK = 1024
+
+
+def _segments(offsets, n_points, block=SUM_BLOCK):
+    """The banded sums' order (``swbench.solvers.compiled2d``), rows ``(band, side, first point,
+    first slot, count)``: block by block of points, the a side's bands ascending (pair ``(k, k +
+    d)`` adds to point ``k`` from slot ``k``) then the b side's descending (to point ``k + d``),
+    which for every point is the order of its pairs in the list (bincount's)."""
+    rows = []
+    for start in range(0, n_points, block):
+        stop = min(start + block, n_points)
+        for m, d in enumerate(offsets):
+            end = min(stop, n_points - d)
+            if end > start:
+                rows.append((m, 0, start, start, end - start))
+        for m in range(len(offsets) - 1, -1, -1):
+            d = int(offsets[m])
+            first = max(start, d)
+            if stop > first:
+                rows.append((m, 1, first, first - d, stop - first))
+    return np.array(rows, dtype=np.int64).reshape(-1, 5)
+
+
 class _Operator2D:
     renormalise = False
     kernel = None  # the name of the compiled kernel in swbench.solvers.compiled2d
+    banded = True  # the kernel takes the pairs as bands (PairGeometry2D.banded), else as a list
 
     def __init__(self, grid, params, g):
         if params.jitter and params.h_over_dx < 1.0:
@@ -153,8 +193,7 @@ class _Operator2D:
         self._args = None
         if params.backend == "numba" and self.kernel is not None:
             self.rhs = self._compiled_rhs
-            if hasattr(self, "_compiled_rates_and_max_dt"):
-                self.rates_and_max_dt = self._compiled_rates_and_max_dt
+            self.rates_and_max_dt = self._compiled_rates_and_max_dt
 
     def _static(self):
         """The kernel's arguments between the flux code and the workspace."""
@@ -169,12 +208,23 @@ class _Operator2D:
 
             geo = self.geometry
             self._kernel = getattr(compiled2d, self.kernel)
-            self._args = (geo.compiled(), float(self.g), compiled.FLUX_CODES[self.params.flux], *self._static(),
-                          compiled2d.sph2d_workspace(geo.n_all, max(geo.a.size, self._ordered_pairs()), geo.inner.size))
+            if self.banded:
+                bands = geo.banded()
+                workspace = compiled2d.sph2d_banded_workspace(geo.n_all, bands[0].size, geo.inner.size)
+            else:
+                bands = geo.compiled()
+                workspace = compiled2d.sph2d_workspace(geo.n_all, max(geo.a.size, self._ordered_pairs()), geo.inner.size)
+            self._args = (bands, float(self.g), compiled.FLUX_CODES[self.params.flux], *self._static(), workspace)
         size = self.geometry.inner.size
         dh, dq = np.empty(size), np.empty((2, size))
         bound = self._kernel(h, q[0], q[1], z, dh, dq[0], dq[1], self._args)
         return ((dh, dq), bound) if with_bound else (dh, dq)
+
+    def _compiled_rates_and_max_dt(self, h, q, z):
+        """The rates and ``max_dt`` from one compiled evaluation: the kernel returns the emptying
+        time (``inf`` but for sph-wb) and the largest wave speed of the interior particles."""
+        rates, (emptying, speed) = self._compiled_rhs(h, q, z, with_bound=True)
+        return rates, min(self._dt_for_speed(float(speed)), float(emptying))
 
     @property
     def pairs(self):
@@ -184,7 +234,9 @@ class _Operator2D:
         return float(np.max(self.geometry.abs_sum))
 
     def _stable_dt(self, speed):
-        s = float(np.max(speed[self.geometry.inner]))
+        return self._dt_for_speed(float(np.max(speed[self.geometry.inner])))
+
+    def _dt_for_speed(self, s):
         return 1.0 / (s * self._rate()) if s > 0 else np.inf
 
 
@@ -210,6 +262,7 @@ class Renormalised2D(_Operator2D):
 
     renormalise = True
     kernel = "sph2d_renormalised_kernel"
+    banded = False  # its ordered pairs are a list (one per side, each with its own B_i)
 
     def _static(self):
         return (self.i.astype(np.int64), self.j.astype(np.int64), np.ascontiguousarray(self.m), self.weight,
@@ -352,7 +405,3 @@ class WellBalanced2D(_Operator2D):
         active = outflow > 0
         return float(np.min(big_h[geo.inner][active] / outflow[active])) if np.any(active) else np.inf
 
-    def _compiled_rates_and_max_dt(self, h, q, z):
-        """The rates and ``max_dt`` from one compiled evaluation of the pair fluxes."""
-        rates, emptying = self._compiled_rhs(h, q, z, with_bound=True)
-        return rates, min(self._speed_bound(h, q, z), float(emptying))
