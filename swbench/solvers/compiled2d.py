@@ -236,13 +236,16 @@ def sph2d_workspace(n_points, n_pairs, n_inner):
 # the order of its pairs (i, j) and (j, i) in the list (sorted by a, then b), which is bincount's
 # order, so the sums are bit-identical to the numpy reference's. The sums run block by block of
 # points (``segments``: band, side, first point, first slot, count), all bands of a block at
-# once, so the block's accumulators stay in cache (each band's pass over every point streamed
-# them from memory: 1.9 -> measured below).
+# once, so the block's accumulators stay in cache. The pass is memory-bound (per pair slot the
+# weight and normal are read with the values), so sph-wb computes its pair values once into
+# five arrays and its sums derive the rest as they read them, in two passes (scalar and vector
+# sums): measured at 256^2 on Thacker, the sph-wb operator 16.4 ms (scattered pairs) -> 10.6 ms
+# (bands, a pass per sum) -> 7.2 ms (this), one core.
 def sph2d_banded_workspace(n_points, n_bands, n_inner):
-    """Per point u, v, c, H, X; per band slot 8 pair values; 12 sums per interior point; eight
+    """Per point u, v, c, H, X; per band slot 5 pair values; 12 sums per interior point; sixteen
     accumulators over the points."""
-    return (np.empty((5, n_points)), np.empty((8, n_bands, n_points)), np.empty((12, n_inner)),
-            np.empty((8, n_points)))
+    return (np.empty((5, n_points)), np.empty((5, n_bands, n_points)), np.empty((12, n_inner)),
+            np.empty((16, n_points)))
 
 
 @jit
@@ -272,16 +275,6 @@ def _add3(t0, t1, t2, weight, v0, v1, v2):
         t0[k] += weight[k] * v0[k]
         t1[k] += weight[k] * v1[k]
         t2[k] += weight[k] * v2[k]
-
-
-@jit
-def _add_vectors2(x0, y0, x1, y1, weight, v0, v1, n0, n1):
-    for k in range(x0.size):
-        t0, t1 = weight[k] * v0[k], weight[k] * v1[k]
-        x0[k] += t0 * n0[k]
-        y0[k] += t0 * n1[k]
-        x1[k] += t1 * n0[k]
-        y1[k] += t1 * n1[k]
 
 
 @jit
@@ -318,23 +311,6 @@ def _band_vector_sum(bands, value, symmetric, out_x, out_y, acc):
                     normal[0, m, slot:end], normal[1, m, slot:end])
     _finish(inner, acc[0], acc[1], out_x)
     _finish(inner, acc[2], acc[3], out_y)
-
-
-@jit
-def _band_vector_sums2(bands, v0, v1, out, acc):
-    """Two symmetric ``_band_vector_sum``: rows x, y of ``v0`` then of ``v1`` into ``out[0:4]``
-    (``acc``: eight rows, the a side's four then the b side's)."""
-    offsets, weight_a, weight_b, normal, inner, segments = bands
-    for r in range(8):
-        acc[r, :] = 0.0
-    for s in range(segments.shape[0]):
-        m, side, at, slot, count = segments[s, 0], segments[s, 1], segments[s, 2], segments[s, 3], segments[s, 4]
-        weight = weight_a[m] if side == 0 else weight_b[m]
-        r, stop, end = 4 * side, at + count, slot + count
-        _add_vectors2(acc[r, at:stop], acc[r + 1, at:stop], acc[r + 2, at:stop], acc[r + 3, at:stop], weight[slot:end],
-                      v0[m, slot:end], v1[m, slot:end], normal[0, m, slot:end], normal[1, m, slot:end])
-    for r in range(4):
-        _finish(inner, acc[r], acc[4 + r], out[r])
 
 
 @jit
@@ -406,71 +382,135 @@ def sph2d_naive_kernel(h, qx, qy, z, dh, dqx, dqy, args):
 
 
 @jit
-def _band_upwind(tie, wet_side, f_mass, mom_x, mom_y, x_pair, h_pair, x_i, x_j, h_i, h_j):
-    """The pair values ``X_ij``, ``H_ij`` upwinded by the mass flux (``WellBalanced2D._pairs``),
-    the carried mass flux (a tie carries none) and the momentum fluxes times ``X_ij``."""
-    for k in range(f_mass.size):
-        xp = _upwind(f_mass[k], tie, x_i[k], x_j[k])
-        hp = _upwind(f_mass[k], tie, h_i[k], h_j[k])
-        upwind_dry = wet_side & (xp == 0)
-        hp = h_i[k] if upwind_dry & (x_i[k] > 0) else hp
-        hp = h_j[k] if upwind_dry & (x_j[k] > 0) else hp
-        x_pair[k], h_pair[k] = xp, hp
-        f_mass[k] = f_mass[k] if abs(f_mass[k]) > tie else 0.0  # a tie carries no water (sph2d)
-        mom_x[k] = xp * mom_x[k]
-        mom_y[k] = xp * mom_y[k]
+def _wb_pair(f1, tie, wet_side, x_i, x_j, h_i, h_j):
+    """``WellBalanced2D._pairs`` for one pair: ``X_ij``, ``H_ij`` upwinded by the mass flux (the
+    wet side's ``H`` across a dry upwind particle with ``wet_side``) and the carried mass flux
+    (a tie carries none: module docstring of sph2d)."""
+    xp = _upwind(f1, tie, x_i, x_j)
+    hp = _upwind(f1, tie, h_i, h_j)
+    upwind_dry = wet_side & (xp == 0)
+    hp = h_i if upwind_dry & (x_i > 0) else hp
+    hp = h_j if upwind_dry & (x_j > 0) else hp
+    return xp, hp, (f1 if abs(f1) > tie else 0.0)
 
 
 @jit
-def _band_outflow(total, weight, f_mass, sign):
-    for k in range(total.size):
-        total[k] += (sign * weight[k]) * max(0.0, sign * f_mass[k])
+def _wb_band_hll(g, tie, wet_side, n0, n1, wave_i, c_i, u_i, v_i, x_i, wave_j, c_j, u_j, v_j, x_j,
+                 f_mass, mom_x, mom_y, x_pair, h_pair):
+    for k in range(wave_i.size):
+        f1, fn = _hll(wave_i[k], u_i[k] * n0[k] + v_i[k] * n1[k], c_i[k], wave_j[k], u_j[k] * n0[k] + v_j[k] * n1[k],
+                      c_j[k], g)
+        mom_x[k], mom_y[k] = _pair_flux(f1, fn, n0[k], n1[k], -u_i[k] * n1[k] + v_i[k] * n0[k],
+                                        -u_j[k] * n1[k] + v_j[k] * n0[k])
+        x_pair[k], h_pair[k], f_mass[k] = _wb_pair(f1, tie, wet_side, x_i[k], x_j[k], wave_i[k], wave_j[k])
 
 
 @jit
-def _band_emptying_time(bands, big_h, f_mass, outflow, acc):
-    """``WellBalanced2D._emptying_time``: ``min H_i / L_i`` over the particles with an outflow."""
+def _wb_band_rusanov(g, tie, wet_side, n0, n1, wave_i, c_i, u_i, v_i, x_i, wave_j, c_j, u_j, v_j, x_j,
+                     f_mass, mom_x, mom_y, x_pair, h_pair):
+    for k in range(wave_i.size):
+        f1, fn = _rusanov(wave_i[k], u_i[k] * n0[k] + v_i[k] * n1[k], c_i[k], wave_j[k], u_j[k] * n0[k] + v_j[k] * n1[k],
+                          c_j[k], g)
+        mom_x[k], mom_y[k] = _pair_flux(f1, fn, n0[k], n1[k], -u_i[k] * n1[k] + v_i[k] * n0[k],
+                                        -u_j[k] * n1[k] + v_j[k] * n0[k])
+        x_pair[k], h_pair[k], f_mass[k] = _wb_pair(f1, tie, wet_side, x_i[k], x_j[k], wave_i[k], wave_j[k])
+
+
+@jit
+def _wb_bands(code, g, tie, wet_side, bands, big_h, c, u, v, fraction, f_mass, mom_x, mom_y, x_pair, h_pair):
+    """Every band's pair fluxes and pair values in one pass (one loop per flux): the carried mass
+    flux, the momentum fluxes (times ``X_ij`` in the sums), ``X_ij`` and ``H_ij``."""
+    offsets, normal = bands[0], bands[3]
+    for m in range(offsets.size):
+        d = offsets[m]
+        count = big_h.size - d
+        n0, n1 = normal[0, m, :count], normal[1, m, :count]
+        if code == HLL:
+            _wb_band_hll(g, tie, wet_side, n0, n1, big_h[:count], c[:count], u[:count], v[:count], fraction[:count],
+                         big_h[d:], c[d:], u[d:], v[d:], fraction[d:], f_mass[m, :count], mom_x[m, :count],
+                         mom_y[m, :count], x_pair[m, :count], h_pair[m, :count])
+        else:
+            _wb_band_rusanov(g, tie, wet_side, n0, n1, big_h[:count], c[:count], u[:count], v[:count], fraction[:count],
+                             big_h[d:], c[d:], u[d:], v[d:], fraction[d:], f_mass[m, :count], mom_x[m, :count],
+                             mom_y[m, :count], x_pair[m, :count], h_pair[m, :count])
+
+
+@jit
+def _add_wb_scalars(t0, t1, t2, t3, weight, sign, f_mass, x_pair, mom_x, mom_y):
+    for k in range(t0.size):
+        w, xp, f = weight[k], x_pair[k], f_mass[k]
+        t0[k] += w * (xp * f)
+        t1[k] += w * (xp * mom_x[k])
+        t2[k] += w * (xp * mom_y[k])
+        t3[k] += (sign * w) * max(0.0, sign * f)  # the outflow of the emptying time
+
+
+@jit
+def _wb_scalar_sums(bands, f_mass, x_pair, mom_x, mom_y, out, acc):
+    """``scalar_sum`` of ``X_ij G^H_ij`` and ``X_ij`` times the momentum fluxes (``out[0:3]``) and
+    the outflow ``sum_j w_j max(0, G^H_ij) |grad W_ij|`` of ``WellBalanced2D._emptying_time``
+    (``out[3]``), in one pass (``acc``: the a side's four rows, then the b side's)."""
     offsets, weight_a, weight_b, normal, inner, segments = bands
-    acc[0, :] = 0.0
-    acc[1, :] = 0.0
+    for r in range(8):
+        acc[r, :] = 0.0
     for s in range(segments.shape[0]):
         m, side, at, slot, count = segments[s, 0], segments[s, 1], segments[s, 2], segments[s, 3], segments[s, 4]
         weight = weight_a[m] if side == 0 else weight_b[m]
-        _band_outflow(acc[side, at:at + count], weight[slot:slot + count], f_mass[m, slot:slot + count],
-                      1.0 if side == 0 else -1.0)
-    _finish(inner, acc[0], acc[1], outflow)
-    emptying = np.inf
-    for k in range(inner.size):
-        loss = 2.0 * outflow[k]
-        active = loss > 0
-        emptying = min(emptying, big_h[inner[k]] / (loss if active else 1.0) if active else np.inf)
-    return emptying
+        r, stop, end = 4 * side, at + count, slot + count
+        _add_wb_scalars(acc[r, at:stop], acc[r + 1, at:stop], acc[r + 2, at:stop], acc[r + 3, at:stop],
+                        weight[slot:end], 1.0 if side == 0 else -1.0, f_mass[m, slot:end], x_pair[m, slot:end],
+                        mom_x[m, slot:end], mom_y[m, slot:end])
+    for r in range(4):
+        _finish(inner, acc[r], acc[4 + r], out[r])
 
 
 @jit
-def _band_carried(f_mass, x_pair):
-    """The water a pair carries, ``X_ij G^H_ij``."""
-    for k in range(f_mass.size):
-        f_mass[k] = x_pair[k] * f_mass[k]
-
-
-@jit
-def _band_pair_values(x_pair, h_pair, square, less, pressure, dry):
-    """The pair values of the source sums."""
-    for k in range(x_pair.size):
-        xp, hp = x_pair[k], h_pair[k]
-        square[k] = xp * xp
-        less[k] = xp - 1.0
+def _add_wb_vectors(t, at, stop, weight, x_pair, h_pair, n0, n1):
+    """Rows ``t[0:8]`` (x, y of ``X^2``, ``X - 1``, ``X H^2 (1 - X)``, ``H (1 - X)``) over points
+    ``at:stop``."""
+    a0, a1, b0, b1 = t[0, at:stop], t[1, at:stop], t[2, at:stop], t[3, at:stop]
+    p0, p1, d0, d1 = t[4, at:stop], t[5, at:stop], t[6, at:stop], t[7, at:stop]
+    for k in range(a0.size):
+        xp, hp, w = x_pair[k], h_pair[k], weight[k]
+        e0, e1 = n0[k], n1[k]
+        square = w * (xp * xp)
+        less = w * (xp - 1.0)
         d = 1.0 - xp
-        pressure[k] = xp * hp * hp * d
-        dry[k] = hp * d
+        pressure = w * (xp * hp * hp * d)
+        dry = w * (hp * d)
+        a0[k] += square * e0
+        a1[k] += square * e1
+        b0[k] += less * e0
+        b1[k] += less * e1
+        p0[k] += pressure * e0
+        p1[k] += pressure * e1
+        d0[k] += dry * e0
+        d1[k] += dry * e1
+
+
+@jit
+def _wb_vector_sums(bands, x_pair, h_pair, out, acc):
+    """The four symmetric ``vector_sum`` of the source, the pair values computed from ``X_ij``,
+    ``H_ij`` as the sum reads them: ``out`` rows 0-1 ``A``, 2-3 ``B`` (``x_bar``), 4-5 of ``X H^2
+    (1 - X)``, 6-7 of ``H (1 - X)`` (``acc``: the a side's eight rows, then the b side's)."""
+    offsets, weight_a, weight_b, normal, inner, segments = bands
+    for r in range(16):
+        acc[r, :] = 0.0
+    for s in range(segments.shape[0]):
+        m, side, at, slot, count = segments[s, 0], segments[s, 1], segments[s, 2], segments[s, 3], segments[s, 4]
+        weight = weight_a[m] if side == 0 else weight_b[m]
+        end = slot + count
+        _add_wb_vectors(acc[8 * side:8 * side + 8], at, at + count, weight[slot:end], x_pair[m, slot:end],
+                        h_pair[m, slot:end], normal[0, m, slot:end], normal[1, m, slot:end])
+    for r in range(8):
+        _finish(inner, acc[r], acc[8 + r], out[r])
 
 
 @jit
 def sph2d_well_balanced_kernel(h, qx, qy, z, dh, dqx, dqy, args):
     """``sph2d.WellBalanced2D.rhs``; returns the emptying time and the largest speed of ``max_dt``."""
     bands, g, code, tie_factor, wet_side, C, workspace = args
-    offsets, inner = bands[0], bands[4]
+    inner = bands[4]
     points, pairs, sums, scratch = workspace
     u, v, c, big_h, fraction = points[0], points[1], points[2], points[3], points[4]
     largest = -np.inf
@@ -483,39 +523,26 @@ def sph2d_well_balanced_kernel(h, qx, qy, z, dh, dqx, dqy, args):
         c[k] = math.sqrt(g * big_h[k])
         largest = max(largest, big_h[k] * c[k])
     tie = tie_factor * largest
-    f_mass, mom_x, mom_y = pairs[0], pairs[1], pairs[2]
-    x_pair, h_pair, square, less, pressure, dry = pairs[3], pairs[4], pairs[5], pairs[6], pairs[7], pairs[2]
-    _band_fluxes(code, g, bands, big_h, c, u, v, f_mass, mom_x, mom_y)
-    for m in range(offsets.size):
-        d = offsets[m]
-        count = h.size - d
-        _band_upwind(tie, wet_side, f_mass[m, :count], mom_x[m, :count], mom_y[m, :count], x_pair[m, :count],
-                     h_pair[m, :count], fraction[:count], fraction[d:], big_h[:count], big_h[d:])
-    emptying = _band_emptying_time(bands, big_h, f_mass, sums[7], scratch)
-    # the flux sums first: mom_y's row holds the dry pair values after them
-    for m in range(offsets.size):
-        count = h.size - offsets[m]
-        _band_carried(f_mass[m, :count], x_pair[m, :count])
-    _band_scalar_sums3(bands, f_mass, mom_x, mom_y, sums[0:3], scratch)
-    for m in range(offsets.size):
-        count = h.size - offsets[m]
-        _band_pair_values(x_pair[m, :count], h_pair[m, :count], square[m, :count],
-                          less[m, :count], pressure[m, :count], dry[m, :count])
-    _band_vector_sums2(bands, square, less, sums[3:7], scratch)  # A (rows 3, 4) and B (rows 5, 6)
+    f_mass, mom_x, mom_y, x_pair, h_pair = pairs[0], pairs[1], pairs[2], pairs[3], pairs[4]
+    _wb_bands(code, g, tie, wet_side, bands, big_h, c, u, v, fraction, f_mass, mom_x, mom_y, x_pair, h_pair)
+    _wb_scalar_sums(bands, f_mass, x_pair, mom_x, mom_y, sums[0:4], scratch)
+    emptying = np.inf
     for k in range(inner.size):
-        x_i = fraction[inner[k]]
-        for row, comp in ((3, 0), (4, 1)):
-            denominator = 2.0 * (sums[row + 2, k] + (1.0 - x_i) * C[comp, k])
-            safe = denominator if denominator != 0 else 1.0
-            sums[row, k] = sums[row, k] / safe if denominator != 0 else x_i  # Xbar, component comp
-        dh[k] = -2.0 * sums[0, k]
-    _band_vector_sums2(bands, pressure, dry, sums[8:12], scratch)
+        loss = 2.0 * sums[3, k]
+        active = loss > 0
+        emptying = min(emptying, big_h[inner[k]] / (loss if active else 1.0) if active else np.inf)
+    _wb_vector_sums(bands, x_pair, h_pair, sums[4:12], scratch)
     for k in range(inner.size):
         x_i, h_i = fraction[inner[k]], big_h[inner[k]]
-        source_x = (g * sums[8, k] - 2.0 * g * sums[3, k] * h_i * sums[10, k]
-                    + 2.0 * g * h_i * h_i * sums[3, k] * (1.0 - x_i) * C[0, k])
-        source_y = (g * sums[9, k] - 2.0 * g * sums[4, k] * h_i * sums[11, k]
-                    + 2.0 * g * h_i * h_i * sums[4, k] * (1.0 - x_i) * C[1, k])
+        for comp in range(2):
+            denominator = 2.0 * (sums[6 + comp, k] + (1.0 - x_i) * C[comp, k])
+            safe = denominator if denominator != 0 else 1.0
+            sums[4 + comp, k] = sums[4 + comp, k] / safe if denominator != 0 else x_i  # Xbar, component comp
+        source_x = (g * sums[8, k] - 2.0 * g * sums[4, k] * h_i * sums[10, k]
+                    + 2.0 * g * h_i * h_i * sums[4, k] * (1.0 - x_i) * C[0, k])
+        source_y = (g * sums[9, k] - 2.0 * g * sums[5, k] * h_i * sums[11, k]
+                    + 2.0 * g * h_i * h_i * sums[5, k] * (1.0 - x_i) * C[1, k])
+        dh[k] = -2.0 * sums[0, k]
         dqx[k] = -2.0 * sums[1, k] + source_x
         dqy[k] = -2.0 * sums[2, k] + source_y
     return emptying, _largest_speed(inner, u, v, c)
