@@ -166,67 +166,10 @@ def _finish(inner, total_a, total_b, out):
 
 
 @jit
-def _vector_sum(geo, value, symmetric, out_x, out_y, scratch):
-    """``PairGeometry2D.vector_sum(value, symmetric)``: rows ``((w_b |grad W|) v) n_k`` to ``a``
-    and ``((-+w_a |grad W|) v) n_k`` to ``b``, both components in one pass over the pairs."""
-    a, b, inner, weight_a, weight_b, normal = geo
-    xa, xb, ya, yb = scratch[0], scratch[1], scratch[2], scratch[3]
-    for t in (xa, xb, ya, yb):
-        t[:] = 0.0
-    for p in range(a.size):
-        wa = weight_a[p] * value[p]
-        wb = (weight_b[p] if symmetric else -weight_b[p]) * value[p]
-        n0, n1 = normal[0, p], normal[1, p]
-        xa[a[p]] += wa * n0
-        xb[b[p]] += wb * n0
-        ya[a[p]] += wa * n1
-        yb[b[p]] += wb * n1
-    _finish(inner, xa, xb, out_x)
-    _finish(inner, ya, yb, out_y)
-
-
-@jit
 def _pair_flux(f1, fn, n0, n1, ut_a, ut_b):
     """The tangential velocity upwinded by the mass flux and the momentum flux rotated back."""
     ft = f1 * (ut_a if f1 > 0 else ut_b)
     return fn * n0 - ft * n1, fn * n1 + ft * n0
-
-
-@jit
-def _pair_fluxes_hll(g, a, b, normal, wave, c, u, v, f_mass, mom_x, mom_y):
-    for p in range(a.size):
-        i, j = a[p], b[p]
-        n0, n1 = normal[0, p], normal[1, p]
-        f1, fn = _hll(wave[i], u[i] * n0 + v[i] * n1, c[i], wave[j], u[j] * n0 + v[j] * n1, c[j], g)
-        f_mass[p] = f1
-        mom_x[p], mom_y[p] = _pair_flux(f1, fn, n0, n1, -u[i] * n1 + v[i] * n0, -u[j] * n1 + v[j] * n0)
-
-
-@jit
-def _pair_fluxes_rusanov(g, a, b, normal, wave, c, u, v, f_mass, mom_x, mom_y):
-    for p in range(a.size):
-        i, j = a[p], b[p]
-        n0, n1 = normal[0, p], normal[1, p]
-        f1, fn = _rusanov(wave[i], u[i] * n0 + v[i] * n1, c[i], wave[j], u[j] * n0 + v[j] * n1, c[j], g)
-        f_mass[p] = f1
-        mom_x[p], mom_y[p] = _pair_flux(f1, fn, n0, n1, -u[i] * n1 + v[i] * n0, -u[j] * n1 + v[j] * n0)
-
-
-@jit
-def _pair_fluxes(code, g, a, b, normal, wave, c, u, v, f_mass, mom_x, mom_y):
-    """``PairGeometry2D.pair_fluxes``: the 1D flux along ``n_ab``, the tangential velocity upwind
-    (one loop per flux, as the FV faces)."""
-    if code == HLL:
-        _pair_fluxes_hll(g, a, b, normal, wave, c, u, v, f_mass, mom_x, mom_y)
-    else:
-        _pair_fluxes_rusanov(g, a, b, normal, wave, c, u, v, f_mass, mom_x, mom_y)
-
-
-def sph2d_workspace(n_points, n_pairs, n_inner):
-    """Per point u, v, c, H, X; per pair 8 values (at least one per interior point: the last four
-    rows hold sums at the end); 8 sums per interior point; eight accumulators."""
-    return (np.empty((5, n_points)), np.empty((8, max(n_pairs, n_inner))), np.empty((8, n_inner)),
-            np.empty((8, n_points)))
 
 
 # --- banded pairs (PairGeometry2D.banded): the pairs (k, k + d) of one offset d read through
@@ -241,7 +184,7 @@ def sph2d_workspace(n_points, n_pairs, n_inner):
 # five arrays and its sums derive the rest as they read them, in two passes (scalar and vector
 # sums): measured at 256^2 on Thacker, the sph-wb operator 16.4 ms (scattered pairs) -> 10.6 ms
 # (bands, a pass per sum) -> 7.2 ms (this), one core.
-def sph2d_banded_workspace(n_points, n_bands, n_inner):
+def sph2d_workspace(n_points, n_bands, n_inner):
     """Per point u, v, c, H, X; per band slot 5 pair values; 12 sums per interior point; sixteen
     accumulators over the points."""
     return (np.empty((5, n_points)), np.empty((5, n_bands, n_points)), np.empty((12, n_inner)),
@@ -549,40 +492,85 @@ def sph2d_well_balanced_kernel(h, qx, qy, z, dh, dqx, dqy, args):
 
 
 @jit
+def _renormalised_band_hll(g, weight, m0, m1, h_i, u_i, v_i, c_i, h_j, u_j, v_j, c_j, t0, t1, t2):
+    """Ordered pairs ``(i, j)`` of one band segment: the flux along ``m_ij`` less ``i``'s own,
+    times ``w_j |B_i^{-T} grad W_ij|``, added to ``i``'s sums (``Renormalised2D.rhs``)."""
+    for k in range(weight.size):
+        n0, n1 = m0[k], m1[k]
+        hi, ui, vi = h_i[k], u_i[k], v_i[k]
+        f1, fn = _hll(hi, ui * n0 + vi * n1, c_i[k], h_j[k], u_j[k] * n0 + v_j[k] * n1, c_j[k], g)
+        mom_x, mom_y = _pair_flux(f1, fn, n0, n1, -ui * n1 + vi * n0, -u_j[k] * n1 + v_j[k] * n0)
+        um = ui * n0 + vi * n1
+        own_x = hi * ui * um + 0.5 * g * hi * hi * n0
+        own_y = hi * vi * um + 0.5 * g * hi * hi * n1
+        w = weight[k]
+        t0[k] += w * (f1 - hi * um)
+        t1[k] += w * (mom_x - own_x)
+        t2[k] += w * (mom_y - own_y)
+
+
+@jit
+def _renormalised_band_rusanov(g, weight, m0, m1, h_i, u_i, v_i, c_i, h_j, u_j, v_j, c_j, t0, t1, t2):
+    for k in range(weight.size):
+        n0, n1 = m0[k], m1[k]
+        hi, ui, vi = h_i[k], u_i[k], v_i[k]
+        f1, fn = _rusanov(hi, ui * n0 + vi * n1, c_i[k], h_j[k], u_j[k] * n0 + v_j[k] * n1, c_j[k], g)
+        mom_x, mom_y = _pair_flux(f1, fn, n0, n1, -ui * n1 + vi * n0, -u_j[k] * n1 + v_j[k] * n0)
+        um = ui * n0 + vi * n1
+        own_x = hi * ui * um + 0.5 * g * hi * hi * n0
+        own_y = hi * vi * um + 0.5 * g * hi * hi * n1
+        w = weight[k]
+        t0[k] += w * (f1 - hi * um)
+        t1[k] += w * (mom_x - own_x)
+        t2[k] += w * (mom_y - own_y)
+
+
+@jit
 def sph2d_renormalised_kernel(h, qx, qy, z, dh, dqx, dqy, args):
-    """``sph2d.Renormalised2D.rhs``: ordered pairs ``(i, j)`` along the corrected directions
-    ``m_ij``, weights ``w_j |B_i^{-T} grad W_ij|``, one accumulation per sum."""
-    geo, g, code, first, second, m, weight, slot, inverse_t, workspace = args
-    a, b, inner = geo[0], geo[1], geo[2]
+    """``sph2d.Renormalised2D.rhs``: the ordered pairs ``(i, j)`` as two sets of bands, ``i = k``
+    (forward) and ``i = k + d`` (backward), along the corrected directions ``m_ij`` with weights
+    ``w_j |B_i^{-T} grad W_ij|`` (zero where ``i`` is not interior), each added to ``i`` only. The
+    reference's bincount over the ordered pairs (the forward ones, then the backward) adds, for a
+    point, its forward pairs in ascending d and then its backward ones in descending d: the
+    segments' order, into one accumulator."""
+    bands, g, code, forward, backward, inverse_t, workspace = args
+    offsets, inner, segments = bands[0], bands[4], bands[5]
     points, pairs, sums, scratch = workspace
     u, v, c = points[0], points[1], points[2]
     for k in range(h.size):
         u[k] = _velocity(h[k], qx[k])
         v[k] = _velocity(h[k], qy[k])
         c[k] = math.sqrt(g * h[k])
-    f_mass, mom_x, mom_y = pairs[0], pairs[1], pairs[2]
-    _pair_fluxes(code, g, first, second, m, h, c, u, v, f_mass, mom_x, mom_y)
-    sums[0:3] = 0.0
-    for p in range(first.size):
-        i = first[p]
-        hi, ui, vi = h[i], u[i], v[i]
-        m0, m1 = m[0, p], m[1, p]
-        um = ui * m0 + vi * m1
-        own_x = hi * ui * um + 0.5 * g * hi * hi * m0
-        own_y = hi * vi * um + 0.5 * g * hi * hi * m1
-        k = slot[p]
-        sums[0, k] += weight[p] * (f_mass[p] - hi * um)
-        sums[1, k] += weight[p] * (mom_x[p] - own_x)
-        sums[2, k] += weight[p] * (mom_y[p] - own_y)
-    dz = pairs[3]
-    for p in range(a.size):
-        dz[p] = z[b[p]] - z[a[p]]
-    _vector_sum(geo, dz, False, sums[3], sums[4], scratch)
+    n = h.size
+    for r in range(3):
+        scratch[r, :] = 0.0
+    t0, t1, t2 = scratch[0], scratch[1], scratch[2]
+    for s in range(segments.shape[0]):
+        m, side, at, slot, count = segments[s, 0], segments[s, 1], segments[s, 2], segments[s, 3], segments[s, 4]
+        d, stop, end = offsets[m], at + count, slot + count
+        direction, weight = forward if side == 0 else backward
+        # forward: i = the slot's point (at == slot), j = i + d; backward: i = slot + d (at), j = slot
+        j = slot + d if side == 0 else slot
+        if code == HLL:
+            _renormalised_band_hll(g, weight[m, slot:end], direction[0, m, slot:end], direction[1, m, slot:end],
+                                   h[at:stop], u[at:stop], v[at:stop], c[at:stop], h[j:j + count], u[j:j + count],
+                                   v[j:j + count], c[j:j + count], t0[at:stop], t1[at:stop], t2[at:stop])
+        else:
+            _renormalised_band_rusanov(g, weight[m, slot:end], direction[0, m, slot:end], direction[1, m, slot:end],
+                                       h[at:stop], u[at:stop], v[at:stop], c[at:stop], h[j:j + count],
+                                       u[j:j + count], v[j:j + count], c[j:j + count], t0[at:stop], t1[at:stop],
+                                       t2[at:stop])
+    dz = pairs[0]
+    for m in range(offsets.size):
+        d = offsets[m]
+        _band_differences(z[:n - d], z[d:], dz[m, :n - d])
+    _band_vector_sum(bands, dz, False, sums[3], sums[4], scratch[3:7])
     for k in range(inner.size):
-        h_i = h[inner[k]]
+        i = inner[k]
+        h_i = h[i]
         bed_x = inverse_t[k, 0, 0] * sums[3, k] + inverse_t[k, 0, 1] * sums[4, k]
         bed_y = inverse_t[k, 1, 0] * sums[3, k] + inverse_t[k, 1, 1] * sums[4, k]
-        dh[k] = -2.0 * sums[0, k]
-        dqx[k] = -2.0 * sums[1, k] - g * h_i * bed_x
-        dqy[k] = -2.0 * sums[2, k] - g * h_i * bed_y
+        dh[k] = -2.0 * t0[i]
+        dqx[k] = -2.0 * t1[i] - g * h_i * bed_x
+        dqy[k] = -2.0 * t2[i] - g * h_i * bed_y
     return np.inf, _largest_speed(inner, u, v, c)

@@ -110,12 +110,6 @@ class PairGeometry2D:
         total = np.bincount(self.a, to_a, self.n_all) + np.bincount(self.b, to_b, self.n_all)
         return total[self.inner]
 
-    def compiled(self):
-        """The geometry as the compiled kernels take it: pairs, interior points and the static
-        weights ``w_b |grad W|`` and ``-w_a |grad W|`` of the sums (``swbench.solvers.compiled2d``)."""
-        return (self.a.astype(np.int64), self.b.astype(np.int64), np.asarray(self.inner, dtype=np.int64),
-                self.w_b * self.grad, -self.w_a * self.grad, np.ascontiguousarray(self.normal))
-
     def banded(self):
         """The pairs as the banded kernels take them: the offsets ``d = b - a`` present (ascending)
         and, per offset, the slots ``k`` of the pairs ``(k, k + d)`` with their static weights
@@ -182,7 +176,6 @@ def _segments(offsets, n_points, block=SUM_BLOCK):
 class _Operator2D:
     renormalise = False
     kernel = None  # the name of the compiled kernel in swbench.solvers.compiled2d
-    banded = True  # the kernel takes the pairs as bands (PairGeometry2D.banded), else as a list
 
     def __init__(self, grid, params, g):
         if params.jitter and params.h_over_dx < 1.0:
@@ -195,12 +188,9 @@ class _Operator2D:
             self.rhs = self._compiled_rhs
             self.rates_and_max_dt = self._compiled_rates_and_max_dt
 
-    def _static(self):
+    def _static(self, bands):
         """The kernel's arguments between the flux code and the workspace."""
         return ()
-
-    def _ordered_pairs(self):
-        return 0
 
     def _compiled_rhs(self, h, q, z, with_bound=False):
         if self._args is None:  # built at the first call, once the subclass's static data exist
@@ -208,13 +198,9 @@ class _Operator2D:
 
             geo = self.geometry
             self._kernel = getattr(compiled2d, self.kernel)
-            if self.banded:
-                bands = geo.banded()
-                workspace = compiled2d.sph2d_banded_workspace(geo.n_all, bands[0].size, geo.inner.size)
-            else:
-                bands = geo.compiled()
-                workspace = compiled2d.sph2d_workspace(geo.n_all, max(geo.a.size, self._ordered_pairs()), geo.inner.size)
-            self._args = (bands, float(self.g), compiled.FLUX_CODES[self.params.flux], *self._static(), workspace)
+            bands = geo.banded()
+            workspace = compiled2d.sph2d_workspace(geo.n_all, bands[0].size, geo.inner.size)
+            self._args = (bands, float(self.g), compiled.FLUX_CODES[self.params.flux], *self._static(bands), workspace)
         size = self.geometry.inner.size
         dh, dq = np.empty(size), np.empty((2, size))
         bound = self._kernel(h, q[0], q[1], z, dh, dq[0], dq[1], self._args)
@@ -262,11 +248,22 @@ class Renormalised2D(_Operator2D):
 
     renormalise = True
     kernel = "sph2d_renormalised_kernel"
-    banded = False  # its ordered pairs are a list (one per side, each with its own B_i)
 
-    def _static(self):
-        return (self.i.astype(np.int64), self.j.astype(np.int64), np.ascontiguousarray(self.m), self.weight,
-                self.position[self.i].astype(np.int64), np.ascontiguousarray(self.inverse_t))
+    def _static(self, bands):
+        """The ordered pairs as bands (``compiled2d.sph2d_renormalised_kernel``): per band slot
+        ``k`` the direction and weight of ``(k, k + d)`` (forward, from the pairs' a sides) and of
+        ``(k + d, k)`` (backward), zero where there is no such pair with an interior first point."""
+        geo, offsets = self.geometry, bands[0]
+        sides = []
+        for first, count in ((0, self.forward), (self.forward, self.i.size - self.forward)):
+            a = np.minimum(self.i[first:first + count], self.j[first:first + count])
+            b = np.maximum(self.i[first:first + count], self.j[first:first + count])
+            band = np.searchsorted(offsets, b - a)
+            direction, weight = np.zeros((2, offsets.size, geo.n_all)), np.zeros((offsets.size, geo.n_all))
+            direction[:, band, a] = self.m[:, first:first + count]
+            weight[band, a] = self.weight[first:first + count]
+            sides.append((direction, weight))
+        return (*sides, np.ascontiguousarray(self.inverse_t))
 
     def __init__(self, grid, params, g):
         super().__init__(grid, params, g)
@@ -284,6 +281,7 @@ class Renormalised2D(_Operator2D):
             corrected = np.einsum("pkl,lp->kp", inverse_t[position[i[keep]]], grad)
             size = np.hypot(*corrected)
             sides.append((i[keep], j[keep], corrected / size, (geo.w_b if sign > 0 else geo.w_a)[keep] * size))
+        self.forward = int(sides[0][0].size)  # the first ordered pairs are (a, b), the rest (b, a)
         self.i = np.concatenate([s[0] for s in sides])
         self.j = np.concatenate([s[1] for s in sides])
         self.m = np.concatenate([s[2] for s in sides], axis=1)
@@ -298,9 +296,6 @@ class Renormalised2D(_Operator2D):
 
     def _rate(self):
         return float(np.max(self.rate))
-
-    def _ordered_pairs(self):
-        return int(self.i.size)
 
     def _sum(self, value):
         return np.bincount(self.position[self.i], self.weight * value, self.geometry.inner.size)
@@ -332,7 +327,7 @@ class Renormalised2D(_Operator2D):
 class WellBalanced2D(_Operator2D):
     kernel = "sph2d_well_balanced_kernel"
 
-    def _static(self):
+    def _static(self, bands):
         return float(_TIE), self.params.shoreline == "wet-side", np.ascontiguousarray(self.geometry.C)
 
     def __init__(self, grid, params, g):
