@@ -185,13 +185,17 @@ def _record_is_sound(record, run_spec):
     return record["status"] in REUSABLE and math.isfinite(record["steps"])
 
 
+def _dim(run_spec):
+    from swbench import cases
+
+    return cases.get_case(run_spec.case).dim
+
+
 def _profile_shapes(run_spec):
     """The shapes of ``PROFILE_FIELDS`` of a run: ``(n,)`` in 1D; in 2D ``(n^2,)`` for ``h``, ``z``,
     ``h_exact`` and ``(2, n^2)`` for the points and discharges."""
-    from swbench import cases
-
     n = run_spec.n
-    if cases.get_case(run_spec.case).dim == 1:
+    if _dim(run_spec) == 1:
         return [(n,)] * len(PROFILE_FIELDS)
     return [(2, n * n) if name in ("x", "q", "q_exact") else (n * n,) for name in PROFILE_FIELDS]
 
@@ -214,7 +218,7 @@ def load(cache_dir, run_spec, digest, payload):
     if stored_key != payload or not _record_is_sound(record, run_spec):
         return None
     if any(a.shape != shape for a, shape in zip(profile.values(), _profile_shapes(run_spec))) \
-            or trajectory.ndim != 2 or trajectory.shape[1] != 3:
+            or trajectory.ndim != 2 or trajectory.shape[1] != 2 + _dim(run_spec):
         return None
     profile[TRAJECTORY] = trajectory
     record["label"] = run_spec.label  # the same physics under another label

@@ -62,7 +62,8 @@ class Case:
         """The simulated time a run covers (``t_end``; a case may derive it from its data)."""
         return self.t_end
 
-    #: the case's moving shorelines: ``shorelines(t) -> (x_left, x_right)``, or None
+    #: the case's moving shorelines: ``shorelines(t) -> (x_left, x_right)`` in 1D, the circle
+    #: ``(x_centre, y_centre, radius)`` in 2D (``metrics.shorelines``), or None
     shorelines = None
 
     @property
@@ -198,6 +199,16 @@ class DamBreak(Case):
         return dambreak.stoker(x, t, self.h_left, self.h_right, self.x_dam, self.g)
 
 
+#: the shoreline records of an oscillating case: equally spaced times, this many a period
+SAMPLES_PER_PERIOD = 24
+
+
+def _times_a_period(duration, period):
+    """``SAMPLES_PER_PERIOD`` equally spaced times a period, from 0 to the end."""
+    count = max(1, math.ceil(SAMPLES_PER_PERIOD * duration / period))
+    return np.linspace(0.0, duration, count + 1)
+
+
 @dataclass(frozen=True, kw_only=True)
 class Thacker(Case):
     """Thacker's planar surface oscillating in a parabolic bowl without friction (SWASHES 4.2.1),
@@ -240,11 +251,7 @@ class Thacker(Case):
 
     @property
     def shoreline_times(self):
-        """``SAMPLES_PER_PERIOD`` equally spaced times a period, from 0 to the end."""
-        count = max(1, math.ceil(self.SAMPLES_PER_PERIOD * self.duration / self.period))
-        return np.linspace(0.0, self.duration, count + 1)
-
-    SAMPLES_PER_PERIOD = 24
+        return _times_a_period(self.duration, self.period)
 
     def shorelines(self, t):
         return thacker.shorelines(t, self.length, self.h0, self.a, self.amplitude, self.g)
@@ -332,6 +339,10 @@ class _Paraboloid2D(Case2D):
     def topography(self, x, y):
         return thacker2d.topography(x, y, self.length, self.length, self.h0, self.a)
 
+    @property
+    def shoreline_times(self):
+        return _times_a_period(self.duration, self.period)
+
     def initial(self, x, y):
         return self.exact(x, y, 0.0)
 
@@ -356,6 +367,9 @@ class Thacker2D(_Paraboloid2D):
     def exact(self, x, y, t):
         return thacker2d.radial(x, y, t, self.length, self.length, self.h0, self.a, self.r0, self.g)
 
+    def shorelines(self, t):
+        return thacker2d.radial_shoreline(t, self.length, self.length, self.h0, self.a, self.r0, self.g)
+
 
 @dataclass(frozen=True, kw_only=True)
 class ThackerPlanar2D(_Paraboloid2D):
@@ -375,6 +389,9 @@ class ThackerPlanar2D(_Paraboloid2D):
 
     def exact(self, x, y, t):
         return thacker2d.planar(x, y, t, self.length, self.length, self.h0, self.a, self.eta, self.g)
+
+    def shorelines(self, t):
+        return thacker2d.planar_shoreline(t, self.length, self.length, self.h0, self.a, self.eta, self.g)
 
 
 CATALOGUE = {

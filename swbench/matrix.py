@@ -250,7 +250,7 @@ def execute_run(run_spec):
         if case.closed else float("nan"),
         "well_balance": metrics.well_balance_residual(result.q)
         if case.at_rest else float("nan"),
-        "shoreline_error": metrics.shoreline_error(result.x, result.h, *case.shorelines(result.t),
+        "shoreline_error": metrics.shoreline_error(result.x, result.w, result.h, case.shorelines(result.t),
                                                    case.wet_threshold) if shorelines_judged else float("nan"),
         "shoreline_trajectory_error": metrics.shoreline_trajectory_error(result.shoreline_history, case.shorelines)
         if shorelines_judged else float("nan"),

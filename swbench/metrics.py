@@ -6,7 +6,9 @@ norms of SWASHES (Delestre et al. 2013): ``L1 = sum w_i |e_i|``, ``L2 = sqrt(sum
 (``unweighted_l2``). The observed order between resolutions ``n_a < n_b`` is
 ``log(E_a / E_b) / log(n_b / n_a)`` (``log2(E_n / E_2n)`` for doubling).
 
-Shorelines (ours): where a lake ends on a bed that rises, ``h`` falls linearly to 0 (``h ~
+Shorelines (ours): in 2D, the wet region's circle, its centroid and the radius of the disc of
+its area (exact for a disc of water sampled finely; a summary, not the boundary, otherwise). In 1D,
+where a lake ends on a bed that rises, ``h`` falls linearly to 0 (``h ~
 h'(x_s) (x - x_s)``), so the shoreline is extrapolated from the outermost wet point ``w`` (depth
 above ``threshold``) and its wet neighbour ``v`` inside: ``x_s = x_w - h_w (x_v - x_w) / (h_v -
 h_w)``, kept within one spacing of ``x_w`` (a flat or noisy edge extrapolates nowhere useful).
@@ -80,18 +82,53 @@ def shoreline_positions(x, h, threshold):
     return edge(wet[0], wet[0] + 1), edge(wet[-1], wet[-1] - 1)
 
 
+def shoreline_circle(x, y, w, h, threshold):
+    """The 2D shoreline as a circle ``(x_c, y_c, r)``: the centroid of the wet region ``h >
+    threshold`` (points ``(x, y)`` with areas ``w``) and the radius of the disc of its area (NaN
+    when nothing is wet)."""
+    x, y, w, h = (np.asarray(a, dtype=float) for a in (x, y, w, h))
+    wet = h > threshold
+    area = float(np.sum(w[wet]))
+    if not area > 0:
+        return float("nan"), float("nan"), float("nan")
+    return (float(np.sum(w[wet] * x[wet]) / area), float(np.sum(w[wet] * y[wet]) / area),
+            float(np.sqrt(area / np.pi)))
+
+
+def shorelines(x, w, h, threshold):
+    """The computed shorelines of a state: ``(left, right)`` in 1D, the circle ``(x_c, y_c, r)``
+    in 2D (``x`` with the rows ``(x, y)``, as ``RunResult.x``)."""
+    x = np.asarray(x, dtype=float)
+    if x.ndim == 2:
+        return shoreline_circle(x[0], x[1], w, h, threshold)
+    return shoreline_positions(x, h, threshold)
+
+
+def shoreline_distance(computed, exact):
+    """The distance between two shorelines: in 1D ``(left, right)`` the larger of the two
+    distances; in 2D between circles ``(x_c, y_c, r)``, ``|c - c_exact| + |r - r_exact|``, their
+    Hausdorff distance when each centre lies inside the other circle (the farthest point of one
+    circle from the other lies on the line of the centres)."""
+    if len(computed) == 2:
+        (left, right), (exact_left, exact_right) = computed, exact
+        return float(max(abs(left - exact_left), abs(right - exact_right)))
+    (x, y, r), (x_e, y_e, r_e) = computed, exact
+    return float(np.hypot(x - x_e, y - y_e) + abs(r - r_e))
+
+
 def shoreline_trajectory_error(history, exact):
-    """The largest distance between recorded shorelines, rows ``(t, left, right)``, and
-    ``exact(t) -> (left, right)`` over the recorded times (NaN without a record, or where a
-    state had no wet point)."""
-    history = np.asarray(history, dtype=float).reshape(-1, 3)
-    if history.shape[0] == 0:
+    """The largest distance between recorded shorelines, rows ``(t, left, right)`` in 1D and
+    ``(t, x_c, y_c, r)`` in 2D, and ``exact(t)`` over the recorded times (NaN without a record,
+    or where a state had no wet point)."""
+    history = np.asarray(history, dtype=float)
+    if history.size == 0:
         return float("nan")
     expected = np.array([exact(t) for t in history[:, 0]], dtype=float)
-    return float(np.max(np.abs(history[:, 1:] - expected)))
+    if history.shape[1] == 3:
+        return float(np.max(np.abs(history[:, 1:] - expected)))
+    return float(np.max([shoreline_distance(row, e) for row, e in zip(history[:, 1:], expected)]))
 
 
-def shoreline_error(x, h, exact_left, exact_right, threshold):
-    """The larger distance between the numerical and the exact shorelines."""
-    left, right = shoreline_positions(x, h, threshold)
-    return float(max(abs(left - exact_left), abs(right - exact_right)))
+def shoreline_error(x, w, h, exact, threshold):
+    """The distance (``shoreline_distance``) between the computed and the exact shorelines."""
+    return shoreline_distance(shorelines(x, w, h, threshold), exact)

@@ -367,12 +367,18 @@ def lake_at_rest_2d(results, profiles, n_preferred=100):
 
 def thacker_2d(results, profiles):
     """Thacker's radial paraboloid: the free surface and the discharge along the diameter y = l/2
-    at the end, every solver at the largest n against the exact solution."""
+    at the end, and the shoreline radius during the run (with the planar surface's shoreline
+    centre when the results hold it), every solver at the largest n against the exact solution."""
     case = "thacker-2d"
     if case not in profiles.case.values or "y" not in profiles:
         return None
     n = int(profiles.n.values[-1])
-    fig, (surface, discharge) = plt.subplots(1, 2, figsize=(7.0, 2.8))
+    planar = "thacker-planar-2d" in profiles.case.values and "shoreline_centre_x" in profiles
+    fig, axes = plt.subplots(1, 4 if planar else 3, figsize=(12.0 if planar else 9.5, 2.8))
+    surface, discharge, radius = axes[:3]
+    _shoreline_radius_2d(radius, results, profiles, case, n)
+    if planar:
+        _shoreline_centre_2d(axes[3], results, profiles, "thacker-planar-2d", n)
     drawn = False
     for index, solver in enumerate(profiles.solver.values):
         if str(results.status.sel(solver=solver, case=case, n=n).values) == "skipped":
@@ -404,6 +410,48 @@ def thacker_2d(results, profiles):
     discharge.set_ylabel("q_x (m2/s)")
     _one_legend(fig, [surface])
     return fig
+
+
+def _shoreline_runs_2d(results, profiles, case, n):
+    """(index, solver, recorded times mask, selection) of the solvers whose run recorded shorelines."""
+    if "shoreline_centre_x" not in profiles:
+        return []
+    runs = []
+    for index, solver in enumerate(profiles.solver.values):
+        if str(results.status.sel(solver=solver, case=case, n=n).values) == "skipped":
+            continue
+        sel = profiles.sel(solver=solver, case=case, n=n)
+        recorded = np.isfinite(sel.shoreline_time.values) & np.isfinite(sel.shoreline_radius.values)
+        if recorded.any():
+            runs.append((index, solver, recorded, sel))
+    return runs
+
+
+def _shoreline_radius_2d(ax, results, profiles, case, n):
+    """The radius of the wet region's circle (``metrics.shoreline_circle``) against the exact one."""
+    for number, (index, solver, recorded, sel) in enumerate(_shoreline_runs_2d(results, profiles, case, n)):
+        times = sel.shoreline_time.values[recorded]
+        if number == 0:
+            ax.plot(times, sel.shoreline_radius_exact.values[recorded], "k-", lw=2.0)
+        ax.plot(times, sel.shoreline_radius.values[recorded], color=f"C{index % 10}",
+                linestyle=_style(results, solver, case, n), lw=1.0)
+    ax.set_title("shoreline radius (depth above 1e-3 H)")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("r (m)")
+
+
+def _shoreline_centre_2d(ax, results, profiles, case, n):
+    """The path of the wet region's centroid against the exact circling centre."""
+    for number, (index, solver, recorded, sel) in enumerate(_shoreline_runs_2d(results, profiles, case, n)):
+        if number == 0:
+            ax.plot(sel.shoreline_centre_x_exact.values[recorded], sel.shoreline_centre_y_exact.values[recorded],
+                    "k-", lw=2.0)
+        ax.plot(sel.shoreline_centre_x.values[recorded], sel.shoreline_centre_y.values[recorded],
+                color=f"C{index % 10}", linestyle=_style(results, solver, case, n), lw=1.0)
+    ax.set_aspect("equal")
+    ax.set_title(f"{case}: shoreline centre")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
 
 
 def single_run(ds):

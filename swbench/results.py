@@ -42,7 +42,9 @@ MATRIX_ATTRS = {
     "steady_residual": ("s-1", "last steady residual max|dq/dt| / max(max|q|, sqrt(g H^3))"),
     "mass_drift": ("1", "relative change of total water volume (closed domains only)"),
     "well_balance": ("m2 s-1", "max |q| at the end of a lake-at-rest run"),
-    "shoreline_error": ("m", "largest distance between the numerical and exact shorelines at the final time"),
+    "shoreline_error": ("m", "distance between the numerical and exact shorelines at the final time (the larger "
+                             "of the two in 1D; in 2D between the wet region's circle and the exact one, "
+                             "|centres| + |radii|)"),
     "shoreline_trajectory_error": ("m", "largest distance between the numerical and exact shorelines over the "
                                         "times recorded during the run (profiles.nc: shoreline_time)"),
     "status": (None, "run status: ok, unconverged, diverged, timeout, error, missing, skipped"),
@@ -407,33 +409,44 @@ def _flat_profile(profile):
     return flat
 
 
+#: the columns of a recorded shoreline after its time: (left, right) in 1D, the circle in 2D
+_SHORELINE_COLUMNS = {
+    3: (("shoreline_left", "left shoreline"), ("shoreline_right", "right shoreline")),
+    4: (("shoreline_centre_x", "x of the centre of the shoreline circle"),
+        ("shoreline_centre_y", "y of the centre of the shoreline circle"),
+        ("shoreline_radius", "radius of the shoreline circle")),
+}
+
+
 def _trajectories(records, profiles, labels, case_names, resolutions):
     """The recorded shorelines (``RunResult.shoreline_history``) and the exact ones at the same
-    times, on dims (solver, case, n, sample), NaN-padded; nothing when no run recorded any."""
-    histories = [np.asarray(p.get("shoreline_history", np.empty((0, 3))), dtype=float).reshape(-1, 3)
-                 for p in profiles]
+    times, on dims (solver, case, n, sample), NaN-padded; nothing when no run recorded any. 1D
+    runs give ``shoreline_left`` / ``_right``, 2D runs the circle's centre and radius
+    (``metrics.shorelines``), each with its ``_exact``."""
+    histories = [np.asarray(p.get("shoreline_history", np.empty((0, 3))), dtype=float) for p in profiles]
+    histories = [h if h.ndim == 2 else h.reshape(-1, 3) for h in histories]
     width = max((h.shape[0] for h in histories), default=0)
     if width == 0:
         return {}
-    names = ("shoreline_time", "shoreline_left", "shoreline_right", "shoreline_left_exact", "shoreline_right_exact")
-    arrays = {k: np.full((len(labels), len(case_names), len(resolutions), width), np.nan) for k in names}
+    shape = (len(labels), len(case_names), len(resolutions), width)
+    arrays, meaning = {}, {}
     for r, history in zip(records, histories):
         if history.shape[0] == 0:
             continue
         i, j, k = labels.index(r["label"]), case_names.index(r["case"]), resolutions.index(r["n"])
         rows = slice(0, history.shape[0])
         exact = np.array([_case(r["case"]).shorelines(t) for t in history[:, 0]], dtype=float)
-        for name, column in zip(names, (history[:, 0], history[:, 1], history[:, 2], exact[:, 0], exact[:, 1])):
-            arrays[name][i, j, k, rows] = column
-    meaning = {
-        "shoreline_time": ("s", "time of the recorded shorelines (the first step at or past each of the case's times)"),
-        "shoreline_left": ("m", "left shoreline of the computed wet region (depth above 1e-3 H)"),
-        "shoreline_right": ("m", "right shoreline of the computed wet region (depth above 1e-3 H)"),
-        "shoreline_left_exact": ("m", "exact left shoreline at shoreline_time"),
-        "shoreline_right_exact": ("m", "exact right shoreline at shoreline_time"),
-    }
+        columns = [("shoreline_time", "time of the recorded shorelines (the first step at or past each of the "
+                    "case's times)", history[:, 0])]
+        for c, (name, what) in enumerate(_SHORELINE_COLUMNS[history.shape[1]]):
+            columns.append((name, f"{what} of the computed wet region (depth above 1e-3 H)", history[:, 1 + c]))
+            columns.append((f"{name}_exact", f"exact {what} at shoreline_time", exact[:, c]))
+        for name, what, column in columns:
+            arrays.setdefault(name, np.full(shape, np.nan))[i, j, k, rows] = column
+            meaning[name] = what
     dims = ("solver", "case", "n", "sample")
-    return {k: (dims, v, {"units": meaning[k][0], "long_name": meaning[k][1]}) for k, v in arrays.items()}
+    return {k: (dims, v, {"units": "s" if k == "shoreline_time" else "m", "long_name": meaning[k]})
+            for k, v in arrays.items()}
 
 
 def read_dataset(path):

@@ -90,8 +90,9 @@ class RunResult:
     mass_final: float
     residual_history: np.ndarray  # (k, 3): step, time, steady residual
     # (k, 3): time, left and right shorelines, at the first step at or past each of the case's
-    # ``shoreline_times`` (no rows for a case without moving shorelines)
-    shoreline_history: np.ndarray = field(default_factory=lambda: np.empty((0, 3)))
+    # ``shoreline_times`` (no rows for a case without moving shorelines); (k, 4) in 2D: time and
+    # the wet region's circle (centre x, y, radius)
+    shoreline_history: np.ndarray = field(default_factory=lambda: np.empty((0, 3)))  # (0, 4) in 2D
     # the work measure (machine-independent): evaluations of the spatial operator per step (1
     # forward Euler, 2 SSP-RK2; 0 when an operator steps on its own and does not say) and, for
     # a pair-based operator, its interacting pairs per evaluation (0 otherwise)
@@ -165,16 +166,19 @@ class _Loop:
         self.next_shoreline = 0
         self.shoreline_history = []
 
-    def record_shorelines(self, x, h):
-        """Once ``t`` reaches the next of the case's shoreline times: (t, left, right) of this
-        state (the first step at or past the time, so the time steps are not changed by it)."""
+    def record_shorelines(self, grid, h):
+        """Once ``t`` reaches the next of the case's shoreline times: ``(t, left, right)`` of this
+        state in 1D, ``(t, x_c, y_c, r)`` in 2D (``metrics.shorelines``; ``h`` at the interior
+        points), at the first step at or past the time, so the time steps are not changed by it."""
         times, due = self.shoreline_times, self.next_shoreline
         if due >= times.size or self.t < times[due]:
             return
         while due < times.size and self.t >= times[due]:
             due += 1
         self.next_shoreline = due
-        self.shoreline_history.append((self.t, *metrics.shoreline_positions(x, h, self.case.wet_threshold)))
+        inner = grid.interior
+        x = grid.x[inner] if grid.dim == 1 else np.stack([grid.x[inner], grid.y[inner]])
+        self.shoreline_history.append((self.t, *metrics.shorelines(x, grid.w[inner], h, self.case.wet_threshold)))
 
     def next_pause(self):
         """The next simulated time at which the runner must see the state (stall test, shorelines)."""
@@ -325,10 +329,9 @@ def _numpy_loop(loop, op, h, q, z, grid):
         h_new, q_new = ops.updated(h, q, dh, dq, dt)
         return h_new, q_new, dq
 
-    x = grid.x[inner]
     shorelines = loop.shoreline_times.size > 0
     if shorelines:
-        loop.record_shorelines(x, h[inner])
+        loop.record_shorelines(grid, h[inner])
     while loop.t < loop.t_end and not loop.should_stop():
         fill(h, q, z)
         rates, bound = fused(h, q, z) if fused is not None else (None, op.max_dt(h, q, z))
@@ -363,7 +366,7 @@ def _numpy_loop(loop, op, h, q, z, grid):
         if loop.beyond_bounds(depth, discharge):
             break
         if shorelines:
-            loop.record_shorelines(x, h[inner])
+            loop.record_shorelines(grid, h[inner])
         scale = max(component, loop.q_scale)
         largest = ops.largest_rate(dq)
         residual = float(largest / scale) if scale > 0 else float(largest)
@@ -387,8 +390,7 @@ def _compiled_loop(loop, kernel, args, h, q, z, grid):
     left, right = case.left, case.right
     compiled_loop = stepping.bind(kernel, args)
     chunk = _HISTORY_EVERY
-    x = grid.x[grid.interior]
-    loop.record_shorelines(x, h[grid.interior])
+    loop.record_shorelines(grid, h[grid.interior])
     while loop.t < loop.t_end and not loop.should_stop():
         steps = chunk
         if settings.max_steps:
@@ -421,7 +423,7 @@ def _compiled_loop(loop, kernel, args, h, q, z, grid):
         if code == stepping.IMPLAUSIBLE:
             loop.implausible(h[grid.interior], q[grid.interior])  # says which bound, and by how much
             break
-        loop.record_shorelines(x, h[grid.interior])
+        loop.record_shorelines(grid, h[grid.interior])
         if code == stepping.STEADY:
             loop.reason = "steady"
             if not loop.history or loop.history[-1][0] != loop.steps:
@@ -437,8 +439,7 @@ def _own_integrator_loop(loop, op, h, q, z, grid):
     time and measures the steady residual over them, ``max|dq| / (dt max|q|)``."""
     case, settings = loop.case, loop.settings
     inner = grid.interior
-    x = grid.x[inner]
-    loop.record_shorelines(x, h[inner])
+    loop.record_shorelines(grid, h[inner])
     while loop.t < loop.t_end and not loop.should_stop():
         chunk = _HISTORY_EVERY - loop.steps % _HISTORY_EVERY
         if settings.max_steps:
@@ -454,7 +455,7 @@ def _own_integrator_loop(loop, op, h, q, z, grid):
             break
         if loop.implausible(h[inner], q[inner]):
             break
-        loop.record_shorelines(x, h[inner])
+        loop.record_shorelines(grid, h[inner])
         elapsed = loop.t - t_before
         scale = max(np.max(np.abs(q[inner])), loop.q_scale)
         change = np.max(np.abs(q[inner] - q_before)) / elapsed if elapsed > 0 else np.inf
@@ -528,6 +529,6 @@ def run(case, solver, n, settings=RunSettings()):
         t=float(t), steps=loop.steps, status=loop.status, stop_reason=loop.reason, message=loop.message,
         wall_time=wall, mass_initial=mass_initial, mass_final=metrics.mass(h[inner], w),
         residual_history=np.array(loop.history, dtype=float).reshape(-1, 3),
-        shoreline_history=np.array(loop.shoreline_history, dtype=float).reshape(-1, 3),
+        shoreline_history=np.array(loop.shoreline_history, dtype=float).reshape(-1, 2 + grid.dim),
         stages=stages, pairs=int(getattr(op, "pairs", 0) or 0) if op is not None else 0,
     )

@@ -388,6 +388,31 @@ def _dam_break_2d_transposed(mp):
     mp.setattr(cases.DamBreak2D, "exact", lambda self, x, y, t: exact(self, y, x, t))
 
 
+def _shoreline_radius_without_pi(mp):
+    from swbench import metrics
+
+    circle = metrics.shoreline_circle
+
+    def without_pi(x, y, w, h, threshold):
+        # the defect: the radius of the wet area taken as sqrt(area), not sqrt(area / pi)
+        x_c, y_c, r = circle(x, y, w, h, threshold)
+        return x_c, y_c, r * np.sqrt(np.pi)
+
+    mp.setattr(metrics, "shoreline_circle", without_pi)
+
+
+def _planar_centre_frozen(mp):
+    from swbench.reference import thacker2d
+
+    shoreline = thacker2d.planar_shoreline
+
+    def frozen(t, length=thacker2d.LENGTH, width=thacker2d.WIDTH, *args, **kwargs):
+        # the defect: the exact shoreline's centre left at the bowl's centre (the circling forgotten)
+        return 0.5 * length, 0.5 * width, shoreline(t, length, width, *args, **kwargs)[2]
+
+    mp.setattr(thacker2d, "planar_shoreline", frozen)
+
+
 def _ties_carry_water(mp):
     from swbench.solvers.sph2d import WellBalanced2D
 
@@ -443,6 +468,12 @@ MUTANTS_2D = (
            (("sph-naive", "thacker-2d"),), "consistent-sph-2d-converges-on-thacker"),
     Mutant("dam-break-2d-transposed", "reference: the 2D dam break's exact solution evaluated along y",
            _dam_break_2d_transposed, (("hydrostatic-upwind", "dam-break-wet-2d"),), "dam-break-2d-depth-error", backend="numba"),
+    Mutant("shoreline-radius-without-pi", "2D shorelines: the wet area's radius taken as sqrt(area), pi forgotten",
+           _shoreline_radius_without_pi, (("hydrostatic-upwind", "thacker-2d"),), "thacker-2d-shorelines-followed",
+           backend="numba"),
+    Mutant("planar-centre-frozen", "reference: the planar surface's exact shoreline centre kept at the bowl's centre",
+           _planar_centre_frozen, (("sph-naive", "thacker-planar-2d"),), "planar-2d-shorelines-followed",
+           backend="numba"),
     Mutant("ties-carry-water", "sph-wb 2D: a round-off mass flux with the centred X_ij carries water", _ties_carry_water,
            (("sph-wb", "thacker-2d"), ("sph-wb", "lake-at-rest-2d-emerged"), ("sph-wb-wet-side", "thacker-2d")),
            "no-2d-run-fails"),

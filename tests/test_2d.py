@@ -4,9 +4,11 @@ import dataclasses
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from test_reference import _swashes
 
-from swbench import cases, registry, runner
+from swbench import cases, metrics, registry, runner
 from swbench.boundary import fill_wall_ghosts_2d
 from swbench.errors import InputError
 from swbench.grid import lattice_points, with_ghosts_2d
@@ -376,3 +378,61 @@ def test_planar_thacker_solves_the_equations():
              + (flux(py, 2, 2) + 0.5 * g * py[0] ** 2 - flux(my, 2, 2) - 0.5 * g * my[0] ** 2) / (2 * e) + g * h * d(3, py, my))
     scale = g * np.max(h) * 0.1
     assert max(np.max(np.abs(mass)), np.max(np.abs(mom_x)), np.max(np.abs(mom_y))) < 1e-6 * scale
+
+
+# --- 2D shorelines --------------------------------------------------------------------------
+def test_the_shoreline_circle_of_a_sampled_disc():
+    """A disc of water of radius 1 about (2.3, 1.8) on a 200^2 lattice of [0, 4]^2: its circle
+    (centroid, radius of the disc of the wet area) is the disc's to well within a spacing. The
+    lattice points inside a circle of N^{1/2} spacings' radius number pi R^2 / dx^2 + O((R /
+    dx)^{2/3}) (the Gauss circle problem), an area error of ~14 dx^2 here, so the radius is off by
+    ~14 dx^2 / (2 pi R) ~ 0.04 dx; the centroid by a few dx^2 / R."""
+    n, centre = 200, np.array([2.3, 1.8])
+    x, y, w = lattice_points(((0.0, 4.0), (0.0, 4.0)), n)
+    h = np.maximum(1.0 - (x - centre[0]) ** 2 - (y - centre[1]) ** 2, 0.0)
+    x_c, y_c, r = metrics.shoreline_circle(x, y, w, h, 0.0)
+    dx = 4.0 / n
+    assert abs(r - 1.0) < 0.25 * dx and np.hypot(x_c - centre[0], y_c - centre[1]) < 0.25 * dx
+    assert np.isnan(metrics.shoreline_circle(x, y, w, np.zeros_like(h), 0.0)[2])  # nothing wet
+
+
+@settings(max_examples=30)
+@given(st.floats(-0.3, 0.3), st.floats(-0.3, 0.3), st.floats(0.5, 1.5), st.floats(0.5, 1.5))
+def test_the_shoreline_distance_of_circles_is_their_hausdorff_distance(dx, dy, r_a, r_b):
+    """Brute force: the largest distance from a point of one circle to the other circle (|p - c| -
+    r), both ways, on 20 000 points each: equal to |c_a - c_b| + |r_a - r_b| when each centre
+    lies inside the other circle (sampling: the farthest point is missed by at most r (pi /
+    20000)^2 / 2 ~ 1e-8)."""
+    a, b = (0.0, 0.0, r_a), (dx, dy, r_b)
+    theta = np.linspace(0.0, 2 * np.pi, 20000, endpoint=False)
+
+    def farthest(c, d):
+        px, py = c[0] + c[2] * np.cos(theta), c[1] + c[2] * np.sin(theta)
+        return np.max(np.abs(np.hypot(px - d[0], py - d[1]) - d[2]))
+
+    assert abs(metrics.shoreline_distance(a, b) - max(farthest(a, b), farthest(b, a))) < 1e-7
+
+
+@pytest.mark.parametrize("name", ["thacker-2d", "thacker-planar-2d"])
+def test_the_exact_2d_shorelines_are_where_the_depth_vanishes(name):
+    case = cases.get_case(name)
+    angles = np.linspace(0.0, 2 * np.pi, 7, endpoint=False)
+    for t in np.linspace(0.0, 1.5 * case.period, 7):
+        x_c, y_c, r = case.shorelines(t)
+        for scale, wet in ((1 - 1e-9, True), (1 + 1e-9, False)):
+            h = case.exact(x_c + scale * r * np.cos(angles), y_c + scale * r * np.sin(angles), t)[0]
+            assert np.all(h > 0) if wet else np.all(h == 0)
+
+
+@pytest.mark.parametrize("name", ["hydrostatic-upwind", "sph-wb"])
+def test_2d_runs_follow_the_moving_shoreline(name):
+    """The runner records the wet region's circle 24 times a period; its distance to the exact
+    circle over the run (shoreline_trajectory_error) falls with n, as the depth error does."""
+    case = dataclasses.replace(cases.get_case("thacker-planar-2d"), periods=0.5)
+    errors = []
+    for n in (16, 32):
+        result = runner.run(case, registry.make_solver(name), n)
+        history = result.shoreline_history
+        assert history.shape == (13, 4) and result.status == "ok"
+        errors.append(metrics.shoreline_trajectory_error(history, case.shorelines))
+    assert errors[1] < 0.8 * errors[0]

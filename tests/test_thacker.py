@@ -15,7 +15,7 @@ def _runs(name, params):
     case = cases.get_case("thacker")
     runs = [run_case(registry.make_solver(name, params), case, n) for n in RESOLUTIONS]
     errors = np.array([r.errors()["h"]["L1"] for r in runs])
-    shoreline = np.array([metrics.shoreline_error(r.x, r.h, *case.shorelines(r.t), case.wet_threshold) for r in runs])
+    shoreline = np.array([metrics.shoreline_error(r.x, r.w, r.h, case.shorelines(r.t), case.wet_threshold) for r in runs])
     return runs, errors, shoreline
 
 

@@ -85,6 +85,11 @@ def shoreline_radius(t, h0=DEPTH, a=HALF_WIDTH, r0=RADIUS, g=GRAVITY):
     return a * np.sqrt(c / math.sqrt(1.0 - big_a * big_a))
 
 
+def radial_shoreline(t, length=LENGTH, width=WIDTH, h0=DEPTH, a=HALF_WIDTH, r0=RADIUS, g=GRAVITY):
+    """The shoreline at time ``t`` as a circle ``(x_centre, y_centre, radius)``."""
+    return 0.5 * length, 0.5 * width, float(shoreline_radius(t, h0, a, r0, g))
+
+
 def radial(x, y, t, length=LENGTH, width=WIDTH, h0=DEPTH, a=HALF_WIDTH, r0=RADIUS, g=GRAVITY):
     """Exact ``(h, qx, qy)`` at points ``(x, y)`` and time ``t >= 0``."""
     if largest_radius(a, r0) > 0.5 * min(length, width):
@@ -121,3 +126,10 @@ def planar(x, y, t, length=LENGTH, width=WIDTH, h0=DEPTH, a=HALF_WIDTH, eta=PLAN
     dx, dy = x - 0.5 * length - eta * cos, y - 0.5 * width - eta * sin
     h = np.maximum(h0 * (1.0 - (dx * dx + dy * dy) / (a * a)), 0.0)
     return h, h * (-eta * omega * sin), h * (eta * omega * cos)
+
+
+def planar_shoreline(t, length=LENGTH, width=WIDTH, h0=DEPTH, a=HALF_WIDTH, eta=PLANAR_AMPLITUDE, g=GRAVITY):
+    """The planar surface's shoreline at time ``t``: the circle of radius ``a`` about the moving
+    centre ``(L/2, l/2) + eta (cos omega t, sin omega t)``, as ``(x_centre, y_centre, radius)``."""
+    omega = planar_frequency(h0, a, g)
+    return 0.5 * length + eta * math.cos(omega * t), 0.5 * width + eta * math.sin(omega * t), float(a)
