@@ -319,6 +319,67 @@ class DamBreak2D(Case2D):
 
 
 @dataclass(frozen=True, kw_only=True)
+class DamBreakRotated2D(Case2D):
+    """Stoker's dam break along the square basin's diagonal ``x + y = L``, at 45 degrees to the
+    lattice: across the dam (``n = (1, 1) / sqrt(2)``, ``s = (x + y - L) / sqrt(2)``) the exact
+    solution is the 1D one, ``(h, q_s)(s, t)`` with ``qx = qy = q_s / sqrt(2)``, wherever the walls
+    have not disturbed it.
+
+    The window (ours): a wall at 45 degrees to the flow turns it, so it disturbs the 1D solution
+    wherever a wave has reached it. The dam meets the walls at the corners ``C = (0, L)`` and
+    ``(L, 0)``; along each wall from ``C`` the waves (the fan's head, ``c_L``, on the deep side,
+    the shock on the shallow side, both at most ``s_max``, ``dambreak.largest_speed``) reach
+    the distance ``sqrt(2) v tau`` by the time ``tau`` (the wall cuts the fronts at 45 degrees).
+    A disturbance from there travels at most ``s_max`` (the characteristic cone's ``|u| + c``),
+    so by the time ``t`` every disturbed point lies within ``s_max (t - tau) + sqrt(2) v tau <=
+    sqrt(2) s_max t`` of ``C``. The exact solution is known outside the two discs of radius
+    ``2 s_max t`` about the corners (``sqrt(2)`` with a margin for the disturbed flow's own
+    speeds) and ``exact`` is NaN inside them: the errors are taken where it is known
+    (``RunResult.known``). The other two corners stay at rest while the waves are short of
+    them (``__post_init__``)."""
+
+    length: float = field(default=10.0, metadata=_POSITIVE)
+    h_left: float = field(default=0.005, metadata=_POSITIVE)
+    h_right: float = field(default=0.001, metadata=_POSITIVE)
+    t_end: float = field(default=6.0, metadata=_POSITIVE)
+
+    def __post_init__(self):
+        if self.h_right > self.h_left:
+            raise InputError(f"h_right={self.h_right!r} must not exceed h_left={self.h_left!r}")
+        reach = dambreak.largest_speed(self.h_left, self.h_right, self.g) * self.t_end
+        if reach >= self.length / math.sqrt(2.0):
+            raise InputError(f"t_end={self.t_end!r}: the waves reach the far corners of the basin (length "
+                             f"{self.length!r}) before it; the 1D solution would not hold anywhere near them")
+
+    @property
+    def domain(self):
+        return ((0.0, self.length), (0.0, self.length))
+
+    def across(self, x, y):
+        """The signed distance ``s`` from the dam, positive on the shallow side."""
+        return (np.asarray(x, dtype=float) + np.asarray(y, dtype=float) - self.length) / math.sqrt(2.0)
+
+    def window_radius(self, t):
+        """The radius about the corners (0, L) and (L, 0) within which the walls may have
+        disturbed the 1D solution by the time ``t`` (class docstring)."""
+        return 2.0 * dambreak.largest_speed(self.h_left, self.h_right, self.g) * t
+
+    def initial(self, x, y):
+        h = np.where(self.across(x, y) < 0, self.h_left, self.h_right)
+        return h, np.zeros_like(h), np.zeros_like(h)
+
+    def exact(self, x, y, t):
+        if t <= 0:
+            return self.initial(x, y)
+        x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+        h, q = dambreak.stoker(self.across(x, y), t, self.h_left, self.h_right, 0.0, self.g)
+        radius = self.window_radius(t)
+        disturbed = (np.hypot(x, y - self.length) < radius) | (np.hypot(x - self.length, y) < radius)
+        h, q = np.where(disturbed, np.nan, h), np.where(disturbed, np.nan, q / math.sqrt(2.0))
+        return h, q, q.copy()
+
+
+@dataclass(frozen=True, kw_only=True)
 class _Paraboloid2D(Case2D):
     """Common fields of Thacker's two solutions in the paraboloid bowl ``Z = h0 r^2 / a^2``."""
 
@@ -408,6 +469,7 @@ CATALOGUE = {
         LakeAtRest2D(name="lake-at-rest-2d", free_surface=1.0),
         LakeAtRest2D(name="lake-at-rest-2d-emerged", free_surface=0.5),
         DamBreak2D(name="dam-break-wet-2d", h_right=0.001),
+        DamBreakRotated2D(name="dam-break-wet-2d-rotated"),
         Thacker2D(name="thacker-2d"),
         ThackerPlanar2D(name="thacker-planar-2d"),
     )

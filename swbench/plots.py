@@ -454,6 +454,46 @@ def _shoreline_centre_2d(ax, results, profiles, case, n):
     ax.set_ylabel("y (m)")
 
 
+def dam_break_2d(results, profiles):
+    """The grid's and the particles' anisotropy: Stoker's depth across the dam when the dam lies
+    along the lattice (the row nearest y = L/2, against x - x_dam) and along its diagonal (the
+    points within half a spacing of the diagonal x = y, against the distance s from the dam),
+    every solver at the largest n against the exact solution."""
+    views = [(case, title) for case, title in (("dam-break-wet-2d", "dam along the lattice"),
+                                               ("dam-break-wet-2d-rotated", "dam along the diagonal"))
+             if case in profiles.case.values]
+    if not views or "y" not in profiles:
+        return None
+    n = int(profiles.n.values[-1])
+    fig, axes = plt.subplots(1, len(views), figsize=(4.2 * len(views), 3.0), squeeze=False)
+    for ax, (case, title) in zip(axes[0], views):
+        exact_drawn = False
+        for index, solver in enumerate(profiles.solver.values):
+            if str(results.status.sel(solver=solver, case=case, n=n).values) == "skipped":
+                continue
+            p = _profile_2d(profiles, solver, case, n)
+            spacing = (np.nanmax(p["x"]) - np.nanmin(p["x"])) / (n - 1)
+            if case == "dam-break-wet-2d":
+                centre = 0.5 * (np.nanmin(p["y"]) + np.nanmax(p["y"]))
+                line = np.abs(p["y"] - p["y"][np.argmin(np.abs(p["y"] - centre))]) <= 0.5 * spacing
+                s = p["x"][line] - 0.5 * (np.nanmin(p["x"]) + np.nanmax(p["x"]))
+            else:
+                line = np.abs(p["x"] - p["y"]) <= 0.5 * spacing
+                s = (p["x"][line] + p["y"][line] - (np.nanmin(p["x"]) + np.nanmax(p["x"]))) / np.sqrt(2.0)
+            order = np.argsort(s)
+            if not exact_drawn:
+                ax.plot(s[order], p["h_exact"][line][order], "k-", lw=2.0, label="exact")
+                exact_drawn = True
+            ax.plot(s[order], p["h"][line][order], color=f"C{index % 10}", linestyle=_style(results, solver, case, n),
+                    lw=1.0, label=_label(results, solver, case, n))
+        ax.set_xlim(-2.5, 2.5)
+        ax.set_title(f"{title}, n = {n}")
+        ax.set_xlabel("distance from the dam (m)")
+        ax.set_ylabel("h (m)")
+    _one_legend(fig, [axes[0, 0]])
+    return fig
+
+
 def single_run(ds):
     """One run (``swbench run --out``): free surface and bed, discharge, and both errors, each
     against the exact solution at the run's final time (maps of them for a 2D run)."""
@@ -518,6 +558,7 @@ FIGURES = {
     "work-precision.png": lambda r, p: work_precision(r),
     "particle-dam-break.png": lambda r, p: particle_dam_break(r, p),
     "thacker.png": lambda r, p: thacker_lake(r, p),
+    "dam-break-2d.png": lambda r, p: dam_break_2d(r, p),
     "bump-discharge-error.png": lambda r, p: bump_discharge_error(r, p),
     "lake-at-rest-2d.png": lambda r, p: lake_at_rest_2d(r, p),
     "thacker-2d.png": lambda r, p: thacker_2d(r, p),

@@ -115,12 +115,20 @@ class RunResult:
     def dim(self):
         return self.q.shape[0] if self.q.ndim == 2 else 1
 
+    @property
+    def known(self):
+        """The points where the exact solution is known: a case's ``exact`` is NaN where it is not
+        (the rotated dam break near the walls that disturb it); all of them elsewhere."""
+        known = np.isfinite(self.h_exact) & np.isfinite(self.q_exact)
+        return known if known.ndim == 1 else np.all(known, axis=0)
+
     def errors(self):
-        """Norms of the errors of ``h`` and ``q`` against the exact solution (in 2D the error of
-        ``q`` at a point is the length of the vector ``q - q_exact``)."""
+        """Norms of the errors of ``h`` and ``q`` against the exact solution where it is known
+        (in 2D the error of ``q`` at a point is the length of the vector ``q - q_exact``)."""
+        known = self.known
         return {
-            "h": metrics.error_norms(self.h - self.h_exact, self.w),
-            "q": metrics.error_norms(metrics.magnitude(self.q - self.q_exact), self.w),
+            "h": metrics.error_norms((self.h - self.h_exact)[known], self.w[known]),
+            "q": metrics.error_norms(metrics.magnitude(self.q - self.q_exact)[known], self.w[known]),
         }
 
 

@@ -156,7 +156,7 @@ def summary_markdown(ds):
 
 
 CONVERGENCE_CASES = ("bump-sf", "bump-tf", "bump-tfs", "dam-break-wet", "dam-break-dry", "thacker", "dam-break-wet-2d",
-                     "thacker-2d")
+                     "dam-break-wet-2d-rotated", "thacker-2d")
 
 
 def convergence_frame(ds, case, solver, norm="L1"):

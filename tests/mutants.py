@@ -413,6 +413,11 @@ def _planar_centre_frozen(mp):
     mp.setattr(thacker2d, "planar_shoreline", frozen)
 
 
+def _rotated_window_dropped(mp):
+    # the defect: the rotated dam break judged everywhere, the walls' disturbance included
+    mp.setattr(cases.DamBreakRotated2D, "window_radius", lambda self, t: 0.0)
+
+
 def _ties_carry_water(mp):
     from swbench.solvers.sph2d import WellBalanced2D
 
@@ -473,6 +478,9 @@ MUTANTS_2D = (
            backend="numba"),
     Mutant("planar-centre-frozen", "reference: the planar surface's exact shoreline centre kept at the bowl's centre",
            _planar_centre_frozen, (("sph-naive", "thacker-planar-2d"),), "planar-2d-shorelines-followed",
+           backend="numba"),
+    Mutant("rotated-window-dropped", "reference: the rotated dam break's exact solution taken as known near the walls too",
+           _rotated_window_dropped, (("hydrostatic-upwind", "dam-break-wet-2d-rotated"),), "dam-break-2d-rotated-depth-error",
            backend="numba"),
     Mutant("ties-carry-water", "sph-wb 2D: a round-off mass flux with the centred X_ij carries water", _ties_carry_water,
            (("sph-wb", "thacker-2d"), ("sph-wb", "lake-at-rest-2d-emerged"), ("sph-wb-wet-side", "thacker-2d")),

@@ -436,3 +436,53 @@ def test_2d_runs_follow_the_moving_shoreline(name):
         assert history.shape == (13, 4) and result.status == "ok"
         errors.append(metrics.shoreline_trajectory_error(history, case.shorelines))
     assert errors[1] < 0.8 * errors[0]
+
+
+# --- the rotated dam break --------------------------------------------------------------------
+def test_rotated_dam_break_is_stokers_across_the_diagonal_outside_the_window():
+    """Along the diagonal from (0, 0) to (L, L), which crosses the dam at right angles, the
+    exact solution is the 1D one at the distance s from the dam (to round-off: s is computed back
+    from x + y); qx = qy = q_s / sqrt(2); NaN within 2 s_max t of the corners (0, L) and (L, 0),
+    nowhere else."""
+    from swbench.reference import dambreak
+
+    case = cases.get_case("dam-break-wet-2d-rotated")
+    t, s = 6.0, np.linspace(-6.0, 6.0, 241)
+    x = y = 5.0 + s / np.sqrt(2.0)  # the diagonal from (0, 0) to (L, L), s its arc length from the dam
+    h, qx, qy = case.exact(x, y, t)
+    h_1d, q_1d = dambreak.stoker(s, t, case.h_left, case.h_right, 0.0)
+    assert np.allclose(h, h_1d, rtol=1e-13, atol=0) and np.allclose(qx, q_1d / np.sqrt(2), rtol=1e-13, atol=0)
+    assert np.array_equal(qx, qy)
+    radius = case.window_radius(t)
+    assert np.isclose(radius, 2 * dambreak.largest_speed(case.h_left, case.h_right) * t)
+    corner = case.exact(np.array([0.5 * radius, 10.0]), np.array([10.0, 0.5 * radius]), t)[0]
+    assert np.all(np.isnan(corner))
+    rng = np.random.default_rng(3)
+    px, py = 10 * rng.random(2000), 10 * rng.random(2000)
+    near = (np.hypot(px, py - 10) < radius) | (np.hypot(px - 10, py) < radius)
+    assert np.array_equal(np.isnan(case.exact(px, py, t)[0]), near)
+
+
+def test_largest_speed_bounds_every_characteristic_of_stoker():
+    """|u| + c sampled finely over Stoker's self-similar solution never exceeds largest_speed and
+    reaches it (the fan's end) to the sampling's resolution."""
+    from swbench.reference import dambreak
+
+    for h_left, h_right in ((0.005, 0.001), (1.0, 0.1), (2.0, 1.9)):
+        xi = np.linspace(-3.0, 3.0, 200001) * np.sqrt(9.81 * h_left)
+        h, q = dambreak.stoker(xi, 1.0, h_left, h_right, 0.0)
+        speeds = np.abs(q / h) + np.sqrt(9.81 * h)
+        bound = dambreak.largest_speed(h_left, h_right)
+        assert np.max(speeds) <= bound * (1 + 1e-12) and np.max(speeds) > bound * (1 - 1e-3)
+
+
+def test_fv_converges_on_the_rotated_dam_break_in_its_window():
+    """A wrong window (walls' disturbances inside it) would stall the error; the first-order
+    scheme's L1(h) over the window falls with n as on the aligned dam break."""
+    case = cases.get_case("dam-break-wet-2d-rotated")
+    errors = []
+    for n in (32, 64):
+        result = runner.run(case, registry.make_solver("hydrostatic-upwind"), n)
+        assert result.status == "ok" and 0.6 < result.known.mean() < 0.95
+        errors.append(result.errors()["h"]["L1"])
+    assert np.log2(errors[0] / errors[1]) > 0.5

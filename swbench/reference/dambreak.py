@@ -115,6 +115,20 @@ def stoker(x, t, h_left, h_right, x_dam, g=GRAVITY):
     return h, h * u
 
 
+def largest_speed(h_left, h_right, g=GRAVITY):
+    """The largest characteristic speed ``|u| + c`` of the dam break's solution (ours): in the
+    fan ``u - c = xi`` (at most ``c_L`` in size) and ``u + c = (xi + 4 c_L) / 3`` grows along it to
+    ``u_m + c_m`` at its end (``u_m + 2 c_m = 2 c_L``), the states at rest have ``c_L``, ``c_R``,
+    and the shock is slower than ``u_m + c_m`` (Lax), so ``max(c_L, u_m + c_m)``; Ritter's dry
+    bed: ``2 c_L``, at its front."""
+    _check("h_left", h_left)
+    c_left = np.sqrt(g * h_left)
+    if h_right == 0:
+        return float(2.0 * c_left)
+    h_m, u_m, _ = stoker_middle_state(h_left, h_right, g)
+    return float(max(c_left, u_m + np.sqrt(g * h_m)))
+
+
 def ritter(x, t, h_left, x_dam, g=GRAVITY):
     """Exact dry-bed dam break ``(h, q)`` at points ``x`` and time ``t > 0`` (Ritter 1892)."""
     x = _check_x(x)
