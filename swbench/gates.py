@@ -197,9 +197,9 @@ def _select(ds, rule):
     for label in ds.solver.values:
         if "solver" in sel and not _match(sel["solver"], label):
             continue
-        if "family" in sel and str(ds.family.sel(solver=label).values) != sel["family"]:
+        if "family" in sel and str(ds.cell("family", solver=label)) != sel["family"]:
             continue
-        if "well_balanced" in sel and bool(ds.well_balanced.sel(solver=label).item()) != bool(sel["well_balanced"]):
+        if "well_balanced" in sel and bool(ds.cell("well_balanced", solver=label)) != bool(sel["well_balanced"]):
             continue
         solvers.append(str(label))
     case_names = [str(c) for c in ds.case.values if _match(sel.get("case", "*"), c)]
@@ -227,21 +227,21 @@ def _values(ds, rule, picked):
             if not _applies(ds, rule.quantity, c):
                 continue
             for n in ns:
-                if str(ds.status.sel(solver=s, case=c, n=n).values) == SKIPPED:
+                if str(ds.cell("status", solver=s, case=c, n=n)) == SKIPPED:
                     continue  # the solver does not run the case's dimension: not a result
                 if rule.quantity in SCALARS:
-                    value = float(ds[rule.quantity].sel(solver=s, case=c, n=n))
+                    value = float(ds.cell(rule.quantity, solver=s, case=c, n=n))
                     if math.isnan(value) and _flag(ds, rule.quantity, c) is None \
-                            and str(ds.status.sel(solver=s, case=c, n=n).values) in REUSABLE:
+                            and str(ds.cell("status", solver=s, case=c, n=n)) in REUSABLE:
                         continue  # a file without the flags: NaN of a finished run means "not this case"
                     out.append((value, f"{s}/{c}/n={n}"))
                     continue
                 for v in variables:
                     if rule.quantity == "error_unweighted_l2":
-                        out.append((float(ds.error_unweighted_l2.sel(solver=s, case=c, n=n, variable=v)), f"{s}/{c}/n={n}/{v}"))
+                        out.append((float(ds.cell("error_unweighted_l2", solver=s, case=c, n=n, variable=v)), f"{s}/{c}/n={n}/{v}"))
                         continue
                     for m in norms:
-                        out.append((float(ds.error.sel(solver=s, case=c, n=n, variable=v, norm=m)), f"{s}/{c}/n={n}/{v}/{m}"))
+                        out.append((float(ds.cell("error", solver=s, case=c, n=n, variable=v, norm=m)), f"{s}/{c}/n={n}/{v}/{m}"))
     return out
 
 
@@ -254,7 +254,7 @@ def _flag(ds, quantity, case):
     name = _APPLIES.get(quantity)
     if name is None or name not in ds.variables:
         return None
-    return bool(ds[name].sel(case=case).item())
+    return bool(ds.cell(name, case=case))
 
 
 def _applies(ds, quantity, case):
@@ -295,7 +295,7 @@ def _check_bound(ds, rule, picked):
 
 def _check_status(ds, rule, picked):
     solvers, case_names, ns, _, _ = picked
-    cells = [(str(ds.status.sel(solver=s, case=c, n=n).values), f"{s}/{c}/n={n}") for s in solvers for c in case_names for n in ns]
+    cells = [(str(ds.cell("status", solver=s, case=c, n=n)), f"{s}/{c}/n={n}") for s in solvers for c in case_names for n in ns]
     cells = [(status, where) for status, where in cells if status != SKIPPED]
     if not cells:
         _nothing(rule)
@@ -316,15 +316,15 @@ def _check_ratio(ds, rule, picked):
         _nothing(rule)
     pairs = []
     for s in solvers:
-        name = str(ds.solver_name.sel(solver=s).values)
+        name = str(ds.cell("solver_name", solver=s))
         for c in case_names:
             for v in variables:
                 for m in norms:
                     entry = published.get((name, c))
                     if entry is None or v != "q" or m not in ("L2", "Linf"):
                         continue
-                    ours = (ds.error_unweighted_l2.sel(solver=s, case=c, n=n, variable=v) if m == "L2"
-                            else ds.error.sel(solver=s, case=c, n=n, variable=v, norm=m))
+                    ours = (ds.cell("error_unweighted_l2", solver=s, case=c, n=n, variable=v) if m == "L2"
+                            else ds.cell("error", solver=s, case=c, n=n, variable=v, norm=m))
                     pairs.append((float(ours) / entry[m], f"{s}/{c}/n={n}/{v}/{m}"))
     if not pairs:
         _nothing(rule)
@@ -344,8 +344,8 @@ def _check_order(ds, rule, picked):
         for c in case_names:
             for v in variables:
                 for m in norms:
-                    e_first = float(ds.error.sel(solver=s, case=c, n=first, variable=v, norm=m))
-                    e_last = float(ds.error.sel(solver=s, case=c, n=last, variable=v, norm=m))
+                    e_first = float(ds.cell("error", solver=s, case=c, n=first, variable=v, norm=m))
+                    e_last = float(ds.cell("error", solver=s, case=c, n=last, variable=v, norm=m))
                     with np.errstate(divide="ignore", invalid="ignore"):
                         order = math.log(e_first / e_last) / math.log(last / first) if e_first > 0 and e_last > 0 else float("nan")
                     pairs.append((order, f"{s}/{c}/n={first}..{last}/{v}/{m}"))
@@ -367,8 +367,8 @@ def _check_growth(ds, rule, picked, baseline):
                     continue
                 for v in variables:
                     for m in norms:
-                        ours = float(ds.error.sel(solver=s, case=c, n=n, variable=v, norm=m))
-                        base = float(baseline.error.sel(solver=s, case=c, n=n, variable=v, norm=m))
+                        ours = float(ds.cell("error", solver=s, case=c, n=n, variable=v, norm=m))
+                        base = float(baseline.cell("error", solver=s, case=c, n=n, variable=v, norm=m))
                         excess = ours - (base * (1.0 + rule.bound) + rule.atol)
                         pairs.append((excess, f"{s}/{c}/n={n}/{v}/{m}: {ours:.3g} vs {base:.3g}"))
     if not pairs:
@@ -377,9 +377,42 @@ def _check_growth(ds, rule, picked, baseline):
     return Verdict(rule, not math.isnan(value) and value <= 0, f"excess {_fmt(value)}", where)
 
 
+class _Cells:
+    """A results dataset read cell by cell, as the rules read it: numpy arrays and the positions
+    of the labels, built once per variable and dimension (xarray's ``.sel`` of one cell costs
+    ~0.1 ms, and a gate reads thousands); anything else is the dataset's."""
+
+    def __init__(self, ds):
+        self.ds = ds
+        self._arrays, self._positions = {}, {}
+
+    def __getattr__(self, name):
+        return getattr(self.ds, name)
+
+    def __getitem__(self, name):
+        return self.ds[name]
+
+    def __contains__(self, name):
+        return name in self.ds
+
+    def cell(self, name, **labels):
+        """``ds[name].sel(**labels)``'s value (a KeyError for a label the results do not hold)."""
+        if name not in self._arrays:
+            self._arrays[name] = (self.ds[name].dims, self.ds[name].values)
+        dims, values = self._arrays[name]
+        return values[tuple(self._position(dim, labels[dim]) for dim in dims)]
+
+    def _position(self, dim, label):
+        if dim not in self._positions:
+            self._positions[dim] = {v: i for i, v in enumerate(self.ds[dim].values.tolist())}
+        return self._positions[dim][label]
+
+
 def gate_dataset(ds, rules, baseline=None, strict=True):
     """One verdict per rule; ``strict``: a rule matching nothing is a SpecError, else it is
     listed as not applicable (for the shipped rules on another matrix)."""
+    ds = ds if isinstance(ds, _Cells) else _Cells(ds)
+    baseline = baseline if baseline is None or isinstance(baseline, _Cells) else _Cells(baseline)
     verdicts = []
     for rule in rules:
         if strict:
