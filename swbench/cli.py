@@ -27,7 +27,7 @@ RUNNER_FLAGS = {"cfl": "--cfl", "integrator": "--integrator", "t_end": "--t-end"
                 "max_wall": "--max-wall", "steady_tol": "--steady-tol", "stall_window": "--stall-window"}
 SINGLE_RUN_FLAGS = {"case": "--case", "solver": "--solver", "n": "--n", "param": "--param"}
 MATRIX_FLAGS = {"jobs": "--jobs", "executor": "--executor", "scheduler": "--scheduler", "fresh": "--fresh",
-                "quiet": "--quiet", "gate": "--gate", "force": "--force"}
+                "quiet": "--quiet", "gate": "--gate", "force": "--force", "no_figures": "--no-figures"}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -131,6 +131,9 @@ def _parser():
     run.add_argument("--scheduler", help="Dask scheduler address (default: a LocalCluster)")
     run.add_argument("--fresh", action="store_true", help="ignore the run cache")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--no-figures", action="store_true",
+                     help="results, profiles and tables without the figures (most of a small matrix's time; "
+                          "`swbench report RESULTS.nc` draws them later)")
     run.add_argument("--force", action="store_true",
                      help="replace a results file although it holds solvers that cannot run here")
     run.add_argument("--gate", nargs="?", const="", metavar="RULES.toml",

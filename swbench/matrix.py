@@ -550,7 +550,7 @@ def run_from_cli(args, out, err, overrides=None, spec=None, default_out=None):
                                               args.fresh, show)
         dataset = results.matrix_dataset(records, spec)
         profile_set = results.profiles_dataset(records, profiles)
-        written = report.write_all(dataset, profile_set, out_dir, jobs)
+        written = report.write_all(dataset, profile_set, out_dir, jobs, figures=not getattr(args, "no_figures", False))
         removed = outdir.replace_outputs(out_dir, written)
     failed = [r for r in records if r["status"] in runner.FAILED]
     unconverged = [r for r in records if r["status"] == runner.UNCONVERGED]

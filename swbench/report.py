@@ -77,10 +77,12 @@ def write_csv(ds, out_dir):
     return results.write_atomic(Path(out_dir) / "summary.csv", lambda tmp: frame.to_csv(tmp, index=False))
 
 
-def write_all(ds, profiles, out_dir, jobs=1):
+def write_all(ds, profiles, out_dir, jobs=1, figures=True):
+    """The results and profiles files, the tables and (``figures``) the figures."""
     out_dir = Path(out_dir)
     written = [results.write_netcdf(ds, out_dir / RESULTS), results.write_netcdf(profiles, out_dir / PROFILES)]
-    return written + write_tables(ds, out_dir) + write_figures(ds, profiles, out_dir, jobs)
+    written += write_tables(ds, out_dir)
+    return written + (write_figures(ds, profiles, out_dir, jobs) if figures else [])
 
 
 def report_single_run(run_path, out_dir=None, csv=False):

@@ -189,13 +189,19 @@ def test_report_on_a_single_run_draws_it_and_exports_its_profile(tmp_path):
 
 
 def test_report_csv_of_a_matrix_has_a_row_per_run(tmp_path):
+    """A matrix run with --no-figures writes results and tables, no figure; ``swbench report``
+    draws the figures from its files later, and with --csv the summary as CSV."""
     import pandas as pd
 
     spec = tmp_path / "small.toml"
     spec.write_text(SMALL_MATRIX)
     out = tmp_path / "out"
-    assert swbench("run", "--matrix", str(spec), "--out", str(out), "--jobs", "1", "--quiet").returncode == 0
+    done = swbench("run", "--matrix", str(spec), "--out", str(out), "--jobs", "1", "--quiet", "--no-figures")
+    assert done.returncode == 0, done.stderr
+    assert (out / "results.nc").is_file() and (out / "summary.md").is_file()
+    assert not list(out.glob("figures/*"))
     assert swbench("report", str(out / "results.nc"), "--csv").returncode == 0
+    assert (out / "figures" / "convergence.png").is_file() and (out / "figures" / "dam-break.png").is_file()
     frame = pd.read_csv(out / "summary.csv")
     assert len(frame) == 8 and set(frame.solver) == {"hydrostatic-upwind", "sph-naive"}
     assert {"status", "L1 h", "Linf q", "steps"} <= set(frame.columns)
