@@ -97,8 +97,10 @@ def _known_names():
     return solvers, list(CATALOGUE), list(SHIPPED)
 
 
-def _parser():
-    solvers, case_names, matrices = _known_names()
+def _parser(names=True):
+    """The command line; ``names``: the help texts list the solvers, cases and matrices (importing
+    the case catalogue and the matrix module, ~0.6 s: only for a help text)."""
+    solvers, case_names, matrices = _known_names() if names else (["see swbench list"],) * 2 + (["see the README"],)
     parser = _Parser(prog="swbench", allow_abbrev=False, description="SPH vs finite-volume shallow-water benchmark harness")
     parser.add_argument("--version", action="version", version=f"swbench {__version__}")
     parser.add_argument("--debug", action="store_true", help="show tracebacks")
@@ -280,7 +282,7 @@ def main(argv=None, out=None, err=None):
     argv = list(sys.argv[1:] if argv is None else argv)
     debug, command = False, None
     try:
-        args = _parser().parse_args(argv)
+        args = _parser(names=any(a in ("-h", "--help") for a in argv)).parse_args(argv)
         debug, command = args.debug, args.command
         if args.command == "list":
             return _cmd_list(args, out)

@@ -93,27 +93,35 @@ def latex(frame, caption, groups=None):
     return text
 
 
+def _cells(ds, name, dims=("solver", "case", "n"), fill=float("nan"), **labels):
+    """``ds[name]`` (at ``labels``) as a flat numpy array in the row order of ``dims`` (solver,
+    case, n), ``fill`` where the file lacks the variable: one array per column, not one ``.sel``
+    per cell (xarray's ~0.1 ms each were most of a table's time)."""
+    if name not in ds:
+        return np.full(int(np.prod([ds.sizes[d] for d in dims])), fill, dtype=object if isinstance(fill, str) else float)
+    array = ds[name].sel(**labels) if labels else ds[name]
+    return array.transpose(*dims).values.reshape(-1)
+
+
 def summary_frame(ds):
-    rows = []
-    for solver in ds.solver.values:
-        for case in ds.case.values:
-            for n in ds.n.values:
-                sel = ds.sel(solver=solver, case=case, n=n)
-                err = sel["error"]
-                rows.append({
-                    "solver": str(solver), "case": str(case), "n": int(n), "status": str(sel.status.values),
-                    "stop": str(sel.stop_reason.values) if "stop_reason" in sel else "",
-                    "steps": sel.steps.item(), "cell-steps": sel.cell_steps.item() if "cell_steps" in sel else float("nan"),
-                    "wall time (s)": sel.wall_time.item(), "t final (s)": sel.t_final.item(),
-                    "residual": sel.steady_residual.item() if "steady_residual" in sel else float("nan"),
-                    "L1 h": err.sel(variable="h", norm="L1").item(), "Linf h": err.sel(variable="h", norm="Linf").item(),
-                    "L1 q": err.sel(variable="q", norm="L1").item(), "Linf q": err.sel(variable="q", norm="Linf").item(),
-                    "mass drift": sel.mass_drift.item(), "max abs q at rest": sel.well_balance.item(),
-                    "shoreline error (m)": sel.shoreline_error.item() if "shoreline_error" in sel else float("nan"),
-                    "shoreline error over the run (m)": sel.shoreline_trajectory_error.item()
-                    if "shoreline_trajectory_error" in sel else float("nan"),
-                })
-    frame = pd.DataFrame(rows)
+    solvers, case_names, ns = ds.solver.values, ds.case.values, ds.n.values
+    frame = pd.DataFrame({
+        "solver": np.repeat([str(s) for s in solvers], len(case_names) * len(ns)),
+        "case": np.tile(np.repeat([str(c) for c in case_names], len(ns)), len(solvers)),
+        "n": np.tile(ns.astype(int), len(solvers) * len(case_names)),
+        "status": [str(v) for v in _cells(ds, "status")],
+        "stop": [str(v) for v in _cells(ds, "stop_reason", fill="")],
+        "steps": _cells(ds, "steps"),
+        "cell-steps": _cells(ds, "cell_steps"),
+        "wall time (s)": _cells(ds, "wall_time"),
+        "t final (s)": _cells(ds, "t_final"),
+        "residual": _cells(ds, "steady_residual"),
+        "L1 h": _cells(ds, "error", variable="h", norm="L1"), "Linf h": _cells(ds, "error", variable="h", norm="Linf"),
+        "L1 q": _cells(ds, "error", variable="q", norm="L1"), "Linf q": _cells(ds, "error", variable="q", norm="Linf"),
+        "mass drift": _cells(ds, "mass_drift"), "max abs q at rest": _cells(ds, "well_balance"),
+        "shoreline error (m)": _cells(ds, "shoreline_error"),
+        "shoreline error over the run (m)": _cells(ds, "shoreline_trajectory_error"),
+    })
     frame["steps"] = frame["steps"].astype("Int64")
     # a solver that does not run a case's dimension has no row (the matrix said so when it ran)
     return frame[frame.status != "skipped"].reset_index(drop=True)
@@ -159,14 +167,33 @@ CONVERGENCE_CASES = ("bump-sf", "bump-tf", "bump-tfs", "dam-break-wet", "dam-bre
                      "dam-break-wet-2d-rotated", "thacker-2d")
 
 
-def convergence_frame(ds, case, solver, norm="L1"):
-    sel = ds.sel(case=case, solver=solver)
-    frame = pd.DataFrame({"n": sel.n.values.astype(int)})
+class _Columns:
+    """A results dataset's variables as numpy arrays on (solver, case, n), each taken once (a
+    convergence table reads ~600 of them)."""
+
+    def __init__(self, ds):
+        self.ds, self._arrays = ds, {}
+        self.solvers, self.cases = list(ds.solver.values), list(ds.case.values)
+
+    def __call__(self, solver, case, name, **labels):
+        key = (name, *sorted(labels.items()))
+        if key not in self._arrays:
+            array = self.ds[name].sel(**labels) if labels else self.ds[name]
+            self._arrays[key] = array.transpose("solver", "case", "n").values
+        return self._arrays[key][self.solvers.index(solver), self.cases.index(case)]
+
+
+def convergence_frame(ds, case, solver, norm="L1", columns=None):
+    """Errors and orders of ``solver`` on ``case`` at every n (``columns``: a ``_Columns`` of
+    ``ds`` shared between frames)."""
+    column = columns or _Columns(ds)
+    frame = pd.DataFrame({"n": ds.n.values.astype(int)})
     for var in ("h", "q"):
-        frame[f"{norm} {var}"] = sel.error.sel(variable=var, norm=norm).values
-        frame[f"order {var}"] = sel.order.sel(variable=var, norm=norm).values
-    stops = sel.stop_reason.values if "stop_reason" in sel else [""] * len(frame)
-    frame["status"] = [f"{s} (stalled)" if stop == "stalled" else str(s) for s, stop in zip(sel.status.values, stops)]
+        frame[f"{norm} {var}"] = column(solver, case, "error", variable=var, norm=norm)
+        frame[f"order {var}"] = column(solver, case, "order", variable=var, norm=norm)
+    stops = column(solver, case, "stop_reason") if "stop_reason" in ds else [""] * len(frame)
+    frame["status"] = [f"{s} (stalled)" if stop == "stalled" else str(s)
+                       for s, stop in zip(column(solver, case, "status"), stops)]
     return frame
 
 
@@ -177,11 +204,12 @@ def convergence_markdown(ds, norms=("L1", "L2")):
         "Observed order between successive resolutions: log(E_a / E_b) / log(n_b / n_a). "
         "L1 = sum dx |e_i|, L2 = sqrt(sum dx e_i^2) (dx-weighted); h in m, q in m^2/s.",
     ]
+    columns = _Columns(ds)
     for case in [c for c in CONVERGENCE_CASES if c in ds.case.values]:
         for norm in norms:
             lines += ["", f"## {case}: {norm} errors of h and q", ""]
             for solver in ds.solver.values:
-                lines += [f"**{solver}**", "", markdown(convergence_frame(ds, case, str(solver), norm))]
+                lines += [f"**{solver}**", "", markdown(convergence_frame(ds, case, str(solver), norm, columns))]
     return "\n".join(lines) + "\n"
 
 
