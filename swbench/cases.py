@@ -346,10 +346,11 @@ class DamBreakRotated2D(Case2D):
     def __post_init__(self):
         if self.h_right > self.h_left:
             raise InputError(f"h_right={self.h_right!r} must not exceed h_left={self.h_left!r}")
-        reach = dambreak.largest_speed(self.h_left, self.h_right, self.g) * self.t_end
+        # every wave is slower than 2 c_L (u_m + c_m = 2 c_L - c_m): a bound without Stoker's root
+        reach = 2.0 * math.sqrt(self.g * self.h_left) * self.t_end
         if reach >= self.length / math.sqrt(2.0):
-            raise InputError(f"t_end={self.t_end!r}: the waves reach the far corners of the basin (length "
-                             f"{self.length!r}) before it; the 1D solution would not hold anywhere near them")
+            raise InputError(f"t_end={self.t_end!r}: the waves (up to 2 sqrt(g h_left) fast) may reach the far corners "
+                             f"of the basin (length {self.length!r}) before it; the 1D solution would not hold there")
 
     @property
     def domain(self):

@@ -31,7 +31,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq, minimize_scalar
 
 from swbench.errors import InputError
 
@@ -99,6 +98,7 @@ def _check_x(x):
 
 def _branch_depth(head, q, z, g, supercritical):
     """Root of (B) on one branch at each point; ``head`` and ``z`` broadcast together."""
+    from scipy.optimize import brentq  # here: importing scipy.optimize takes ~0.4 s, which a gate need not pay
     head, z = np.broadcast_arrays(np.asarray(head, float), np.asarray(z, float))
     h_c = float(critical_depth(q, g))
     out = np.empty(head.shape)
@@ -140,6 +140,7 @@ def supercritical_depth(head, q, z, g=GRAVITY):
 
 def crest(topography=topography, domain=DOMAIN):
     """Position and height of the highest point of a single-crested bed on ``domain``."""
+    from scipy.optimize import minimize_scalar
     a, b = domain
     samples = np.linspace(a, b, 4001)
     k = int(np.argmax(topography(samples)))
@@ -191,6 +192,8 @@ def hydraulic_jump(q_in, h_out, g=GRAVITY, topography=topography, domain=DOMAIN)
     that of the subcritical branch from the outlet (head ``E_out``): a root of their difference
     between the point where the outlet branch turns critical and the outlet.
     """
+    from scipy.optimize import brentq
+
     if regime(q_in, h_out, g, topography, domain) != TRANSCRITICAL_SHOCK:
         return None
     h_c, x_top, head_crest, head_out, _ = _heads(q_in, h_out, g, topography, domain)

@@ -25,7 +25,6 @@ Ritter's dry-bed solution is the limit ``c_R = c_m = 0``: the rarefaction reache
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import brentq
 
 from swbench.errors import InputError
 
@@ -71,6 +70,8 @@ def stoker_middle_state(h_left, h_right, g=GRAVITY):
     conditions, ``s^2 = g h_m (h_m + h_R) / (2 h_R)`` and ``u_m = s (1 - h_R / h_m)``, so both
     hold to round-off.
     """
+    from scipy.optimize import brentq  # here: importing scipy.optimize takes ~0.4 s, which a gate need not pay
+
     _check("h_left", h_left)
     _check("h_right", h_right)
     _check("g", g)

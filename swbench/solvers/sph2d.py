@@ -115,7 +115,8 @@ class PairGeometry2D:
         and, per offset, the slots ``k`` of the pairs ``(k, k + d)`` with their static weights
         ``w_b |grad W|``, ``-w_a |grad W|`` and normal at slot ``k = a``, zero where ``(k, k + d)``
         is not a pair (ghost slots, beyond the support). Every pair has its slot, so a sum over
-        the bands is a sum over the pairs; the zeros add ``0.0``, which changes no sum."""
+        the bands is a sum over the pairs; the zeros add ``0.0``, which changes no sum of finite
+        values (a state with a NaN or an infinity ends the run before another evaluation)."""
         offsets, band = np.unique(self.b - self.a, return_inverse=True)
         shape = (offsets.size, self.n_all)
         weight_a, weight_b, normal = np.zeros(shape), np.zeros(shape), np.zeros((2, *shape))
