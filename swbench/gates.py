@@ -377,42 +377,12 @@ def _check_growth(ds, rule, picked, baseline):
     return Verdict(rule, not math.isnan(value) and value <= 0, f"excess {_fmt(value)}", where)
 
 
-class _Cells:
-    """A results dataset read cell by cell, as the rules read it: numpy arrays and the positions
-    of the labels, built once per variable and dimension (xarray's ``.sel`` of one cell costs
-    ~0.1 ms, and a gate reads thousands); anything else is the dataset's."""
-
-    def __init__(self, ds):
-        self.ds = ds
-        self._arrays, self._positions = {}, {}
-
-    def __getattr__(self, name):
-        return getattr(self.ds, name)
-
-    def __getitem__(self, name):
-        return self.ds[name]
-
-    def __contains__(self, name):
-        return name in self.ds
-
-    def cell(self, name, **labels):
-        """``ds[name].sel(**labels)``'s value (a KeyError for a label the results do not hold)."""
-        if name not in self._arrays:
-            self._arrays[name] = (self.ds[name].dims, self.ds[name].values)
-        dims, values = self._arrays[name]
-        return values[tuple(self._position(dim, labels[dim]) for dim in dims)]
-
-    def _position(self, dim, label):
-        if dim not in self._positions:
-            self._positions[dim] = {v: i for i, v in enumerate(self.ds[dim].values.tolist())}
-        return self._positions[dim][label]
-
-
 def gate_dataset(ds, rules, baseline=None, strict=True):
     """One verdict per rule; ``strict``: a rule matching nothing is a SpecError, else it is
     listed as not applicable (for the shipped rules on another matrix)."""
-    ds = ds if isinstance(ds, _Cells) else _Cells(ds)
-    baseline = baseline if baseline is None or isinstance(baseline, _Cells) else _Cells(baseline)
+    # the rules read thousands of single cells: through numpy arrays, not xarray's .sel
+    ds = ds if isinstance(ds, results.Cells) else results.Cells(ds)
+    baseline = baseline if baseline is None or isinstance(baseline, results.Cells) else results.Cells(baseline)
     verdicts = []
     for rule in rules:
         if strict:

@@ -449,6 +449,38 @@ def _trajectories(records, profiles, labels, case_names, resolutions):
             for k, v in arrays.items()}
 
 
+class Cells:
+    """A results dataset read cell by cell (the gate's rules, the tables): numpy arrays and the
+    positions of the labels, built once per variable and dimension, since xarray's ``.sel`` of
+    one cell costs ~0.1 ms and a gate or a table reads thousands; anything else is the dataset's."""
+
+    def __init__(self, ds):
+        self.ds = ds
+        self._arrays, self._positions = {}, {}
+
+    def __getattr__(self, name):
+        return getattr(self.ds, name)
+
+    def __getitem__(self, name):
+        return self.ds[name]
+
+    def __contains__(self, name):
+        return name in self.ds
+
+    def cell(self, name, **labels):
+        """``ds[name].sel(**labels)``'s values: one value when every dimension is given, else the
+        array over the others (a KeyError for a label the results do not hold)."""
+        if name not in self._arrays:
+            self._arrays[name] = (self.ds[name].dims, self.ds[name].values)
+        dims, values = self._arrays[name]
+        return values[tuple(self._position(dim, labels[dim]) if dim in labels else slice(None) for dim in dims)]
+
+    def _position(self, dim, label):
+        if dim not in self._positions:
+            self._positions[dim] = {v: i for i, v in enumerate(self.ds[dim].values.tolist())}
+        return self._positions[dim][label]
+
+
 def read_dataset(path):
     """Open a results file fully into memory, or raise an InputError naming it."""
     path = Path(path)

@@ -13,6 +13,8 @@ from importlib.resources import files
 import numpy as np
 import pandas as pd
 
+from swbench import results
+
 PAPER_CASES = (("bump-tf", "TF"), ("bump-tfs", "TFS"), ("bump-sf", "SF"))
 PAPER_N = 200
 
@@ -167,33 +169,18 @@ CONVERGENCE_CASES = ("bump-sf", "bump-tf", "bump-tfs", "dam-break-wet", "dam-bre
                      "dam-break-wet-2d-rotated", "thacker-2d")
 
 
-class _Columns:
-    """A results dataset's variables as numpy arrays on (solver, case, n), each taken once (a
-    convergence table reads ~600 of them)."""
-
-    def __init__(self, ds):
-        self.ds, self._arrays = ds, {}
-        self.solvers, self.cases = list(ds.solver.values), list(ds.case.values)
-
-    def __call__(self, solver, case, name, **labels):
-        key = (name, *sorted(labels.items()))
-        if key not in self._arrays:
-            array = self.ds[name].sel(**labels) if labels else self.ds[name]
-            self._arrays[key] = array.transpose("solver", "case", "n").values
-        return self._arrays[key][self.solvers.index(solver), self.cases.index(case)]
-
-
-def convergence_frame(ds, case, solver, norm="L1", columns=None):
-    """Errors and orders of ``solver`` on ``case`` at every n (``columns``: a ``_Columns`` of
+def convergence_frame(ds, case, solver, norm="L1", cells=None):
+    """Errors and orders of ``solver`` on ``case`` at every n (``cells``: a ``results.Cells`` of
     ``ds`` shared between frames)."""
-    column = columns or _Columns(ds)
+    cells = cells or results.Cells(ds)
+    at = {"solver": solver, "case": case}
     frame = pd.DataFrame({"n": ds.n.values.astype(int)})
     for var in ("h", "q"):
-        frame[f"{norm} {var}"] = column(solver, case, "error", variable=var, norm=norm)
-        frame[f"order {var}"] = column(solver, case, "order", variable=var, norm=norm)
-    stops = column(solver, case, "stop_reason") if "stop_reason" in ds else [""] * len(frame)
+        frame[f"{norm} {var}"] = cells.cell("error", **at, variable=var, norm=norm)
+        frame[f"order {var}"] = cells.cell("order", **at, variable=var, norm=norm)
+    stops = cells.cell("stop_reason", **at) if "stop_reason" in ds else [""] * len(frame)
     frame["status"] = [f"{s} (stalled)" if stop == "stalled" else str(s)
-                       for s, stop in zip(column(solver, case, "status"), stops)]
+                       for s, stop in zip(cells.cell("status", **at), stops)]
     return frame
 
 
@@ -204,12 +191,12 @@ def convergence_markdown(ds, norms=("L1", "L2")):
         "Observed order between successive resolutions: log(E_a / E_b) / log(n_b / n_a). "
         "L1 = sum dx |e_i|, L2 = sqrt(sum dx e_i^2) (dx-weighted); h in m, q in m^2/s.",
     ]
-    columns = _Columns(ds)
+    cells = results.Cells(ds)
     for case in [c for c in CONVERGENCE_CASES if c in ds.case.values]:
         for norm in norms:
             lines += ["", f"## {case}: {norm} errors of h and q", ""]
             for solver in ds.solver.values:
-                lines += [f"**{solver}**", "", markdown(convergence_frame(ds, case, str(solver), norm, columns))]
+                lines += [f"**{solver}**", "", markdown(convergence_frame(ds, case, str(solver), norm, cells))]
     return "\n".join(lines) + "\n"
 
 
