@@ -260,9 +260,10 @@ def execute_run(run_spec):
         for norm, value in norms.items():
             record[f"error_{var}_{norm}"] = value if finite else float("nan")
     known = result.known
-    record["error_unweighted_h"] = metrics.unweighted_l2((result.h - result.h_exact)[known]) if finite else float("nan")
+    measured = finite and known.any()  # a state to judge and points where the exact solution is known
+    record["error_unweighted_h"] = metrics.unweighted_l2((result.h - result.h_exact)[known]) if measured else float("nan")
     record["error_unweighted_q"] = metrics.unweighted_l2(metrics.magnitude(result.q - result.q_exact)[known]) \
-        if finite else float("nan")
+        if measured else float("nan")
     profile = {k: getattr(result, k) for k in (*cache.PROFILE_FIELDS, cache.TRAJECTORY)}
     return record, profile
 

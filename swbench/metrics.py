@@ -105,15 +105,15 @@ def shorelines(x, w, h, threshold):
 
 
 def shoreline_distance(computed, exact):
-    """The distance between two shorelines: in 1D ``(left, right)`` the larger of the two
-    distances; in 2D between circles ``(x_c, y_c, r)``, ``|c - c_exact| + |r - r_exact|``, their
-    Hausdorff distance when each centre lies inside the other circle (the farthest point of one
-    circle from the other lies on the line of the centres)."""
-    if len(computed) == 2:
-        (left, right), (exact_left, exact_right) = computed, exact
-        return float(max(abs(left - exact_left), abs(right - exact_right)))
-    (x, y, r), (x_e, y_e, r_e) = computed, exact
-    return float(np.hypot(x - x_e, y - y_e) + abs(r - r_e))
+    """The distance between shorelines (the last axis: one shoreline, rows of them elsewhere): in
+    1D ``(left, right)`` the larger of the two distances; in 2D between circles ``(x_c, y_c, r)``,
+    ``|c - c_exact| + |r - r_exact|``, their Hausdorff distance when each centre lies inside the
+    other circle (the farthest point of one circle from the other lies on the line of the centres)."""
+    computed, exact = np.asarray(computed, dtype=float), np.asarray(exact, dtype=float)
+    if computed.shape[-1] == 2:
+        return np.max(np.abs(computed - exact), axis=-1)
+    gap = computed - exact
+    return np.hypot(gap[..., 0], gap[..., 1]) + np.abs(gap[..., 2])
 
 
 def shoreline_trajectory_error(history, exact):
@@ -124,11 +124,9 @@ def shoreline_trajectory_error(history, exact):
     if history.size == 0:
         return float("nan")
     expected = np.array([exact(t) for t in history[:, 0]], dtype=float)
-    if history.shape[1] == 3:
-        return float(np.max(np.abs(history[:, 1:] - expected)))
-    return float(np.max([shoreline_distance(row, e) for row, e in zip(history[:, 1:], expected)]))
+    return float(np.max(shoreline_distance(history[:, 1:], expected)))
 
 
 def shoreline_error(x, w, h, exact, threshold):
     """The distance (``shoreline_distance``) between the computed and the exact shorelines."""
-    return shoreline_distance(shorelines(x, w, h, threshold), exact)
+    return float(shoreline_distance(shorelines(x, w, h, threshold), exact))

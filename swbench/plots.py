@@ -305,6 +305,14 @@ def _profile_2d(profiles, solver, case, n):
     return {k: sel[k].values[keep] for k in ("x", "y", "h", "q", "qy", "z", "h_exact", "q_exact", "qy_exact")}
 
 
+def _middle_row(p, n):
+    """The points of the lattice row nearest ``y`` = the middle of the domain (on jittered
+    points, a band of half a spacing about it)."""
+    centre = 0.5 * (np.nanmin(p["y"]) + np.nanmax(p["y"]))
+    nearest = p["y"][np.argmin(np.abs(p["y"] - centre))]
+    return np.abs(p["y"] - nearest) <= 0.5 * (np.nanmax(p["y"]) - np.nanmin(p["y"])) / n
+
+
 def _on_lattice(p, n):
     """The points are the lattice's cell centres, row by row (not a jittered set)."""
     x, y = p["x"].reshape(n, n), p["y"].reshape(n, n)
@@ -384,10 +392,7 @@ def thacker_2d(results, profiles):
         if str(results.status.sel(solver=solver, case=case, n=n).values) == "skipped":
             continue
         p = _profile_2d(profiles, solver, case, n)
-        centre = 0.5 * (np.nanmin(p["y"]) + np.nanmax(p["y"]))
-        nearest = p["y"][np.argmin(np.abs(p["y"] - centre))]
-        # the lattice row nearest the diameter (a band of half a spacing about it on jittered points)
-        row = np.abs(p["y"] - nearest) <= 0.5 * (np.nanmax(p["y"]) - np.nanmin(p["y"])) / n
+        row = _middle_row(p, n)
         order = np.argsort(p["x"][row])
         x, h, z = p["x"][row][order], p["h"][row][order], p["z"][row][order]
         if not drawn:
@@ -472,13 +477,11 @@ def dam_break_2d(results, profiles):
             if str(results.status.sel(solver=solver, case=case, n=n).values) == "skipped":
                 continue
             p = _profile_2d(profiles, solver, case, n)
-            spacing = (np.nanmax(p["x"]) - np.nanmin(p["x"])) / (n - 1)
             if case == "dam-break-wet-2d":
-                centre = 0.5 * (np.nanmin(p["y"]) + np.nanmax(p["y"]))
-                line = np.abs(p["y"] - p["y"][np.argmin(np.abs(p["y"] - centre))]) <= 0.5 * spacing
+                line = _middle_row(p, n)
                 s = p["x"][line] - 0.5 * (np.nanmin(p["x"]) + np.nanmax(p["x"]))
             else:
-                line = np.abs(p["x"] - p["y"]) <= 0.5 * spacing
+                line = np.abs(p["x"] - p["y"]) <= 0.5 * (np.nanmax(p["x"]) - np.nanmin(p["x"])) / n
                 s = (p["x"][line] + p["y"][line] - (np.nanmin(p["x"]) + np.nanmax(p["x"]))) / np.sqrt(2.0)
             order = np.argsort(s)
             if not exact_drawn:

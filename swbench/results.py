@@ -424,7 +424,6 @@ def _trajectories(records, profiles, labels, case_names, resolutions):
     runs give ``shoreline_left`` / ``_right``, 2D runs the circle's centre and radius
     (``metrics.shorelines``), each with its ``_exact``."""
     histories = [np.asarray(p.get("shoreline_history", np.empty((0, 3))), dtype=float) for p in profiles]
-    histories = [h if h.ndim == 2 else h.reshape(-1, 3) for h in histories]
     width = max((h.shape[0] for h in histories), default=0)
     if width == 0:
         return {}

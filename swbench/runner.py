@@ -126,6 +126,8 @@ class RunResult:
         """Norms of the errors of ``h`` and ``q`` against the exact solution where it is known
         (in 2D the error of ``q`` at a point is the length of the vector ``q - q_exact``)."""
         known = self.known
+        if not known.any():  # no point to measure at: no error, not a zero one
+            return {var: {norm: float("nan") for norm in metrics.NORMS} for var in ("h", "q")}
         return {
             "h": metrics.error_norms((self.h - self.h_exact)[known], self.w[known]),
             "q": metrics.error_norms(metrics.magnitude(self.q - self.q_exact)[known], self.w[known]),

@@ -486,3 +486,19 @@ def test_fv_converges_on_the_rotated_dam_break_in_its_window():
         assert result.status == "ok" and 0.6 < result.known.mean() < 0.95
         errors.append(result.errors()["h"]["L1"])
     assert np.log2(errors[0] / errors[1]) > 0.5
+
+
+def test_a_run_with_no_point_where_the_exact_solution_is_known_has_no_error(monkeypatch):
+    """The errors are taken where the exact solution is known; where it is known nowhere (here
+    the rotated dam break's window planted over the whole basin) they are NaN, which no rule
+    passes, never a flattering 0."""
+    from swbench import matrix
+    from swbench.matrix import RunSpec
+
+    monkeypatch.setattr(cases.DamBreakRotated2D, "window_radius", lambda self, t: 100.0)
+    case = dataclasses.replace(cases.get_case("dam-break-wet-2d-rotated"), t_end=0.5)
+    result = runner.run(case, registry.make_solver("hydrostatic-upwind"), 8)
+    assert not result.known.any()
+    assert all(np.isnan(v) for norms in result.errors().values() for v in norms.values())
+    record, _ = matrix.execute_run(RunSpec("fv", "hydrostatic-upwind", {}, "dam-break-wet-2d-rotated", 8, {"max_steps": 5}))
+    assert np.isnan(record["error_h_L1"]) and np.isnan(record["error_unweighted_h"])
