@@ -161,11 +161,15 @@ def _desingularised_velocities(h, q, u):
     """``u = _desingularised_velocity(h, q)`` at every point: ``q / h`` in one loop, then the
     damped value at the points below the desingularisation depth, if there are any. Computed
     for every point, as a select, the damped branch's square root and division cost 3x the
-    whole of the usual case."""
+    whole of the usual case. The points below are counted in the loop (an integer sum
+    vectorises; a float minimum in a pass of its own was a tenth of the MUSCL kernel), and a NaN
+    depth cannot hide one as it could hide behind a minimum."""
+    shallow = 0
     for k in range(h.size):
         wet = h[k] >= _DESINGULARISATION_DEPTH
         u[k] = q[k] / (h[k] if wet else 1.0)
-    if _smallest(h, np.inf) < _DESINGULARISATION_DEPTH:
+        shallow += 0 if wet or h[k] != h[k] else 1
+    if shallow:
         for k in range(h.size):
             u[k] = _desingularised_velocity(h[k], q[k])
 
@@ -650,94 +654,97 @@ def _limit(code, a, b):
 
 
 @jit
-def _reconstruct(values, code, right, left):
-    for r in range(right.size):
-        slope = _limit(code, values[r + 1] - values[r], values[r + 2] - values[r + 1])
-        right[r] = values[r + 1] + 0.5 * slope
-        left[r] = values[r + 1] - 0.5 * slope
-
-
-@jit
-def _reconstruct_spaced(values, code, spacing, right, left):
-    """``_reconstruct`` with slopes per unit length on a non-uniform mesh, as
-    ``swbench.solvers.muscl_hydrostatic.reconstruct`` with ``spacing``."""
-    for r in range(right.size):
-        left_gap, right_gap = spacing[r], spacing[r + 1]
-        slope = _limit(code, (values[r + 1] - values[r]) / left_gap, (values[r + 2] - values[r + 1]) / right_gap)
-        right[r] = values[r + 1] + 0.5 * slope * right_gap
-        left[r] = values[r + 1] - 0.5 * slope * left_gap
+def _cell_sides(limiter, uniform, v_left, v, v_right, gap_left, gap_right):
+    """A cell's (right, left) face values from its limited slope, as
+    ``swbench.solvers.muscl_hydrostatic.reconstruct``: per unit length on a non-uniform mesh
+    (``gap_*``: the distances to the neighbours), the uniform mesh keeping its own arithmetic."""
+    if uniform:
+        slope = _limit(limiter, v - v_left, v_right - v)
+        return v + 0.5 * slope, v - 0.5 * slope
+    slope = _limit(limiter, (v - v_left) / gap_left, (v_right - v) / gap_right)
+    return v + 0.5 * slope * gap_right, v - 0.5 * slope * gap_left
 
 
 def muscl_workspace(n_points):
-    """Scratch of ``muscl_kernel``, allocated once per bound operator: per point u, h + z and a
-    spare; per reconstructed cell the six interface values; per face the fluxes, the hydrostatic
-    depths and the larger of the two wave speeds."""
-    return np.empty((3, n_points)), np.empty((6, n_points - 2)), np.empty((6, n_points - 3))
+    """Scratch of ``muscl_kernel``, allocated once per bound operator: per point u; per face
+    the mass flux, the two momentum fluxes and the largest wave speed it sees."""
+    return np.empty(n_points), np.empty((4, n_points - 3))
+
+
+# The MUSCL kernel is three passes (measured against the version with a pass per reconstructed
+# quantity, the SSP-RK2 step at n = 10^4 and 10^5: 3.7x and 4.6x the vector yardstick -> 3.2x
+# and 3.3x): reconstructing inside the face pass, each cell's slopes computed by both of its
+# faces, costs a few more flops and saves six interface arrays written and read again (the
+# kernel is memory-bound from n ~ 10^4); eta = h + z is formed where it is read, and the points'
+# own wave speeds are taken in the face pass (``max`` is exact, so the bound is unchanged).
+@jit
+def _muscl_faces(code, limiter, uniform, g, h, z, u, spacing, f_mass, minus, plus, speed):
+    """Hydrostatic reconstruction at every face (Audusse et al. 2004): ``Z* = max(Z_-, Z_+)``,
+    ``h*_± = max(0, eta_± - Z*)``, the flux of the h* states and the pressure corrections.
+    Face ``f`` joins point ``f + 1`` (its right side) and point ``f + 2`` (its left side)."""
+    for f in range(f_mass.size):
+        p = f + 1
+        gap0, gap1, gap2 = (1.0, 1.0, 1.0) if uniform else (spacing[p - 1], spacing[p], spacing[p + 1])
+        e0, e1, e2, e3 = h[p - 1] + z[p - 1], h[p] + z[p], h[p + 1] + z[p + 1], h[p + 2] + z[p + 2]
+        hm = _cell_sides(limiter, uniform, h[p - 1], h[p], h[p + 1], gap0, gap1)[0]
+        hp = _cell_sides(limiter, uniform, h[p], h[p + 1], h[p + 2], gap1, gap2)[1]
+        eta_m = _cell_sides(limiter, uniform, e0, e1, e2, gap0, gap1)[0]
+        eta_p = _cell_sides(limiter, uniform, e1, e2, e3, gap1, gap2)[1]
+        um = _cell_sides(limiter, uniform, u[p - 1], u[p], u[p + 1], gap0, gap1)[0]
+        up = _cell_sides(limiter, uniform, u[p], u[p + 1], u[p + 2], gap1, gap2)[1]
+        z_star = max(eta_m - hm, eta_p - hp)
+        hm_star = max(0.0, eta_m - z_star)
+        hp_star = max(0.0, eta_p - z_star)
+        cm, cp = math.sqrt(g * hm_star), math.sqrt(g * hp_star)
+        f1, f2 = _flux(code, hm_star, um, cm, hp_star, up, cp, g)
+        f_mass[f] = f1
+        minus[f] = f2 + 0.5 * g * (hm * hm - hm_star * hm_star)
+        plus[f] = f2 + 0.5 * g * (hp * hp - hp_star * hp_star)
+        speed[f] = max(max(abs(um) + cm, abs(up) + cp), abs(u[p]) + math.sqrt(g * h[p]))
 
 
 @jit
-def _muscl_faces(code, g, h_right, h_left, eta_right, eta_left, u_right, u_left, faces):
-    """Hydrostatic reconstruction at every face (Audusse et al. 2004): ``Z* = max(Z_-, Z_+)``,
-    ``h*_± = max(0, eta_± - Z*)``, the flux of the h* states and the pressure corrections."""
-    f_mass, minus, plus, hm_star, hp_star, speed = faces[0], faces[1], faces[2], faces[3], faces[4], faces[5]
-    for f in range(f_mass.size):
-        zm, zp = eta_right[f] - h_right[f], eta_left[f + 1] - h_left[f + 1]
-        z_star = max(zm, zp)
-        hm_star[f] = max(0.0, eta_right[f] - z_star)
-        hp_star[f] = max(0.0, eta_left[f + 1] - z_star)
-    for f in range(f_mass.size):
-        hm, hp = h_right[f], h_left[f + 1]
-        um, up = u_right[f], u_left[f + 1]
-        cm, cp = math.sqrt(g * hm_star[f]), math.sqrt(g * hp_star[f])
-        f1, f2 = _flux(code, hm_star[f], um, cm, hp_star[f], up, cp, g)
-        f_mass[f] = f1
-        minus[f] = f2 + 0.5 * g * (hm * hm - hm_star[f] * hm_star[f])
-        plus[f] = f2 + 0.5 * g * (hp * hp - hp_star[f] * hp_star[f])
-        speed[f] = max(abs(um) + cm, abs(up) + cp)  # max is exact: the reduction's result is unchanged
+def _muscl_rates(limiter, uniform, g, h, z, w, spacing, f_mass, minus, plus, dh, dq):
+    """Interior cell ``i`` (point ``i + 2``, faces ``i`` and ``i + 1``): the flux differences and
+    the centred bed source ``-g (h_{i-1/2+} + h_{i+1/2-}) / 2 (Z_{i+1/2-} - Z_{i-1/2+})``."""
+    for i in range(dh.size):
+        p = i + 2
+        gap0, gap1 = (1.0, 1.0) if uniform else (spacing[p - 1], spacing[p])
+        h_right, h_left = _cell_sides(limiter, uniform, h[p - 1], h[p], h[p + 1], gap0, gap1)
+        eta_right, eta_left = _cell_sides(limiter, uniform, h[p - 1] + z[p - 1], h[p] + z[p], h[p + 1] + z[p + 1],
+                                          gap0, gap1)
+        source = -g * 0.5 * (h_left + h_right) * ((eta_right - h_right) - (eta_left - h_left))
+        dh[i] = -(f_mass[i + 1] - f_mass[i]) / w[i]
+        dq[i] = (source - (minus[i + 1] - plus[i])) / w[i]
+
+
+@jit
+def _muscl_passes(code, limiter, uniform, g, h, z, u, w, spacing, faces, dh, dq):
+    f_mass, minus, plus, speed = faces[0], faces[1], faces[2], faces[3]
+    _muscl_faces(code, limiter, uniform, g, h, z, u, spacing, f_mass, minus, plus, speed)
+    _muscl_rates(limiter, uniform, g, h, z, w, spacing, f_mass, minus, plus, dh, dq)
+    # the points the face pass does not see: the outer ghost and the last two
+    n_all = h.size
+    outer = max(abs(u[0]) + math.sqrt(g * h[0]), abs(u[n_all - 2]) + math.sqrt(g * h[n_all - 2]))
+    return max(max(outer, abs(u[n_all - 1]) + math.sqrt(g * h[n_all - 1])), _largest(speed, 0.0))
 
 
 @jit
 def muscl_kernel(h, q, z, dh, dq, args):
-    """``swbench.solvers.muscl_hydrostatic`` in passes over arrays allocated once, branch-free,
-    the reductions apart; ``w_min`` is the static ``min(w)``."""
+    """``swbench.solvers.muscl_hydrostatic`` in three passes over arrays allocated once,
+    branch-free, the reduction apart; ``w_min`` is the static ``min(w)``."""
     w, w_min, g, flux_code, limiter, spacing, uniform, workspace = args
-    points, interfaces, faces = workspace
-    u, eta, wave_speed = points[0], points[1], points[2]
-    h_right, h_left, eta_right, eta_left, u_right, u_left = (interfaces[0], interfaces[1], interfaces[2],
-                                                             interfaces[3], interfaces[4], interfaces[5])
-    n_all = h.size
+    u, faces = workspace
     _desingularised_velocities(h, q, u)
-    for k in range(n_all):
-        eta[k] = h[k] + z[k]
-    for k in range(n_all):
-        wave_speed[k] = abs(u[k]) + math.sqrt(g * h[k])
-    speed = _largest(wave_speed, 0.0)
     # each call site passes constant codes, so that each loop is compiled for one limiter and flux
-    if uniform:
-        if limiter == MINMOD:
-            _reconstruct(h, MINMOD, h_right, h_left)
-            _reconstruct(eta, MINMOD, eta_right, eta_left)
-            _reconstruct(u, MINMOD, u_right, u_left)
-        else:
-            _reconstruct(h, VAN_LEER, h_right, h_left)
-            _reconstruct(eta, VAN_LEER, eta_right, eta_left)
-            _reconstruct(u, VAN_LEER, u_right, u_left)
+    if not uniform:
+        speed = _muscl_passes(flux_code, limiter, False, g, h, z, u, w, spacing, faces, dh, dq)
+    elif flux_code == HLL and limiter == MINMOD:
+        speed = _muscl_passes(HLL, MINMOD, True, g, h, z, u, w, spacing, faces, dh, dq)
+    elif flux_code == HLL:
+        speed = _muscl_passes(HLL, VAN_LEER, True, g, h, z, u, w, spacing, faces, dh, dq)
+    elif limiter == MINMOD:
+        speed = _muscl_passes(RUSANOV, MINMOD, True, g, h, z, u, w, spacing, faces, dh, dq)
     else:
-        _reconstruct_spaced(h, limiter, spacing, h_right, h_left)
-        _reconstruct_spaced(eta, limiter, spacing, eta_right, eta_left)
-        _reconstruct_spaced(u, limiter, spacing, u_right, u_left)
-    if flux_code == HLL:
-        _muscl_faces(HLL, g, h_right, h_left, eta_right, eta_left, u_right, u_left, faces)
-    else:
-        _muscl_faces(RUSANOV, g, h_right, h_left, eta_right, eta_left, u_right, u_left, faces)
-    f_mass, minus, plus = faces[0], faces[1], faces[2]
-    speed = max(speed, _largest(faces[5], 0.0))
-    for i in range(dh.size):
-        dh[i] = -(f_mass[i + 1] - f_mass[i]) / w[i]
-    for i in range(dh.size):
-        r = i + 1
-        z_r = eta_right[r] - h_right[r]
-        z_l = eta_left[r] - h_left[r]
-        source = -g * 0.5 * (h_left[r] + h_right[r]) * (z_r - z_l)
-        dq[i] = (source - (minus[i + 1] - plus[i])) / w[i]
+        speed = _muscl_passes(RUSANOV, VAN_LEER, True, g, h, z, u, w, spacing, faces, dh, dq)
     return w_min / speed if speed > 0 else np.inf
