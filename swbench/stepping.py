@@ -71,6 +71,22 @@ if AVAILABLE:
             _fill_side(h, q, z, ng, left_code, left_value, True, g)
             _fill_side(h, q, z, ng, right_code, right_value, False, g)
 
+    # Copies as loops, not slice assignments: numba checks a slice assignment's shapes and
+    # formats its error message with the shapes, and compiling that string formatting was 4 of
+    # the 6 s the time loop took to compile (numba's compile events, cold cache).
+    @njit(**JIT_OPTIONS)
+    def _copy(source, target):
+        for k in range(target.size):
+            target[k] = source[k]
+
+    @njit(**JIT_OPTIONS)
+    def _copy_ghosts(h, q, ng, h_to, q_to):
+        """The ghost layers of ``h``, ``q`` into ``h_to``, ``q_to``."""
+        n_all = h.size
+        for k in range(ng):
+            h_to[k], q_to[k] = h[k], q[k]
+            h_to[n_all - 1 - k], q_to[n_all - 1 - k] = h[n_all - 1 - k], q[n_all - 1 - k]
+
     @njit(**JIT_OPTIONS)
     def _euler_step(state, rate, dt, out):
         """``out = state + dt rate`` (interior views: every index is a loop counter; an offset
@@ -133,13 +149,13 @@ def _advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right
         interior = slice(ng, ng + n)
         if rk2:
             # the first stage h + dt dh; its ghost layers as h's, then filled from its interior
-            h1[:ng], h1[ng + n:], q1[:ng], q1[ng + n:] = h[:ng], h[ng + n:], q[:ng], q[ng + n:]
+            _copy_ghosts(h, q, ng, h1, q1)
             _euler_step(h[interior], dh, dt, h1[interior])
             _euler_step(q[interior], dq, dt, q1[interior])
             if _smallest(h1[interior], np.inf) < 0:
                 # the state is left at the failed stage, as the numpy loop leaves it
-                h[:] = h1
-                q[:] = q1
+                _copy(h1, h)
+                _copy(q1, q)
                 steps += 1
                 t = t + dt if t_end - t > dt else t_end
                 status = NEGATIVE_STAGE

@@ -103,10 +103,14 @@ def test_the_work_of_every_run_is_recorded_machine_independently(quick):
 
 
 def test_a_pool_compiles_each_distinct_kernel_once_before_the_runs():
-    # the paper matrix's eight solver labels share three compiled kernels (first-order FV, SPH,
-    # MUSCL): one warm-up each, so two workers do not both compile one kernel
+    # the paper matrix's eight solver labels share six compiled kernels (a kernel per variant:
+    # first-order FV as written and wet-side, naive, renormalised and well-balanced SPH, MUSCL;
+    # sph-wb's wet side and renormalisation are data): one warm-up each, so two workers do not
+    # both compile one kernel
     warm_ups = matrix._warm_ups(matrix.expand(matrix.load_spec("paper")))
-    assert sorted(r.solver for r in warm_ups) == ["hydrostatic-upwind", "muscl-hydrostatic", "sph-naive"]
+    assert sorted((r.solver, r.solver_params.get("shoreline", "")) for r in warm_ups) == [
+        ("hydrostatic-upwind", ""), ("hydrostatic-upwind", "wet-side"), ("muscl-hydrostatic", ""),
+        ("sph-naive", ""), ("sph-renormalised", ""), ("sph-wb", "")]
     # a solver on the numpy backend compiles nothing: no warm-up
     numpy_only = TINY.replace('name = "hydrostatic-upwind"', 'name = "hydrostatic-upwind"\nparams = { backend = "numpy" }')
     warm_ups = matrix._warm_ups(matrix.expand(matrix.parse_spec(numpy_only)))

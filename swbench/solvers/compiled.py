@@ -217,6 +217,29 @@ def _flux(code, h_l, u_l, c_l, h_r, u_r, c_r, g):
     return _rusanov(h_l, u_l, c_l, h_r, u_r, c_r, g)
 
 
+def _specialised(body, *codes):
+    """``body(*codes, h, q, z, dh, dq, args)`` as a kernel of its own, compiled when first
+    called. The codes are a closure's cells, which numba compiles in as literals (a tuple of
+    them it would not), and each body passes them down to the loops, so a kernel compiles only
+    its own variant: numba types both sides of an ``if`` on a literal, so one kernel of every
+    variant compiled all of them, most of a cold start's compile time (numba's compile events).
+    numba's disk cache keys a closure by the values it closes over; the name gives each variant
+    an index file of its own, so workers compiling different variants do not share one."""
+    if len(codes) == 2:
+        first, second = codes
+
+        def kernel(h, q, z, dh, dq, args):
+            return body(first, second, h, q, z, dh, dq, args)
+    else:
+        first, second, third = codes
+
+        def kernel(h, q, z, dh, dq, args):
+            return body(first, second, third, h, q, z, dh, dq, args)
+
+    kernel.__qualname__ = kernel.__name__ = f"{body.__name__.lstrip('_')}_{'_'.join(map(str, codes))}"
+    return jit(kernel)
+
+
 # --- hydrostatic upwind FV (Berthon & Foucher 2012) ---------------------------------------
 def hydrostatic_upwind_workspace(n_points):
     """Scratch of ``hydrostatic_upwind_kernel``, allocated once per bound operator: per point
@@ -225,24 +248,32 @@ def hydrostatic_upwind_workspace(n_points):
 
 
 @jit
-def hydrostatic_upwind_kernel(h, q, z, dh, dq, args):
+def _hydrostatic_upwind_kernel(flux_code, wet_side, h, q, z, dh, dq, args):
     """``swbench.solvers.hydrostatic_upwind`` in passes over arrays allocated once, each pass
     branch-free (selects), the max and min reductions in loops of their own: mixed in, they keep
     the arithmetic loops from vectorising. ``w_min`` is the static ``min(w)``."""
-    w, w_min, datum_offset, g, flux_code, wet_side, workspace = args
+    w, w_min, datum_offset, g, _, _, workspace = args
     points, faces, emptying = workspace
     big_h, fraction, u, c, wave_speed = points[0], points[1], points[2], points[3], points[4]
     f_mass, mass, mom, x_face, h_face = faces[0], faces[1], faces[2], faces[3], faces[4]
     _upwind_points(h, q, z, datum_offset, g, big_h, fraction, u, c, wave_speed)
     speed = _largest(wave_speed, 0.0)
-    if flux_code == HLL:  # a constant code at each call site: the face loop is compiled for one flux
-        _upwind_faces(HLL, g, wet_side, big_h, fraction, u, c, f_mass, mass, mom, x_face, h_face)
-    else:
-        _upwind_faces(RUSANOV, g, wet_side, big_h, fraction, u, c, f_mass, mass, mom, x_face, h_face)
+    _upwind_faces(flux_code, g, wet_side, big_h, fraction, u, c, f_mass, mass, mom, x_face, h_face)
     _upwind_rates(w, g, big_h, fraction, mass, mom, x_face, h_face, dh, dq)
     _emptying_times(w, big_h, f_mass, emptying)
     dt = w_min / speed if speed > 0 else np.inf
     return _smallest(emptying, dt)
+
+
+_UPWIND_KERNELS = {}
+
+
+def hydrostatic_upwind_kernel(flux_code, wet_side):
+    """The hydrostatic upwind kernel of one flux and shoreline treatment (``_specialised``)."""
+    key = (flux_code, bool(wet_side))
+    if key not in _UPWIND_KERNELS:
+        _UPWIND_KERNELS[key] = _specialised(_hydrostatic_upwind_kernel, *key)
+    return _UPWIND_KERNELS[key]
 
 
 # Each pass below takes its arrays as 1-D arguments of their own, not as rows of the work
@@ -311,12 +342,6 @@ def sph_workspace(n_points, n_pairs, n_inner):
     celerity, H, X), per pair (the values of the six pair sums and the two fluxes), the six sums
     per interior point, and the two accumulators of ``_pair_sums``."""
     return np.empty((4, n_points)), np.empty((8, n_pairs)), np.empty((6, n_inner)), np.empty((2, n_points))
-
-
-@jit
-def _on_free_surface(variant):
-    """The well-balanced variants work on V = (H, Hu) with six pair sums."""
-    return variant == WELL_BALANCED or variant == WELL_BALANCED_DIFFERENCE
 
 
 @jit
@@ -591,38 +616,8 @@ def _scaled(dh, dq, scale):
 
 
 @jit
-def sph_kernel(h, q, z, dh, dq, args):
-    """The SPH operators (``swbench.solvers.sph``) in passes over arrays allocated once: point
-    quantities, pair values, pair sums, rates. ``scale`` is ``1 / B_i`` when renormalised and 1
-    otherwise (``x * 1.0`` is exact); ``rate`` is the static ``max_i sum_j w_j |W'_ij| |scale_i|``."""
-    (a, b, to_a, to_b, c_sum, scale, rate, start, g, flux_code, variant, tie_factor, bands, wet_side,
-     workspace) = args
-    points, contributions, sums, acc = workspace
-    free_surface = _on_free_surface(variant)
-    wave, speed, flux_scale = _sph_points(h, q, z, g, free_surface, points[_U], points[_C], points[_BIG_H],
-                                          points[_FRACTION])
-    # each call site passes a constant flux code, so that the pair loop is compiled for one flux
-    if free_surface and bands.shape[0]:  # banded: fluxes and pair values in one pass a band
-        tie = tie_factor * flux_scale
-        if flux_code == HLL:
-            _free_surface_bands(HLL, g, tie, wet_side, bands, points, contributions)
-        else:
-            _free_surface_bands(RUSANOV, g, tie, wet_side, bands, points, contributions)
-        _pair_sums(a, b, 6, -1, bands, start, to_a, to_b, contributions, acc, sums)
-    elif free_surface:
-        if flux_code == HLL:
-            _pair_fluxes(HLL, g, a, b, bands, points, wave, contributions[_F1], contributions[_F2])
-        else:
-            _pair_fluxes(RUSANOV, g, a, b, bands, points, wave, contributions[_F1], contributions[_F2])
-        _free_surface_values(tie_factor * flux_scale, wet_side, a, b, points, contributions)
-        _pair_sums(a, b, 6, -1, bands, start, to_a, to_b, contributions, acc, sums)
-    else:  # the naive variants' pair values are the fluxes themselves and the bed difference
-        if flux_code == HLL:
-            _pair_fluxes(HLL, g, a, b, bands, points, wave, contributions[0], contributions[1])
-        else:
-            _pair_fluxes(RUSANOV, g, a, b, bands, points, wave, contributions[0], contributions[1])
-        _bed_differences(a, b, bands, z, contributions[2])
-        _pair_sums(a, b, 3, 2, bands, start, to_a, to_b, contributions, acc, sums)
+def _sph_rates(variant, h, q, g, c_sum, scale, start, points, sums, dh, dq):
+    """The rates at the interior points from the pair sums, scaled by ``1 / B_i`` (or 1)."""
     inner = slice(start, start + dh.size)
     if variant == NAIVE:
         _naive_rates(h[inner], g, sums[0], sums[1], sums[2], dh, dq)
@@ -635,7 +630,52 @@ def sph_kernel(h, q, z, dh, dq, args):
         _well_balanced_difference_rates(points[_BIG_H, inner], points[_FRACTION, inner], points[_U, inner], g, c_sum,
                                         sums[0], sums[1], sums[2], sums[3], sums[4], sums[5], dh, dq)
     _scaled(dh, dq, scale)
+
+
+@jit
+def _sph_free_surface_kernel(variant, flux_code, h, q, z, dh, dq, args):
+    """The well-balanced SPH operators (``swbench.solvers.sph``) in passes over arrays allocated
+    once: point quantities, pair values (banded: fluxes and pair values in one pass a band),
+    the six pair sums, rates. ``scale`` is ``1 / B_i`` when renormalised and 1 otherwise
+    (``x * 1.0`` is exact); ``rate`` is the static ``max_i sum_j w_j |W'_ij| |scale_i|``."""
+    (a, b, to_a, to_b, c_sum, scale, rate, start, g, _, _, tie_factor, bands, wet_side, workspace) = args
+    points, contributions, sums, acc = workspace
+    wave, speed, flux_scale = _sph_points(h, q, z, g, True, points[_U], points[_C], points[_BIG_H],
+                                          points[_FRACTION])
+    if bands.shape[0]:
+        _free_surface_bands(flux_code, g, tie_factor * flux_scale, wet_side, bands, points, contributions)
+    else:
+        _pair_fluxes(flux_code, g, a, b, bands, points, wave, contributions[_F1], contributions[_F2])
+        _free_surface_values(tie_factor * flux_scale, wet_side, a, b, points, contributions)
+    _pair_sums(a, b, 6, -1, bands, start, to_a, to_b, contributions, acc, sums)
+    _sph_rates(variant, h, q, g, c_sum, scale, start, points, sums, dh, dq)
     return 1.0 / (speed * rate) if speed > 0 else np.inf
+
+
+@jit
+def _sph_naive_kernel(variant, flux_code, h, q, z, dh, dq, args):
+    """The naive and renormalised SPH operators: as ``_sph_free_surface_kernel``, the pair
+    values being the fluxes themselves and the bed difference."""
+    (a, b, to_a, to_b, c_sum, scale, rate, start, g, _, _, _, bands, _, workspace) = args
+    points, contributions, sums, acc = workspace
+    wave, speed, _ = _sph_points(h, q, z, g, False, points[_U], points[_C], points[_BIG_H], points[_FRACTION])
+    _pair_fluxes(flux_code, g, a, b, bands, points, wave, contributions[0], contributions[1])
+    _bed_differences(a, b, bands, z, contributions[2])
+    _pair_sums(a, b, 3, 2, bands, start, to_a, to_b, contributions, acc, sums)
+    _sph_rates(variant, h, q, g, c_sum, scale, start, points, sums, dh, dq)
+    return 1.0 / (speed * rate) if speed > 0 else np.inf
+
+
+_SPH_KERNELS = {}
+
+
+def sph_kernel(variant, flux_code):
+    """The SPH kernel of one variant and flux (``_specialised``)."""
+    key = (variant, flux_code)
+    if key not in _SPH_KERNELS:
+        free_surface = variant in (WELL_BALANCED, WELL_BALANCED_DIFFERENCE)
+        _SPH_KERNELS[key] = _specialised(_sph_free_surface_kernel if free_surface else _sph_naive_kernel, *key)
+    return _SPH_KERNELS[key]
 
 
 # --- MUSCL with hydrostatic reconstruction (Audusse et al. 2004) ---------------------------
@@ -730,21 +770,22 @@ def _muscl_passes(code, limiter, uniform, g, h, z, u, w, spacing, faces, dh, dq)
 
 
 @jit
-def muscl_kernel(h, q, z, dh, dq, args):
+def _muscl_kernel(flux_code, limiter, uniform, h, q, z, dh, dq, args):
     """``swbench.solvers.muscl_hydrostatic`` in three passes over arrays allocated once,
     branch-free, the reduction apart; ``w_min`` is the static ``min(w)``."""
-    w, w_min, g, flux_code, limiter, spacing, uniform, workspace = args
+    w, w_min, g, _, _, spacing, _, workspace = args
     u, faces = workspace
     _desingularised_velocities(h, q, u)
-    # each call site passes constant codes, so that each loop is compiled for one limiter and flux
-    if not uniform:
-        speed = _muscl_passes(flux_code, limiter, False, g, h, z, u, w, spacing, faces, dh, dq)
-    elif flux_code == HLL and limiter == MINMOD:
-        speed = _muscl_passes(HLL, MINMOD, True, g, h, z, u, w, spacing, faces, dh, dq)
-    elif flux_code == HLL:
-        speed = _muscl_passes(HLL, VAN_LEER, True, g, h, z, u, w, spacing, faces, dh, dq)
-    elif limiter == MINMOD:
-        speed = _muscl_passes(RUSANOV, MINMOD, True, g, h, z, u, w, spacing, faces, dh, dq)
-    else:
-        speed = _muscl_passes(RUSANOV, VAN_LEER, True, g, h, z, u, w, spacing, faces, dh, dq)
+    speed = _muscl_passes(flux_code, limiter, uniform, g, h, z, u, w, spacing, faces, dh, dq)
     return w_min / speed if speed > 0 else np.inf
+
+
+_MUSCL_KERNELS = {}
+
+
+def muscl_kernel(flux_code, limiter, uniform):
+    """The MUSCL kernel of one flux, limiter and kind of mesh."""
+    key = (flux_code, limiter, bool(uniform))
+    if key not in _MUSCL_KERNELS:
+        _MUSCL_KERNELS[key] = _specialised(_muscl_kernel, *key)
+    return _MUSCL_KERNELS[key]

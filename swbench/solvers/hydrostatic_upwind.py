@@ -125,7 +125,7 @@ class HydrostaticUpwindOperator:
         p = self.params
         args = (self.w, float(np.min(self.w)), float(p.datum_offset), float(self.g), compiled.FLUX_CODES[p.flux],
                 p.shoreline == "wet-side", compiled.hydrostatic_upwind_workspace(self.w.size + 2))
-        return compiled.hydrostatic_upwind_kernel, args
+        return compiled.hydrostatic_upwind_kernel(args[4], args[5]), args
 
     def max_dt(self, h, q, z):
         big_h, _, u, f_mass, *_ = self._interfaces(h, q, z)

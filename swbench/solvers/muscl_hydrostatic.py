@@ -142,7 +142,7 @@ class MUSCLOperator:
         args = (self.w, float(np.min(self.w)), float(self.g), compiled.FLUX_CODES[self.params.flux],
                 compiled.LIMITER_CODES[self.params.limiter], spacing, uniform,
                 compiled.muscl_workspace(self.w.size + 2 * MUSCLHydrostatic.ghost_layers))
-        return compiled.muscl_kernel, args
+        return compiled.muscl_kernel(args[3], args[4], uniform), args
 
 
 class MUSCLHydrostatic:

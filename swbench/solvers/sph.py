@@ -291,7 +291,7 @@ class _SPHOperator:
             getattr(self.params, "shoreline", "as-written") == "wet-side",
             compiled.sph_workspace(geo.n_all, geo.a.size, stop - start),
         )
-        return compiled.sph_kernel, args
+        return compiled.sph_kernel(self.variant, args[9]), args
 
     def _stable_dt(self, speed):
         s = float(np.max(speed))
