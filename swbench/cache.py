@@ -33,6 +33,7 @@ import importlib.metadata
 import inspect
 import json
 import math
+import os
 import platform
 import sys
 from pathlib import Path
@@ -71,8 +72,14 @@ def source_digest(paths):
 
 
 def _package_sources(root):
-    root = Path(root)
-    return [p for p in root.rglob("*.py") if "__pycache__" not in p.parts]
+    """Every ``.py`` under ``root``. A walk that does not enter ``__pycache__``: numba's disk
+    cache keeps hundreds of files there, and ``rglob`` matched each of them, for every run key
+    (0.9 s of the paper matrix's 256 keys, measured)."""
+    sources = []
+    for folder, subfolders, files in os.walk(root):
+        subfolders[:] = [d for d in subfolders if d != "__pycache__"]
+        sources += [Path(folder) / f for f in files if f.endswith(".py")]
+    return sources
 
 
 @functools.lru_cache(maxsize=None)
