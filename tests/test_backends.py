@@ -46,20 +46,39 @@ def test_backend_parameter_is_validated():
 
 
 def test_the_bit_identity_cases_exercise_every_sph_pair_loop():
-    # sph_kernel reads banded pairs (k, k + d) band by band, one band (the default h = dx) in one
-    # pass, and takes the general pair loop for the other pair sets (jittered particles whose
-    # supports take some of the neighbours at one offset and not others)
-    def bands(name, params):
+    # sph_kernel reads the pairs band by band, one band (the default h = dx) in one pass, more
+    # (wider kernels, jittered particles: their second neighbours are in the support for some
+    # particles, slots weighted 0 for the others) band after band
+    def geometry(name, params):
         solver = registry.make_solver(name, params)
         case = cases.get_case("bump-sf")
-        _, args = solver.bind(runner._discretise(case, solver, 60), case.g).compiled()
-        return args[12].shape[0]
+        op = solver.bind(runner._discretise(case, solver, 60), case.g)
+        return op.compiled()[1][12].shape[0], op.geometry
 
-    assert bands("sph-wb", {}) == 1
-    assert bands("sph-wb", SOLVERS["sph-wb"][6]) == 2 and bands("sph-wb", SOLVERS["sph-wb"][7]) == 3
-    assert bands("sph-naive", SOLVERS["sph-naive"][1]) == 3
-    assert bands("sph-wb", SOLVERS["sph-wb"][1]) == 2  # jittered by +-0.2 dx, all second neighbours in 2.6 dx
-    assert bands("sph-wb", SOLVERS["sph-wb"][3]) == 0 and bands("sph-renormalised", SOLVERS["sph-renormalised"][2]) == 0
+    assert geometry("sph-wb", {})[0] == 1
+    assert geometry("sph-wb", SOLVERS["sph-wb"][6])[0] == 2 and geometry("sph-wb", SOLVERS["sph-wb"][7])[0] == 3
+    assert geometry("sph-naive", SOLVERS["sph-naive"][1])[0] == 3
+    bands, geo = geometry("sph-wb", SOLVERS["sph-wb"][3])  # jittered by 0.3 dx at h = dx
+    assert bands == 2 and 0 < geo.n_pairs < geo.a.size  # some second neighbours in the support, some not
+    assert np.all(geo.dw[geo.to_a == 0] == 0)
+
+
+def test_slots_outside_the_support_change_no_state():
+    # the zero-weight slots of jittered particles add +-0 to every pair sum: the pair-list sums
+    # (bincount over the pairs in the support only) equal the slotted ones, sign bits included
+    solver = registry.make_solver("sph-wb", {"jitter": 0.3, "backend": "numpy"})
+    case = cases.get_case("bump-sf")
+    op = solver.bind(runner._discretise(case, solver, 80), case.g)
+    geo = op.geometry
+    real = geo.dw != 0
+    rng = np.random.default_rng(3)
+    value = rng.standard_normal(geo.a.size)
+    slotted = geo.pair_sum(value)
+    a, b = geo.a[real], geo.b[real]
+    pairs_only = (np.bincount(a, geo.to_a[real] * value[real], geo.n_all)
+                  + np.bincount(b, geo.to_b[real] * value[real], geo.n_all))[geo.inner]
+    assert geo.n_pairs == real.sum() < geo.a.size
+    assert np.array_equal(slotted, pairs_only) and np.array_equal(np.signbit(slotted), np.signbit(pairs_only))
 
 
 def test_the_bound_compiled_loop_refuses_arrays_of_another_type():

@@ -217,27 +217,25 @@ def _flux(code, h_l, u_l, c_l, h_r, u_r, c_r, g):
     return _rusanov(h_l, u_l, c_l, h_r, u_r, c_r, g)
 
 
-def _specialised(body, *codes):
-    """``body(*codes, h, q, z, dh, dq, args)`` as a kernel of its own, compiled when first
-    called. The codes are a closure's cells, which numba compiles in as literals (a tuple of
-    them it would not), and each body passes them down to the loops, so a kernel compiles only
-    its own variant: numba types both sides of an ``if`` on a literal, so one kernel of every
-    variant compiled all of them, most of a cold start's compile time (numba's compile events).
-    numba's disk cache keys a closure by the values it closes over; the name gives each variant
-    an index file of its own, so workers compiling different variants do not share one."""
-    if len(codes) == 2:
-        first, second = codes
+# A kernel per variant: ``kernel(h, q, z, dh, dq, args)`` is a closure over the variant's codes
+# calling the shared body with them. numba compiles a closure's cells in as literals (a tuple of
+# them it would not) and each body passes them down to its loops, so a kernel compiles only its
+# own variant: numba types both sides of an ``if`` on a literal, so one kernel of every variant
+# compiled all of them, most of a cold start's compile time (numba's compile events). The cells
+# are numbers only, the body a global: numba's disk cache keys a closure by the pickle of what
+# it closes over, and a dispatcher's pickle differs from process to process (a closure over the
+# body missed the cache in every new process). The name gives each variant an index file of
+# its own, so workers compiling different variants do not write one.
+_VARIANTS = {}
 
-        def kernel(h, q, z, dh, dq, args):
-            return body(first, second, h, q, z, dh, dq, args)
-    else:
-        first, second, third = codes
 
-        def kernel(h, q, z, dh, dq, args):
-            return body(first, second, third, h, q, z, dh, dq, args)
-
-    kernel.__qualname__ = kernel.__name__ = f"{body.__name__.lstrip('_')}_{'_'.join(map(str, codes))}"
-    return jit(kernel)
+def _variant(name, codes, kernel):
+    """The compiled kernel ``kernel`` of the variant ``codes``, compiled when first called."""
+    key = (name, *codes)
+    if key not in _VARIANTS:
+        kernel.__qualname__ = kernel.__name__ = "_".join(map(str, key))
+        _VARIANTS[key] = jit(kernel)
+    return _VARIANTS[key]
 
 
 # --- hydrostatic upwind FV (Berthon & Foucher 2012) ---------------------------------------
@@ -265,15 +263,14 @@ def _hydrostatic_upwind_kernel(flux_code, wet_side, h, q, z, dh, dq, args):
     return _smallest(emptying, dt)
 
 
-_UPWIND_KERNELS = {}
-
-
 def hydrostatic_upwind_kernel(flux_code, wet_side):
-    """The hydrostatic upwind kernel of one flux and shoreline treatment (``_specialised``)."""
-    key = (flux_code, bool(wet_side))
-    if key not in _UPWIND_KERNELS:
-        _UPWIND_KERNELS[key] = _specialised(_hydrostatic_upwind_kernel, *key)
-    return _UPWIND_KERNELS[key]
+    """The hydrostatic upwind kernel of one flux and shoreline treatment (``_variant``)."""
+    flux_code, wet_side = int(flux_code), bool(wet_side)
+
+    def kernel(h, q, z, dh, dq, args):
+        return _hydrostatic_upwind_kernel(flux_code, wet_side, h, q, z, dh, dq, args)
+
+    return _variant("hydrostatic_upwind_kernel", (flux_code, wet_side), kernel)
 
 
 # Each pass below takes its arrays as 1-D arguments of their own, not as rows of the work
@@ -407,38 +404,29 @@ _F1, _F2 = 6, 7
 
 
 @jit
-def _pair_fluxes(code, g, a, b, bands, points, wave, f1, f2):
-    """The flux of every pair. Banded pairs (``swbench.solvers.sph``'s ``_bands``: the pairs
-    (k, k + d) of consecutive k) are read band by band through views, so that every index is the
-    loop counter (an offset index may be negative as far as the compiler knows, and numba's
-    wraparound select on it makes every load a gather); other pairs through the pair lists."""
+def _pair_fluxes(code, g, bands, points, wave, f1, f2):
+    """The flux of every pair, band by band (``swbench.solvers.sph``'s bands: the pairs
+    (k, k + d) of consecutive k, those outside the support weighted 0) through views, so that
+    every index is the loop counter (an offset index may be negative as far as the compiler
+    knows, and numba's wraparound select on it makes every load a gather)."""
     u, c = points[_U], points[_C]
-    if bands.shape[0]:
-        for band in range(bands.shape[0]):
-            d, begin, count, first = bands[band, 0], bands[band, 1], bands[band, 2], bands[band, 3]
-            u_i, wave_i, c_i = u[first:first + count], wave[first:first + count], c[first:first + count]
-            u_j, wave_j, c_j = u[first + d:first + d + count], wave[first + d:first + d + count], c[first + d:first + d + count]
-            out1, out2 = f1[begin:begin + count], f2[begin:begin + count]
-            for p in range(count):
-                out1[p], out2[p] = _flux(code, wave_i[p], u_i[p], c_i[p], wave_j[p], u_j[p], c_j[p], g)
-    else:
-        for p in range(a.size):
-            i, j = a[p], b[p]
-            f1[p], f2[p] = _flux(code, wave[i], u[i], c[i], wave[j], u[j], c[j], g)
+    for band in range(bands.shape[0]):
+        d, begin, count, first = bands[band, 0], bands[band, 1], bands[band, 2], bands[band, 3]
+        u_i, wave_i, c_i = u[first:first + count], wave[first:first + count], c[first:first + count]
+        u_j, wave_j, c_j = u[first + d:first + d + count], wave[first + d:first + d + count], c[first + d:first + d + count]
+        out1, out2 = f1[begin:begin + count], f2[begin:begin + count]
+        for p in range(count):
+            out1[p], out2[p] = _flux(code, wave_i[p], u_i[p], c_i[p], wave_j[p], u_j[p], c_j[p], g)
 
 
 @jit
-def _bed_differences(a, b, bands, z, dz):
+def _bed_differences(bands, z, dz):
     """``z_b - z_a`` of every pair (views as in ``_pair_fluxes``)."""
-    if bands.shape[0]:
-        for band in range(bands.shape[0]):
-            d, begin, count, first = bands[band, 0], bands[band, 1], bands[band, 2], bands[band, 3]
-            z_i, z_j, out = z[first:first + count], z[first + d:first + d + count], dz[begin:begin + count]
-            for p in range(count):
-                out[p] = z_j[p] - z_i[p]
-    else:
-        for p in range(a.size):
-            dz[p] = z[b[p]] - z[a[p]]
+    for band in range(bands.shape[0]):
+        d, begin, count, first = bands[band, 0], bands[band, 1], bands[band, 2], bands[band, 3]
+        z_i, z_j, out = z[first:first + count], z[first + d:first + d + count], dz[begin:begin + count]
+        for p in range(count):
+            out[p] = z_j[p] - z_i[p]
 
 
 @jit
@@ -461,18 +449,6 @@ def _free_surface_bands(code, g, tie, wet_side, bands, points, values):
         _free_surface_band(code, g, tie, wet_side, u[i], wave[i], c[i], fraction[i], u[j], wave[j], c[j], fraction[j],
                            values[0, out], values[1, out], values[2, out], values[3, out], values[4, out],
                            values[5, out])
-
-
-@jit
-def _free_surface_values(tie, wet_side, a, b, points, values):
-    """The six pair values of the well-balanced variants from the pair fluxes (rows _F1, _F2) for
-    pairs that are not banded (``_free_surface_bands`` does banded pairs in one pass)."""
-    wave, fraction = points[_BIG_H], points[_FRACTION]
-    for p in range(a.size):
-        i, j = a[p], b[p]
-        v = _free_surface_value(tie, wet_side, values[_F1, p], values[_F2, p], wave[i], fraction[i], wave[j],
-                                fraction[j])
-        values[0, p], values[1, p], values[2, p], values[3, p], values[4, p], values[5, p] = v
 
 
 @jit
@@ -499,7 +475,7 @@ def _one_band_sum(total, weight_a, value_a, weight_b, value_b, sign):
 
 
 @jit
-def _pair_sums(a, b, n_sums, odd, bands, start, to_a, to_b, values, acc, sums):
+def _pair_sums(n_sums, odd, bands, start, to_a, to_b, values, acc, sums):
     """``sums[m, i] = bincount(a, to_a v_m)[k] + bincount(b, to_b v_m)[k]`` at interior point
     ``k = start + i``, each bincount summed in pair order, as ``swbench.solvers.sph``'s
     ``pair_sum``; the sum ``odd`` (if any) has an odd pair value, which b sees negated
@@ -518,7 +494,7 @@ def _pair_sums(a, b, n_sums, odd, bands, start, to_a, to_b, values, acc, sums):
             at_a, at_b = begin + start - first, begin + start - d - first
             _one_band_sum(sums[m], to_a[at_a:at_a + n_inner], values[m, at_a:at_a + n_inner],
                           to_b[at_b:at_b + n_inner], values[m, at_b:at_b + n_inner], sign)
-        elif bands.shape[0]:
+        else:
             total_a, total_b, total = acc[0, :n_inner], acc[1, :n_inner], sums[m]
             n_bands = bands.shape[0]
             for band in range(n_bands):
@@ -545,16 +521,6 @@ def _pair_sums(a, b, n_sums, odd, bands, start, to_a, to_b, values, acc, sums):
                 else:
                     for i in range(n_inner):
                         total[i] = total_a[i] + (total_b[i] + weight[i] * (sign * value[i]))
-        else:
-            for k in range(total_a.size):
-                total_a[k] = 0.0
-                total_b[k] = 0.0
-            for p in range(a.size):
-                total_a[a[p]] += to_a[p] * values[m, p]
-            for p in range(a.size):
-                total_b[b[p]] += to_b[p] * (sign * values[m, p])
-            for i in range(n_inner):
-                sums[m, i] = total_a[start + i] + total_b[start + i]
 
 
 # The rates at the interior points from their pair sums. Each takes the interior points' values
@@ -635,19 +601,15 @@ def _sph_rates(variant, h, q, g, c_sum, scale, start, points, sums, dh, dq):
 @jit
 def _sph_free_surface_kernel(variant, flux_code, h, q, z, dh, dq, args):
     """The well-balanced SPH operators (``swbench.solvers.sph``) in passes over arrays allocated
-    once: point quantities, pair values (banded: fluxes and pair values in one pass a band),
-    the six pair sums, rates. ``scale`` is ``1 / B_i`` when renormalised and 1 otherwise
+    once: point quantities, pair values (fluxes and pair values in one pass a band), the six
+    pair sums, rates. ``scale`` is ``1 / B_i`` when renormalised and 1 otherwise
     (``x * 1.0`` is exact); ``rate`` is the static ``max_i sum_j w_j |W'_ij| |scale_i|``."""
-    (a, b, to_a, to_b, c_sum, scale, rate, start, g, _, _, tie_factor, bands, wet_side, workspace) = args
+    (_, _, to_a, to_b, c_sum, scale, rate, start, g, _, _, tie_factor, bands, wet_side, workspace) = args
     points, contributions, sums, acc = workspace
     wave, speed, flux_scale = _sph_points(h, q, z, g, True, points[_U], points[_C], points[_BIG_H],
                                           points[_FRACTION])
-    if bands.shape[0]:
-        _free_surface_bands(flux_code, g, tie_factor * flux_scale, wet_side, bands, points, contributions)
-    else:
-        _pair_fluxes(flux_code, g, a, b, bands, points, wave, contributions[_F1], contributions[_F2])
-        _free_surface_values(tie_factor * flux_scale, wet_side, a, b, points, contributions)
-    _pair_sums(a, b, 6, -1, bands, start, to_a, to_b, contributions, acc, sums)
+    _free_surface_bands(flux_code, g, tie_factor * flux_scale, wet_side, bands, points, contributions)
+    _pair_sums(6, -1, bands, start, to_a, to_b, contributions, acc, sums)
     _sph_rates(variant, h, q, g, c_sum, scale, start, points, sums, dh, dq)
     return 1.0 / (speed * rate) if speed > 0 else np.inf
 
@@ -656,26 +618,27 @@ def _sph_free_surface_kernel(variant, flux_code, h, q, z, dh, dq, args):
 def _sph_naive_kernel(variant, flux_code, h, q, z, dh, dq, args):
     """The naive and renormalised SPH operators: as ``_sph_free_surface_kernel``, the pair
     values being the fluxes themselves and the bed difference."""
-    (a, b, to_a, to_b, c_sum, scale, rate, start, g, _, _, _, bands, _, workspace) = args
+    (_, _, to_a, to_b, c_sum, scale, rate, start, g, _, _, _, bands, _, workspace) = args
     points, contributions, sums, acc = workspace
     wave, speed, _ = _sph_points(h, q, z, g, False, points[_U], points[_C], points[_BIG_H], points[_FRACTION])
-    _pair_fluxes(flux_code, g, a, b, bands, points, wave, contributions[0], contributions[1])
-    _bed_differences(a, b, bands, z, contributions[2])
-    _pair_sums(a, b, 3, 2, bands, start, to_a, to_b, contributions, acc, sums)
+    _pair_fluxes(flux_code, g, bands, points, wave, contributions[0], contributions[1])
+    _bed_differences(bands, z, contributions[2])
+    _pair_sums(3, 2, bands, start, to_a, to_b, contributions, acc, sums)
     _sph_rates(variant, h, q, g, c_sum, scale, start, points, sums, dh, dq)
     return 1.0 / (speed * rate) if speed > 0 else np.inf
 
 
-_SPH_KERNELS = {}
-
-
 def sph_kernel(variant, flux_code):
-    """The SPH kernel of one variant and flux (``_specialised``)."""
-    key = (variant, flux_code)
-    if key not in _SPH_KERNELS:
-        free_surface = variant in (WELL_BALANCED, WELL_BALANCED_DIFFERENCE)
-        _SPH_KERNELS[key] = _specialised(_sph_free_surface_kernel if free_surface else _sph_naive_kernel, *key)
-    return _SPH_KERNELS[key]
+    """The SPH kernel of one variant and flux (``_variant``)."""
+    variant, flux_code = int(variant), int(flux_code)
+    if variant in (WELL_BALANCED, WELL_BALANCED_DIFFERENCE):
+        def kernel(h, q, z, dh, dq, args):
+            return _sph_free_surface_kernel(variant, flux_code, h, q, z, dh, dq, args)
+    else:
+        def kernel(h, q, z, dh, dq, args):
+            return _sph_naive_kernel(variant, flux_code, h, q, z, dh, dq, args)
+
+    return _variant("sph_kernel", (variant, flux_code), kernel)
 
 
 # --- MUSCL with hydrostatic reconstruction (Audusse et al. 2004) ---------------------------
@@ -780,12 +743,11 @@ def _muscl_kernel(flux_code, limiter, uniform, h, q, z, dh, dq, args):
     return w_min / speed if speed > 0 else np.inf
 
 
-_MUSCL_KERNELS = {}
-
-
 def muscl_kernel(flux_code, limiter, uniform):
-    """The MUSCL kernel of one flux, limiter and kind of mesh."""
-    key = (flux_code, limiter, bool(uniform))
-    if key not in _MUSCL_KERNELS:
-        _MUSCL_KERNELS[key] = _specialised(_muscl_kernel, *key)
-    return _MUSCL_KERNELS[key]
+    """The MUSCL kernel of one flux, limiter and kind of mesh (``_variant``)."""
+    flux_code, limiter, uniform = int(flux_code), int(limiter), bool(uniform)
+
+    def kernel(h, q, z, dh, dq, args):
+        return _muscl_kernel(flux_code, limiter, uniform, h, q, z, dh, dq, args)
+
+    return _variant("muscl_kernel", (flux_code, limiter, uniform), kernel)

@@ -11,6 +11,15 @@ upwinded average) adds ``w_b v_ab W'_ab`` to ``a`` and ``w_a v_ab W'_ba = -w_a v
 conservation identity holds by construction for the conservative sums (``sph-naive``,
 ``sph-wb``), not for the difference form of ``sph-renormalised``.
 
+Slots: the pairs are stored by neighbour offset ``d`` (``b = a + d``), and for every offset at
+which some pair is in the support, every ``(k, k + d)`` touching the interior is stored, those
+outside the support with ``W'_ab = 0`` (so ``W_ab = 0`` too). A slot adds ``+-0`` to each sum,
+which changes no sum but the sign of a zero one, and so no state (checked on jittered runs
+against the pair list without slots: every ``h`` and ``q`` equal, sign bits included). Jittered
+particles thereby get the compiled kernel's banded sums, which read contiguous views: 1.6-1.9x
+faster than their scatter through the pair list (``bump-sf``, n = 200). The work measure
+(``pairs``) counts the pairs in the support only.
+
 Hybrid flux divergence (Vila 1999; the seed talk): ``d_x F ~ sum_j 2 w_j F_ij W'_ij`` with
 ``F_ij = F(Phi_left, Phi_right)`` any conservative FV flux. On a uniform grid with the cubic
 spline and ``h = dx`` only the nearest neighbours interact, with ``2 w_j W'_ij = +-1/dx``: the sum
@@ -187,7 +196,7 @@ class PairGeometry:
         radius = SUPPORT * params.h_over_dx * grid.dx
         w_kernel, dw_kernel = kernel(params.kernel)
         x, w = grid.x, grid.w
-        left, right = [], []
+        left, right, real = [], [], []
         for offset in range(1, grid.ng + 1):
             a = np.arange(self.n_all - offset)
             b = a + offset
@@ -202,16 +211,23 @@ class PairGeometry:
             # let every second neighbour in and broke the nearest-neighbour chain of the
             # compiled kernel).
             near = (x[b] - x[a] < radius * (1.0 - 1e-9)) & touches_interior
-            left.append(a[near])
-            right.append(b[near])
+            if near.any():
+                # every (k, k + offset) touching the interior, the absent pairs weighted 0
+                # (module docstring: slots)
+                left.append(a[touches_interior])
+                right.append(b[touches_interior])
+                real.append(near[touches_interior])
         self.a, self.b = np.concatenate(left), np.concatenate(right)
+        real = np.concatenate(real)
+        #: the pairs in the support, the others being slots of a band (the work measure counts these)
+        self.n_pairs = int(np.count_nonzero(real))
         h_kernel = params.h_over_dx * grid.dx
-        self.dw = dw_kernel(x[self.a] - x[self.b], h_kernel)  # W'_ab; W'_ba = -W'_ab
+        self.dw = np.where(real, dw_kernel(x[self.a] - x[self.b], h_kernel), 0.0)  # W'_ab; W'_ba = -W'_ab
         self.w_a, self.w_b = w[self.a], w[self.b]
         # the static factors of a pair sum: w_b W'_ab to a, w_a W'_ba = -w_a W'_ab to b
         self.to_a, self.to_b = self.w_b * self.dw, -1.0 * self.w_a * self.dw
         self_term = w[self.inner] * w_kernel(0.0, h_kernel)  # j = i belongs to sum_j w_j W_ij
-        pairs = self.pair_sum(np.ones_like(self.dw), of=w_kernel(x[self.a] - x[self.b], h_kernel))
+        pairs = self.pair_sum(np.ones_like(self.dw), of=np.where(real, w_kernel(x[self.a] - x[self.b], h_kernel), 0.0))
         self.kernel_sum = pairs + self_term
         self.B = self.pair_sum(x[self.b] - x[self.a], symmetric=False)  # sum_j w_j (x_j - x_i) W'_ij
         self.C = self.pair_sum(np.ones_like(self.dw))  # sum_j w_j W'_ij
@@ -237,15 +253,14 @@ class PairGeometry:
 
 
 def _bands(left, right):
-    """The pairs as bands, or None: rows (offset d, index of the band's first pair, its number of
-    pairs, its first a) when the pairs of each neighbour offset d are (k, k + d) for consecutive
-    k (uniform particles); the compiled kernel then reads every band through contiguous views."""
+    """The pairs as bands: rows (offset d, index of the band's first pair, its number of pairs,
+    its first a), the pairs of each neighbour offset d being (k, k + d) for consecutive k (every
+    slot touching the interior, those outside the support weighted 0); the compiled kernel reads
+    every band through contiguous views."""
     rows, begin = [], 0
     for a, b in zip(left, right):
-        if a.size:
-            if np.any(np.diff(a) != 1) or np.any(b - a != b[0] - a[0]):
-                return None
-            rows.append((int(b[0] - a[0]), begin, a.size, int(a[0])))
+        assert np.all(np.diff(a) == 1) and np.all(b - a == b[0] - a[0])
+        rows.append((int(b[0] - a[0]), begin, a.size, int(a[0])))
         begin += a.size
     return np.array(rows, dtype=np.int64).reshape(-1, 4)
 
@@ -268,8 +283,9 @@ class _SPHOperator:
 
     @property
     def pairs(self):
-        """Interacting pairs per evaluation (the runner's work measure, ``pair_steps``)."""
-        return int(self.geometry.a.size)
+        """Interacting pairs per evaluation (the runner's work measure, ``pair_steps``): the
+        pairs in the support, not the band slots weighted 0."""
+        return self.geometry.n_pairs
 
     variant = compiled.NAIVE
 
@@ -279,10 +295,10 @@ class _SPHOperator:
             return None
         geo = self.geometry
         start, stop = int(geo.inner.start), int(geo.inner.stop)
-        # the banded sums need every interior point to be the a and the b of one pair in each band
+        # the banded sums need every interior point to be the a and the b of one slot in each band
         bands = geo.bands
-        if bands is None or not all(first <= start - d and first + count >= stop for d, _, count, first in bands):
-            bands = np.zeros((0, 4), dtype=np.int64)
+        if not all(first <= start - d and first + count >= stop for d, _, count, first in bands):  # pragma: no cover
+            raise RuntimeError("swbench: internal error: a band of SPH pairs does not cover the interior")
         scale = np.broadcast_to(self._scale(), (stop - start,)).astype(float)
         args = (
             geo.a.astype(np.int64), geo.b.astype(np.int64), geo.to_a, geo.to_b, geo.C, scale,
