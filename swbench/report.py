@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from swbench import plots, results, tables
+from swbench import results, tables
 
 RESULTS, PROFILES = "results.nc", "profiles.nc"
 
@@ -28,6 +28,8 @@ def write_tables(ds, out_dir):
 def _write_figure(name, ds, profiles, folder):
     """One figure of ``plots.FIGURES`` as PNG (to look at) and PDF (vector, for a paper); [] when
     the matrix has nothing for it."""
+    from swbench import plots  # here: matplotlib's import is 0.26 s of a run without figures
+
     with plots.style():
         fig = plots.FIGURES[name](ds, profiles)
         if fig is None:
@@ -57,6 +59,8 @@ def _write_figure_in_worker(name):
 def write_figures(ds, profiles, out_dir, jobs=1):
     """Every figure, in ``jobs`` processes: matplotlib renders on one core, and the figures of
     the paper matrix took 9 s one after another (measured), as long as its runs."""
+    from swbench import plots
+
     folder = Path(out_dir) / "figures"
     names = list(plots.FIGURES)
     if jobs <= 1:
@@ -91,6 +95,8 @@ def report_single_run(run_path, out_dir=None, csv=False):
     run_path = Path(run_path)
     ds = results.read_dataset(run_path)
     out_dir = Path(out_dir) if out_dir else run_path.parent
+    from swbench import plots
+
     fig = plots.single_run(ds)
     try:
         written = [results.write_atomic(out_dir / f"{run_path.stem}.png",
