@@ -324,7 +324,13 @@ def _warm_ups(todo):
         if fused is not None:
             kernel, args = fused
             first.setdefault((getattr(kernel, "__qualname__", repr(kernel)), stepping.args_type(args)), run_spec)
-    return list(first.values())
+    # kernels of one type of static data share a compiled time loop: the first of each type
+    # first, so that two workers do not compile one loop at once (the others find it on disk)
+    loop_types, leading, following = set(), [], []
+    for (_, args_type), run_spec in first.items():
+        (following if args_type in loop_types else leading).append(run_spec)
+        loop_types.add(args_type)
+    return leading + following
 
 
 def _pool(todo, on_done, jobs):
