@@ -94,3 +94,31 @@ def test_the_bound_compiled_loop_refuses_arrays_of_another_type():
     with pytest.raises(TypeError, match="float32"):
         advance(z.astype(np.float32), z.copy(), z, grid.ng, 0, 0.0, 0, 0.0, 9.81, 0.5, 0.0, 1.0, 1, 1e-8, False,
                 False, 0, np.empty((0, 3)), np.inf, 0.0, np.inf, np.inf)
+
+
+@pytest.mark.parametrize("name, params", [("sph-wb", {}), ("sph-wb", {"jitter": 0.3, "form": "difference"}),
+                                          ("sph-naive", {"h_over_dx": 2.0}), ("sph-renormalised", {"jitter": 0.2})])
+def test_the_sph_kernels_blocks_are_bit_identical(name, params):
+    # the compiled SPH kernels work block by block of interior points (compiled._SPH_BLOCK); the
+    # runs above are one block: here three, the last one shorter, on a moving state
+    from swbench.boundary import fill_ghosts
+
+    n = 2 * compiled._SPH_BLOCK + 317
+    case = cases.get_case("bump-sf")
+    values = {}
+    for backend in ("numpy", "numba"):
+        solver = registry.make_solver(name, {**params, "backend": backend})
+        grid = runner._discretise(case, solver, n)
+        op = solver.bind(grid, case.g)
+        z = case.topography(grid.x)
+        h, q = (np.asarray(a, float).copy() for a in case.initial(grid.x))
+        q += 0.3 * np.sin(grid.x)
+        fill_ghosts(h, q, z, grid.ng, case.left, case.right, case.g)
+        if backend == "numpy":
+            values[backend] = (*op.rhs(h, q, z), op.max_dt(h, q, z))
+        else:
+            kernel, args = op.compiled()
+            dh, dq = np.empty(n), np.empty(n)
+            values[backend] = (dh, dq, kernel(h, q, z, dh, dq, args))
+    (dh0, dq0, dt0), (dh1, dq1, dt1) = values["numpy"], values["numba"]
+    assert np.array_equal(dh0, dh1) and np.array_equal(dq0, dq1) and dt0 == dt1

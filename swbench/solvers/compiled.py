@@ -334,11 +334,33 @@ NAIVE, WELL_BALANCED, DIFFERENCE, WELL_BALANCED_DIFFERENCE = 0, 1, 2, 3
 _U, _C, _BIG_H, _FRACTION = range(4)
 
 
-def sph_workspace(n_points, n_pairs, n_inner):
-    """Scratch arrays of ``sph_kernel``, allocated once per bound operator: per point (velocity,
+#: interior points a block of the SPH kernels: pair values, sums and rates block by block, so
+#: that a block's pair values and sums are still in cache when read (``_sph_blocks``)
+_SPH_BLOCK = 2048
+
+
+def sph_workspace(n_points, n_pairs, n_inner, n_bands):
+    """Scratch arrays of the SPH kernels, allocated once per bound operator: per point (velocity,
     celerity, H, X), per pair (the values of the six pair sums and the two fluxes), the six sums
-    per interior point, and the two accumulators of ``_pair_sums``."""
-    return np.empty((4, n_points)), np.empty((8, n_pairs)), np.empty((6, n_inner)), np.empty((2, n_points))
+    per interior point of a block (and of the last, shorter block), the two accumulators of
+    ``_pair_sums`` and a block's bands."""
+    block = min(_SPH_BLOCK, n_inner)
+    rest = n_inner % block or block
+    return (np.empty((4, n_points)), np.empty((8, n_pairs)), np.empty((6, block)), np.empty((6, rest)),
+            np.empty((2, n_points)), np.empty((n_bands, 4), dtype=np.int64))
+
+
+@jit
+def _block_bands(bands, first_point, stop_point, out):
+    """The slots of each band that the points ``first_point .. stop_point - 1`` take part in:
+    as a, the slots (a, a + d) with a in the range; as b, those with a + d in it."""
+    for band in range(bands.shape[0]):
+        d, begin, first = bands[band, 0], bands[band, 1], bands[band, 3]
+        a0 = first_point - d
+        out[band, 0] = d
+        out[band, 1] = begin + (a0 - first)
+        out[band, 2] = stop_point - a0
+        out[band, 3] = a0
 
 
 @jit
@@ -598,19 +620,30 @@ def _sph_rates(variant, h, q, g, c_sum, scale, start, points, sums, dh, dq):
     _scaled(dh, dq, scale)
 
 
+# The SPH kernels work block by block of _SPH_BLOCK interior points after the point pass: the
+# pair values of the block's slots (those of a slot two blocks share are computed by both, the
+# same operations giving the same numbers), its sums, its rates. Measured on sph-wb at n = 10^5
+# (memory-bound: the six pair values and six sums of every slot written and read again): see
+# the README's table.
 @jit
 def _sph_free_surface_kernel(variant, flux_code, h, q, z, dh, dq, args):
     """The well-balanced SPH operators (``swbench.solvers.sph``) in passes over arrays allocated
-    once: point quantities, pair values (fluxes and pair values in one pass a band), the six
-    pair sums, rates. ``scale`` is ``1 / B_i`` when renormalised and 1 otherwise
-    (``x * 1.0`` is exact); ``rate`` is the static ``max_i sum_j w_j |W'_ij| |scale_i|``."""
+    once: point quantities, then block by block the pair values (fluxes and pair values in one
+    pass a band), the six pair sums, the rates. ``scale`` is ``1 / B_i`` when renormalised and 1
+    otherwise (``x * 1.0`` is exact); ``rate`` is the static ``max_i sum_j w_j |W'_ij| |scale_i|``."""
     (_, _, to_a, to_b, c_sum, scale, rate, start, g, _, _, tie_factor, bands, wet_side, workspace) = args
-    points, contributions, sums, acc = workspace
+    points, contributions, sums, last_sums, acc, block = workspace
     wave, speed, flux_scale = _sph_points(h, q, z, g, True, points[_U], points[_C], points[_BIG_H],
                                           points[_FRACTION])
-    _free_surface_bands(flux_code, g, tie_factor * flux_scale, wet_side, bands, points, contributions)
-    _pair_sums(6, -1, bands, start, to_a, to_b, contributions, acc, sums)
-    _sph_rates(variant, h, q, g, c_sum, scale, start, points, sums, dh, dq)
+    tie = tie_factor * flux_scale
+    n_inner = dh.size
+    for s in range(0, n_inner, sums.shape[1]):
+        e = min(s + sums.shape[1], n_inner)
+        block_sums = sums if e - s == sums.shape[1] else last_sums
+        _block_bands(bands, start + s, start + e, block)
+        _free_surface_bands(flux_code, g, tie, wet_side, block, points, contributions)
+        _pair_sums(6, -1, bands, start + s, to_a, to_b, contributions, acc, block_sums)
+        _sph_rates(variant, h, q, g, c_sum[s:e], scale[s:e], start + s, points, block_sums, dh[s:e], dq[s:e])
     return 1.0 / (speed * rate) if speed > 0 else np.inf
 
 
@@ -619,12 +652,17 @@ def _sph_naive_kernel(variant, flux_code, h, q, z, dh, dq, args):
     """The naive and renormalised SPH operators: as ``_sph_free_surface_kernel``, the pair
     values being the fluxes themselves and the bed difference."""
     (_, _, to_a, to_b, c_sum, scale, rate, start, g, _, _, _, bands, _, workspace) = args
-    points, contributions, sums, acc = workspace
+    points, contributions, sums, last_sums, acc, block = workspace
     wave, speed, _ = _sph_points(h, q, z, g, False, points[_U], points[_C], points[_BIG_H], points[_FRACTION])
-    _pair_fluxes(flux_code, g, bands, points, wave, contributions[0], contributions[1])
-    _bed_differences(bands, z, contributions[2])
-    _pair_sums(3, 2, bands, start, to_a, to_b, contributions, acc, sums)
-    _sph_rates(variant, h, q, g, c_sum, scale, start, points, sums, dh, dq)
+    n_inner = dh.size
+    for s in range(0, n_inner, sums.shape[1]):
+        e = min(s + sums.shape[1], n_inner)
+        block_sums = sums if e - s == sums.shape[1] else last_sums
+        _block_bands(bands, start + s, start + e, block)
+        _pair_fluxes(flux_code, g, block, points, wave, contributions[0], contributions[1])
+        _bed_differences(block, z, contributions[2])
+        _pair_sums(3, 2, bands, start + s, to_a, to_b, contributions, acc, block_sums)
+        _sph_rates(variant, h, q, g, c_sum[s:e], scale[s:e], start + s, points, block_sums, dh[s:e], dq[s:e])
     return 1.0 / (speed * rate) if speed > 0 else np.inf
 
 

@@ -305,7 +305,7 @@ class _SPHOperator:
             float(np.max(geo.abs_sum * np.abs(scale))), start, float(self.g),
             compiled.FLUX_CODES[self.params.flux], self.variant, float(_TIE), bands,
             getattr(self.params, "shoreline", "as-written") == "wet-side",
-            compiled.sph_workspace(geo.n_all, geo.a.size, stop - start),
+            compiled.sph_workspace(geo.n_all, geo.a.size, stop - start, bands.shape[0]),
         )
         return compiled.sph_kernel(self.variant, args[9]), args
 
