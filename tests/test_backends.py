@@ -97,13 +97,15 @@ def test_the_bound_compiled_loop_refuses_arrays_of_another_type():
 
 
 @pytest.mark.parametrize("name, params", [("sph-wb", {}), ("sph-wb", {"jitter": 0.3, "form": "difference"}),
-                                          ("sph-naive", {"h_over_dx": 2.0}), ("sph-renormalised", {"jitter": 0.2})])
-def test_the_sph_kernels_blocks_are_bit_identical(name, params):
-    # the compiled SPH kernels work block by block of interior points (compiled._SPH_BLOCK); the
-    # runs above are one block: here three, the last one shorter, on a moving state
+                                          ("sph-naive", {"h_over_dx": 2.0}), ("sph-renormalised", {"jitter": 0.2}),
+                                          ("hydrostatic-upwind", {}), ("hydrostatic-upwind", {"jitter": 0.3})])
+def test_the_kernels_blocks_are_bit_identical(name, params):
+    # the compiled SPH and first-order FV kernels work block by block of points
+    # (compiled._BLOCK); the runs above are one block: here three, the last one shorter, on a
+    # moving state
     from swbench.boundary import fill_ghosts
 
-    n = 2 * compiled._SPH_BLOCK + 317
+    n = 2 * compiled._BLOCK + 317
     case = cases.get_case("bump-sf")
     values = {}
     for backend in ("numpy", "numba"):

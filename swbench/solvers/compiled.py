@@ -62,6 +62,11 @@ DEFAULT_BACKEND = BACKENDS[0]
 #: dataclass field metadata of every built-in solver's ``backend`` parameter
 BACKEND_FIELD = {"choices": BACKENDS}
 
+#: points a block of a kernel's passes after its point pass (first-order FV: faces, rates and
+#: emptying times; SPH: pair values, sums and rates), so that a block's intermediate values are
+#: still in cache when the next pass reads them (measured at n = 10^5: the README's table)
+_BLOCK = 2048
+
 HLL, RUSANOV = 0, 1
 FLUX_CODES = {"hll": HLL, "rusanov": RUSANOV}
 DRY = 1e-12  # as swbench.solvers.fluxes.velocity
@@ -256,11 +261,19 @@ def _hydrostatic_upwind_kernel(flux_code, wet_side, h, q, z, dh, dq, args):
     f_mass, mass, mom, x_face, h_face = faces[0], faces[1], faces[2], faces[3], faces[4]
     _upwind_points(h, q, z, datum_offset, g, big_h, fraction, u, c, wave_speed)
     speed = _largest(wave_speed, 0.0)
-    _upwind_faces(flux_code, g, wet_side, big_h, fraction, u, c, f_mass, mass, mom, x_face, h_face)
-    _upwind_rates(w, g, big_h, fraction, mass, mom, x_face, h_face, dh, dq)
-    _emptying_times(w, big_h, f_mass, emptying)
     dt = w_min / speed if speed > 0 else np.inf
-    return _smallest(emptying, dt)
+    # the face and cell passes block by block (as the SPH kernels'), views from the block's start
+    n_faces, n_cells = f_mass.size, dh.size  # faces i and i + 1 are cell i's
+    for start in range(0, n_faces, _BLOCK):
+        stop = min(start + _BLOCK, n_faces)
+        _upwind_faces(flux_code, g, wet_side, big_h[start:], fraction[start:], u[start:], c[start:],
+                      f_mass[start:stop], mass[start:stop], mom[start:stop], x_face[start:stop], h_face[start:stop])
+        first, last = max(start - 1, 0), min(stop - 1, n_cells)  # the cells both of whose faces are done
+        _upwind_rates(w[first:last], g, big_h[first:], fraction[first:], mass[first:], mom[first:], x_face[first:],
+                      h_face[first:], dh[first:last], dq[first:last])
+        _emptying_times(w[first:last], big_h[first:], f_mass[first:], emptying[first:last])
+        dt = _smallest(emptying[first:last], dt)
+    return dt
 
 
 def hydrostatic_upwind_kernel(flux_code, wet_side):
@@ -334,17 +347,12 @@ NAIVE, WELL_BALANCED, DIFFERENCE, WELL_BALANCED_DIFFERENCE = 0, 1, 2, 3
 _U, _C, _BIG_H, _FRACTION = range(4)
 
 
-#: interior points a block of the SPH kernels: pair values, sums and rates block by block, so
-#: that a block's pair values and sums are still in cache when read (``_sph_blocks``)
-_SPH_BLOCK = 2048
-
-
 def sph_workspace(n_points, n_pairs, n_inner, n_bands):
     """Scratch arrays of the SPH kernels, allocated once per bound operator: per point (velocity,
     celerity, H, X), per pair (the values of the six pair sums and the two fluxes), the six sums
     per interior point of a block (and of the last, shorter block), the two accumulators of
     ``_pair_sums`` and a block's bands."""
-    block = min(_SPH_BLOCK, n_inner)
+    block = min(_BLOCK, n_inner)
     rest = n_inner % block or block
     return (np.empty((4, n_points)), np.empty((8, n_pairs)), np.empty((6, block)), np.empty((6, rest)),
             np.empty((2, n_points)), np.empty((n_bands, 4), dtype=np.int64))
@@ -620,7 +628,7 @@ def _sph_rates(variant, h, q, g, c_sum, scale, start, points, sums, dh, dq):
     _scaled(dh, dq, scale)
 
 
-# The SPH kernels work block by block of _SPH_BLOCK interior points after the point pass: the
+# The SPH kernels work block by block of _BLOCK interior points after the point pass: the
 # pair values of the block's slots (those of a slot two blocks share are computed by both, the
 # same operations giving the same numbers), its sums, its rates. Measured on sph-wb at n = 10^5
 # (memory-bound: the six pair values and six sums of every slot written and read again): see
