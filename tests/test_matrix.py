@@ -95,7 +95,8 @@ def test_the_work_of_every_run_is_recorded_machine_independently(quick):
                     run = sel.sel(case=case, n=n)
                     if solver.family == "sph":
                         op = solver.bind(runner._discretise(cases.get_case(str(case)), solver, int(n)), 9.81)
-                        assert run.pair_steps.item() == run.steps.item() * op.geometry.a.size
+                        # the pairs in the support: a band's slots outside it (weighted 0) are not work
+                        assert run.pair_steps.item() == run.steps.item() * op.geometry.n_pairs
                     else:
                         assert np.isnan(run.pair_steps.item())
         for name in ("stages", "cell_steps", "pair_steps"):
