@@ -52,7 +52,7 @@ def _compiled_round(name, n, params=None):
                 0.5, 0.0, 1e9, steps, 1e-8, False, rk2, 0, history, np.inf, 0.0, np.inf, np.inf)
 
     round_()  # compile outside the measurement
-    pairs = int(getattr(getattr(op, "geometry", None), "a", np.empty(0)).size)
+    pairs = int(getattr(op, "pairs", 0) or 0)  # the pairs in the support (a band's slots outside it are not work)
     return round_, {"n": n, "steps": steps, "pairs": pairs, "integrator": "ssp-rk2" if rk2 else "euler",
                     "yardstick_ns": _yardstick_ns(n)}
 
