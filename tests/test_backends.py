@@ -53,7 +53,7 @@ def test_the_bit_identity_cases_exercise_every_sph_pair_loop():
         solver = registry.make_solver(name, params)
         case = cases.get_case("bump-sf")
         op = solver.bind(runner._discretise(case, solver, 60), case.g)
-        return op.compiled()[1][12].shape[0], op.geometry
+        return op.compiled()[1][8].shape[0], op.geometry
 
     assert geometry("sph-wb", {})[0] == 1
     assert geometry("sph-wb", SOLVERS["sph-wb"][6])[0] == 2 and geometry("sph-wb", SOLVERS["sph-wb"][7])[0] == 3

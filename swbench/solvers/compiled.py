@@ -255,7 +255,7 @@ def _hydrostatic_upwind_kernel(flux_code, wet_side, h, q, z, dh, dq, args):
     """``swbench.solvers.hydrostatic_upwind`` in passes over arrays allocated once, each pass
     branch-free (selects), the max and min reductions in loops of their own: mixed in, they keep
     the arithmetic loops from vectorising. ``w_min`` is the static ``min(w)``."""
-    w, w_min, datum_offset, g, _, _, workspace = args
+    w, w_min, datum_offset, g, workspace = args
     points, faces, emptying = workspace
     big_h, fraction, u, c, wave_speed = points[0], points[1], points[2], points[3], points[4]
     f_mass, mass, mom, x_face, h_face = faces[0], faces[1], faces[2], faces[3], faces[4]
@@ -349,12 +349,12 @@ _U, _C, _BIG_H, _FRACTION = range(4)
 
 def sph_workspace(n_points, n_pairs, n_inner, n_bands):
     """Scratch arrays of the SPH kernels, allocated once per bound operator: per point (velocity,
-    celerity, H, X), per pair (the values of the six pair sums and the two fluxes), the six sums
+    celerity, H, X), per pair (the values of the up to six pair sums), the six sums
     per interior point of a block (and of the last, shorter block), the two accumulators of
     ``_pair_sums`` and a block's bands."""
     block = min(_BLOCK, n_inner)
     rest = n_inner % block or block
-    return (np.empty((4, n_points)), np.empty((8, n_pairs)), np.empty((6, block)), np.empty((6, rest)),
+    return (np.empty((4, n_points)), np.empty((6, n_pairs)), np.empty((6, block)), np.empty((6, rest)),
             np.empty((2, n_points)), np.empty((n_bands, 4), dtype=np.int64))
 
 
@@ -426,11 +426,6 @@ def _speed_and_flux_scale(u, c, wave, with_scale):
             f0 = max(f0, wave[k] * c[k])
         k += 1
     return max(max(s0, s1), max(s2, s3)), max(max(f0, f1), max(f2, f3))
-
-
-#: rows of the pair scratch array of ``sph_kernel``: the pair values of the (up to six) sums,
-#: then the pair's mass and momentum fluxes
-_F1, _F2 = 6, 7
 
 
 @jit
@@ -612,7 +607,7 @@ def _scaled(dh, dq, scale):
 
 
 @jit
-def _sph_rates(variant, h, q, g, c_sum, scale, start, points, sums, dh, dq):
+def _sph_rates(variant, h, g, c_sum, scale, start, points, sums, dh, dq):
     """The rates at the interior points from the pair sums, scaled by ``1 / B_i`` (or 1)."""
     inner = slice(start, start + dh.size)
     if variant == NAIVE:
@@ -639,7 +634,7 @@ def _sph_free_surface_kernel(variant, flux_code, h, q, z, dh, dq, args):
     once: point quantities, then block by block the pair values (fluxes and pair values in one
     pass a band), the six pair sums, the rates. ``scale`` is ``1 / B_i`` when renormalised and 1
     otherwise (``x * 1.0`` is exact); ``rate`` is the static ``max_i sum_j w_j |W'_ij| |scale_i|``."""
-    (_, _, to_a, to_b, c_sum, scale, rate, start, g, _, _, tie_factor, bands, wet_side, workspace) = args
+    to_a, to_b, c_sum, scale, rate, start, g, tie_factor, bands, wet_side, workspace = args
     points, contributions, sums, last_sums, acc, block = workspace
     wave, speed, flux_scale = _sph_points(h, q, z, g, True, points[_U], points[_C], points[_BIG_H],
                                           points[_FRACTION])
@@ -651,7 +646,7 @@ def _sph_free_surface_kernel(variant, flux_code, h, q, z, dh, dq, args):
         _block_bands(bands, start + s, start + e, block)
         _free_surface_bands(flux_code, g, tie, wet_side, block, points, contributions)
         _pair_sums(6, -1, bands, start + s, to_a, to_b, contributions, acc, block_sums)
-        _sph_rates(variant, h, q, g, c_sum[s:e], scale[s:e], start + s, points, block_sums, dh[s:e], dq[s:e])
+        _sph_rates(variant, h, g, c_sum[s:e], scale[s:e], start + s, points, block_sums, dh[s:e], dq[s:e])
     return 1.0 / (speed * rate) if speed > 0 else np.inf
 
 
@@ -659,7 +654,7 @@ def _sph_free_surface_kernel(variant, flux_code, h, q, z, dh, dq, args):
 def _sph_naive_kernel(variant, flux_code, h, q, z, dh, dq, args):
     """The naive and renormalised SPH operators: as ``_sph_free_surface_kernel``, the pair
     values being the fluxes themselves and the bed difference."""
-    (_, _, to_a, to_b, c_sum, scale, rate, start, g, _, _, _, bands, _, workspace) = args
+    to_a, to_b, c_sum, scale, rate, start, g, _, bands, _, workspace = args
     points, contributions, sums, last_sums, acc, block = workspace
     wave, speed, _ = _sph_points(h, q, z, g, False, points[_U], points[_C], points[_BIG_H], points[_FRACTION])
     n_inner = dh.size
@@ -670,7 +665,7 @@ def _sph_naive_kernel(variant, flux_code, h, q, z, dh, dq, args):
         _pair_fluxes(flux_code, g, block, points, wave, contributions[0], contributions[1])
         _bed_differences(block, z, contributions[2])
         _pair_sums(3, 2, bands, start + s, to_a, to_b, contributions, acc, block_sums)
-        _sph_rates(variant, h, q, g, c_sum[s:e], scale[s:e], start + s, points, block_sums, dh[s:e], dq[s:e])
+        _sph_rates(variant, h, g, c_sum[s:e], scale[s:e], start + s, points, block_sums, dh[s:e], dq[s:e])
     return 1.0 / (speed * rate) if speed > 0 else np.inf
 
 
@@ -721,8 +716,8 @@ def muscl_workspace(n_points):
 
 
 # The MUSCL kernel is three passes (measured against the version with a pass per reconstructed
-# quantity, the SSP-RK2 step at n = 10^4 and 10^5: 3.7x and 4.6x the vector yardstick -> 3.2x
-# and 3.3x): reconstructing inside the face pass, each cell's slopes computed by both of its
+# quantity, the SSP-RK2 step at n = 10^4 and 10^5: 3.7x and 4.6x the vector yardstick -> 2.8x
+# and 3.2x, interleaved runs): reconstructing inside the face pass, each cell's slopes computed by both of its
 # faces, costs a few more flops and saves six interface arrays written and read again (the
 # kernel is memory-bound from n ~ 10^4); eta = h + z is formed where it is read, and the points'
 # own wave speeds are taken in the face pass (``max`` is exact, so the bound is unchanged).
@@ -768,24 +763,19 @@ def _muscl_rates(limiter, uniform, g, h, z, w, spacing, f_mass, minus, plus, dh,
 
 
 @jit
-def _muscl_passes(code, limiter, uniform, g, h, z, u, w, spacing, faces, dh, dq):
-    f_mass, minus, plus, speed = faces[0], faces[1], faces[2], faces[3]
-    _muscl_faces(code, limiter, uniform, g, h, z, u, spacing, f_mass, minus, plus, speed)
+def _muscl_kernel(flux_code, limiter, uniform, h, q, z, dh, dq, args):
+    """``swbench.solvers.muscl_hydrostatic`` in three passes over arrays allocated once,
+    branch-free, the reduction apart; ``w_min`` is the static ``min(w)``."""
+    w, w_min, g, spacing, workspace = args
+    u, faces = workspace
+    f_mass, minus, plus, face_speed = faces[0], faces[1], faces[2], faces[3]
+    _desingularised_velocities(h, q, u)
+    _muscl_faces(flux_code, limiter, uniform, g, h, z, u, spacing, f_mass, minus, plus, face_speed)
     _muscl_rates(limiter, uniform, g, h, z, w, spacing, f_mass, minus, plus, dh, dq)
     # the points the face pass does not see: the outer ghost and the last two
     n_all = h.size
     outer = max(abs(u[0]) + math.sqrt(g * h[0]), abs(u[n_all - 2]) + math.sqrt(g * h[n_all - 2]))
-    return max(max(outer, abs(u[n_all - 1]) + math.sqrt(g * h[n_all - 1])), _largest(speed, 0.0))
-
-
-@jit
-def _muscl_kernel(flux_code, limiter, uniform, h, q, z, dh, dq, args):
-    """``swbench.solvers.muscl_hydrostatic`` in three passes over arrays allocated once,
-    branch-free, the reduction apart; ``w_min`` is the static ``min(w)``."""
-    w, w_min, g, _, _, spacing, _, workspace = args
-    u, faces = workspace
-    _desingularised_velocities(h, q, u)
-    speed = _muscl_passes(flux_code, limiter, uniform, g, h, z, u, w, spacing, faces, dh, dq)
+    speed = max(max(outer, abs(u[n_all - 1]) + math.sqrt(g * h[n_all - 1])), _largest(face_speed, 0.0))
     return w_min / speed if speed > 0 else np.inf
 
 

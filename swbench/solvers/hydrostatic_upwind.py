@@ -123,9 +123,9 @@ class HydrostaticUpwindOperator:
         if self.params.backend != "numba":
             return None
         p = self.params
-        args = (self.w, float(np.min(self.w)), float(p.datum_offset), float(self.g), compiled.FLUX_CODES[p.flux],
-                p.shoreline == "wet-side", compiled.hydrostatic_upwind_workspace(self.w.size + 2))
-        return compiled.hydrostatic_upwind_kernel(args[4], args[5]), args
+        args = (self.w, float(np.min(self.w)), float(p.datum_offset), float(self.g),
+                compiled.hydrostatic_upwind_workspace(self.w.size + 2))
+        return compiled.hydrostatic_upwind_kernel(compiled.FLUX_CODES[p.flux], p.shoreline == "wet-side"), args
 
     def max_dt(self, h, q, z):
         big_h, _, u, f_mass, *_ = self._interfaces(h, q, z)

@@ -139,10 +139,11 @@ class MUSCLOperator:
             return None
         uniform = self.spacing is None
         spacing = np.ones(0) if uniform else self.spacing
-        args = (self.w, float(np.min(self.w)), float(self.g), compiled.FLUX_CODES[self.params.flux],
-                compiled.LIMITER_CODES[self.params.limiter], spacing, uniform,
+        args = (self.w, float(np.min(self.w)), float(self.g), spacing,
                 compiled.muscl_workspace(self.w.size + 2 * MUSCLHydrostatic.ghost_layers))
-        return compiled.muscl_kernel(args[3], args[4], uniform), args
+        kernel = compiled.muscl_kernel(compiled.FLUX_CODES[self.params.flux],
+                                       compiled.LIMITER_CODES[self.params.limiter], uniform)
+        return kernel, args
 
 
 class MUSCLHydrostatic:

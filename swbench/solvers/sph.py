@@ -301,13 +301,11 @@ class _SPHOperator:
             raise RuntimeError("swbench: internal error: a band of SPH pairs does not cover the interior")
         scale = np.broadcast_to(self._scale(), (stop - start,)).astype(float)
         args = (
-            geo.a.astype(np.int64), geo.b.astype(np.int64), geo.to_a, geo.to_b, geo.C, scale,
-            float(np.max(geo.abs_sum * np.abs(scale))), start, float(self.g),
-            compiled.FLUX_CODES[self.params.flux], self.variant, float(_TIE), bands,
-            getattr(self.params, "shoreline", "as-written") == "wet-side",
+            geo.to_a, geo.to_b, geo.C, scale, float(np.max(geo.abs_sum * np.abs(scale))), start, float(self.g),
+            float(_TIE), bands, getattr(self.params, "shoreline", "as-written") == "wet-side",
             compiled.sph_workspace(geo.n_all, geo.a.size, stop - start, bands.shape[0]),
         )
-        return compiled.sph_kernel(self.variant, args[9]), args
+        return compiled.sph_kernel(self.variant, compiled.FLUX_CODES[self.params.flux]), args
 
     def _stable_dt(self, speed):
         s = float(np.max(speed))
