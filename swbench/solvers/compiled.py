@@ -150,7 +150,8 @@ def _velocity(h, q):
     """``swbench.solvers.fluxes.velocity``: both sides of the select computed (the division
     guarded), so that a loop of it vectorises."""
     wet = h > DRY
-    return q / (h if wet else 1.0) if wet else 0.0
+    ratio = q / (h if wet else 1.0)
+    return ratio if wet else 0.0
 
 
 @jit
@@ -158,7 +159,8 @@ def _desingularised_velocity(h, q):
     """``swbench.solvers.fluxes.desingularised_velocity``, the same operations in the same order."""
     wet = h >= _DESINGULARISATION_DEPTH
     damped = math.sqrt(2.0) * h * q / math.sqrt((h * h) * (h * h) + _DESINGULARISATION_DEPTH4)
-    return q / (h if wet else 1.0) if wet else damped
+    ratio = q / (h if wet else 1.0)
+    return ratio if wet else damped
 
 
 @jit
@@ -171,9 +173,10 @@ def _desingularised_velocities(h, q, u):
     depth cannot hide one as it could hide behind a minimum."""
     shallow = 0
     for k in range(h.size):
-        wet = h[k] >= _DESINGULARISATION_DEPTH
-        u[k] = q[k] / (h[k] if wet else 1.0)
-        shallow += 0 if wet or h[k] != h[k] else 1
+        h_k = h[k]
+        wet = h_k >= _DESINGULARISATION_DEPTH
+        u[k] = q[k] / (h_k if wet else 1.0)
+        shallow += 0 if wet | (h_k != h_k) else 1
     if shallow:
         for k in range(h.size):
             u[k] = _desingularised_velocity(h[k], q[k])
@@ -196,9 +199,13 @@ def _hll(h_l, u_l, c_l, h_r, u_r, c_r, g):
     safe = width if width > 0 else 1.0
     star1 = (s_r * f1_l - s_l * f1_r + s_l * s_r * (h_r - h_l)) / safe
     star2 = (s_r * f2_l - s_l * f2_r + s_l * s_r * (h_r * u_r - h_l * u_l)) / safe
-    f1 = f1_l if s_l >= 0 else (f1_r if s_r <= 0 else star1)
-    f2 = f2_l if s_l >= 0 else (f2_r if s_r <= 0 else star2)
-    both_dry = dry_l and dry_r
+    # flat selects, the left state's taking precedence as in the numpy reference's nesting
+    from_right, from_left = s_r <= 0, s_l >= 0
+    f1 = f1_r if from_right else star1
+    f2 = f2_r if from_right else star2
+    f1 = f1_l if from_left else f1
+    f2 = f2_l if from_left else f2
+    both_dry = dry_l & dry_r
     return (0.0 if both_dry else f1), (0.0 if both_dry else f2)
 
 
@@ -292,12 +299,17 @@ def hydrostatic_upwind_kernel(flux_code, wet_side):
 @jit
 def _upwind_points(h, q, z, datum_offset, g, big_h, fraction, u, c, wave_speed):
     for k in range(h.size):
-        big_h[k] = h[k] + z[k] + datum_offset
-        positive = big_h[k] > 0
-        fraction[k] = h[k] / (big_h[k] if positive else 1.0) if positive else 0.0
-        u[k] = _velocity(h[k], q[k])
-        c[k] = math.sqrt(g * big_h[k])
-        wave_speed[k] = abs(u[k]) + c[k]
+        h_k = h[k]
+        total = h_k + z[k] + datum_offset
+        positive = total > 0
+        ratio = h_k / (total if positive else 1.0)
+        velocity = _velocity(h_k, q[k])
+        celerity = math.sqrt(g * total)
+        big_h[k] = total
+        fraction[k] = ratio if positive else 0.0
+        u[k] = velocity
+        c[k] = celerity
+        wave_speed[k] = abs(velocity) + celerity
 
 
 @jit
@@ -316,7 +328,8 @@ def _emptying_times(w, big_h, f_mass, emptying):
     for i in range(emptying.size):
         outflow = max(0.0, f_mass[i + 1]) - min(0.0, f_mass[i])
         active = outflow > 0
-        emptying[i] = w[i] * big_h[i + 1] / (outflow if active else 1.0) if active else np.inf
+        time = w[i] * big_h[i + 1] / (outflow if active else 1.0)
+        emptying[i] = time if active else np.inf
 
 
 @jit
@@ -324,13 +337,14 @@ def _upwind_faces(code, g, wet_side, big_h, fraction, u, c, f_mass, mass, mom, x
     """Fluxes of H and X, H upwinded by the sign of the mass flux (Berthon & Foucher 2012);
     ``wet_side``: a dry upwind side takes the wet side's H."""
     for k in range(f_mass.size):
-        f1, f2 = _flux(code, big_h[k], u[k], c[k], big_h[k + 1], u[k + 1], c[k + 1], g)
+        h_l, h_r, x_l, x_r = big_h[k], big_h[k + 1], fraction[k], fraction[k + 1]
+        f1, f2 = _flux(code, h_l, u[k], c[k], h_r, u[k + 1], c[k + 1], g)
         from_left = f1 > 0
-        xf = fraction[k] if from_left else fraction[k + 1]
-        hf = big_h[k] if from_left else big_h[k + 1]
-        upwind_dry = wet_side and xf == 0
-        hf = big_h[k] if upwind_dry and fraction[k] > 0 else hf
-        hf = big_h[k + 1] if upwind_dry and fraction[k + 1] > 0 else hf
+        xf = x_l if from_left else x_r
+        hf = h_l if from_left else h_r
+        upwind_dry = wet_side & (xf == 0)
+        hf = h_l if upwind_dry & (x_l > 0) else hf
+        hf = h_r if upwind_dry & (x_r > 0) else hf
         f_mass[k] = f1
         mass[k] = xf * f1
         mom[k] = xf * f2
@@ -392,8 +406,10 @@ def _sph_points(h, q, z, g, free_surface, u, c, big_h, fraction):
         for k in range(n_all):
             big_h[k] = h[k] + z[k]
         for k in range(n_all):
-            positive = big_h[k] > 0
-            fraction[k] = h[k] / (big_h[k] if positive else 1.0) if positive else 0.0
+            total = big_h[k]
+            positive = total > 0
+            ratio = h[k] / (total if positive else 1.0)
+            fraction[k] = ratio if positive else 0.0
         wave = big_h
     else:
         for k in range(n_all):
@@ -573,7 +589,8 @@ def _well_balanced_rates(big_h, fraction, g, c_sum, s0, s1, s2, s3, s4, s5, dh, 
         x_i, h_i, c = fraction[i], big_h[i], c_sum[i]
         denominator = 2.0 * (s3[i] + (1.0 - x_i) * c)
         nonzero = denominator != 0
-        x_bar = s2[i] / (denominator if nonzero else 1.0) if nonzero else x_i
+        ratio = s2[i] / (denominator if nonzero else 1.0)
+        x_bar = ratio if nonzero else x_i
         source = g * s4[i] - 2.0 * g * x_bar * h_i * s5[i] + 2.0 * g * h_i * h_i * x_bar * (1.0 - x_i) * c
         dh[i] = -2.0 * s0[i]
         dq[i] = -2.0 * s1[i] + source
@@ -593,7 +610,8 @@ def _well_balanced_difference_rates(big_h, fraction, u, g, c_sum, s0, s1, s2, s3
         p1_d = s4[i] - x_i * h_i * h_i * (1.0 - x_i) * c
         p2_d = s5[i] - h_i * (1.0 - x_i) * c
         nonzero = b_d != 0
-        x_bar = a_d / (2.0 * (b_d if nonzero else 1.0)) if nonzero else x_i
+        ratio = a_d / (2.0 * (b_d if nonzero else 1.0))
+        x_bar = ratio if nonzero else x_i
         source = g * p1_d - 2.0 * g * x_bar * h_i * p2_d
         dh[i] = -2.0 * mass_d
         dq[i] = -2.0 * mom_d + source
@@ -693,8 +711,10 @@ def _limit(code, a, b):
     product = a * b
     positive = product > 0
     if code == MINMOD:
-        return (a if abs(a) < abs(b) else b) if positive else 0.0
-    return 2.0 * product / ((a + b) if positive else 1.0) if positive else 0.0
+        smaller = a if abs(a) < abs(b) else b
+        return smaller if positive else 0.0
+    mean = 2.0 * product / ((a + b) if positive else 1.0)
+    return mean if positive else 0.0
 
 
 @jit

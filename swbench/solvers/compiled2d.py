@@ -32,12 +32,15 @@ def fv2d_workspace(n):
 @jit
 def _fv2d_points(h, qx, qy, z, datum_offset, g, big_h, fraction, u, v, c):
     for k in range(h.size):
-        big_h[k] = h[k] + z[k] + datum_offset
-        positive = big_h[k] > 0
-        fraction[k] = h[k] / (big_h[k] if positive else 1.0) if positive else 0.0
-        u[k] = _velocity(h[k], qx[k])
-        v[k] = _velocity(h[k], qy[k])
-        c[k] = math.sqrt(g * big_h[k])
+        h_k = h[k]
+        total = h_k + z[k] + datum_offset
+        positive = total > 0
+        ratio = h_k / (total if positive else 1.0)
+        big_h[k] = total
+        fraction[k] = ratio if positive else 0.0
+        u[k] = _velocity(h_k, qx[k])
+        v[k] = _velocity(h_k, qy[k])
+        c[k] = math.sqrt(g * total)
 
 
 @jit
@@ -458,13 +461,17 @@ def sph2d_well_balanced_kernel(h, qx, qy, z, dh, dqx, dqy, args):
     u, v, c, big_h, fraction = points[0], points[1], points[2], points[3], points[4]
     largest = -np.inf
     for k in range(h.size):
-        big_h[k] = h[k] + z[k]
-        positive = big_h[k] > 0
-        fraction[k] = h[k] / (big_h[k] if positive else 1.0) if positive else 0.0
-        u[k] = _desingularised_velocity(h[k], qx[k])
-        v[k] = _desingularised_velocity(h[k], qy[k])
-        c[k] = math.sqrt(g * big_h[k])
-        largest = max(largest, big_h[k] * c[k])
+        h_k = h[k]
+        total = h_k + z[k]
+        positive = total > 0
+        ratio = h_k / (total if positive else 1.0)
+        celerity = math.sqrt(g * total)
+        big_h[k] = total
+        fraction[k] = ratio if positive else 0.0
+        u[k] = _desingularised_velocity(h_k, qx[k])
+        v[k] = _desingularised_velocity(h_k, qy[k])
+        c[k] = celerity
+        largest = max(largest, total * celerity)
     tie = tie_factor * largest
     f_mass, mom_x, mom_y, x_pair, h_pair = pairs[0], pairs[1], pairs[2], pairs[3], pairs[4]
     _wb_bands(code, g, tie, wet_side, bands, big_h, c, u, v, fraction, f_mass, mom_x, mom_y, x_pair, h_pair)
