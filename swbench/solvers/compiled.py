@@ -109,40 +109,49 @@ def _smallest(values, initial):
     return _extreme(values, initial, False)
 
 
+#: the bits of a double but its sign
+_MAGNITUDE_BITS = 0x7FFFFFFFFFFFFFFF
+
+
+@jit
+def _order_key(bits):
+    """An integer whose order is the double's: the bits of a non-negative double read as int64
+    order as the values; for a negative one, xor-ing all but the sign bit reverses theirs (-0 keys
+    just below +0, a NaN beyond the infinities). The map is its own inverse."""
+    return bits ^ ((bits >> 63) & _MAGNITUDE_BITS)
+
+
 @jit
 def _range(values):
-    """``(min, max)`` of ``values`` in one pass, four independent chains each (``_extreme``)."""
-    l0 = l1 = l2 = l3 = np.inf
-    m0 = m1 = m2 = m3 = -np.inf
-    n = values.size
-    k = 0
-    while k + 4 <= n:
-        l0, l1, l2, l3 = min(l0, values[k]), min(l1, values[k + 1]), min(l2, values[k + 2]), min(l3, values[k + 3])
-        m0, m1, m2, m3 = max(m0, values[k]), max(m1, values[k + 1]), max(m2, values[k + 2]), max(m3, values[k + 3])
-        k += 4
-    while k < n:
-        l0, m0 = min(l0, values[k]), max(m0, values[k])
-        k += 1
-    return min(min(l0, l1), min(l2, l3)), max(max(m0, m1), max(m2, m3))
+    """``(min, max)`` of ``values`` in one pass over their order keys (``_order_key``): an integer
+    min and max vectorise, where a float one does not without fast-math (LLVM's vectoriser wants
+    the function attribute "no-nans-fp-math", which numba does not set; measured: 0.16 against
+    0.4 ns an element for four independent float chains). The values are those of the float
+    reduction but for -0 (below +0 here) and NaN (beyond the infinities): ``stepping._check``,
+    the caller, has counted the NaNs and compares the minimum with 0 only."""
+    if values.size == 0:
+        return np.inf, -np.inf
+    bits = values.view(np.int64)
+    lowest = highest = _order_key(bits[0])
+    for k in range(bits.size):
+        key = _order_key(bits[k])
+        lowest = key if key < lowest else lowest
+        highest = key if key > highest else highest
+    return np.int64(_order_key(lowest)).view(np.float64), np.int64(_order_key(highest)).view(np.float64)
 
 
 @jit
 def _largest_magnitudes(first, second):
-    """``(max(0, *|first|), max(0, *|second|))`` of two arrays of one size in one pass, four
-    independent chains each (``_extreme``)."""
-    a0 = a1 = a2 = a3 = b0 = b1 = b2 = b3 = 0.0
-    n = first.size
-    k = 0
-    while k + 4 <= n:
-        a0, a1 = max(a0, abs(first[k])), max(a1, abs(first[k + 1]))
-        a2, a3 = max(a2, abs(first[k + 2])), max(a3, abs(first[k + 3]))
-        b0, b1 = max(b0, abs(second[k])), max(b1, abs(second[k + 1]))
-        b2, b3 = max(b2, abs(second[k + 2])), max(b3, abs(second[k + 3]))
-        k += 4
-    while k < n:
-        a0, b0 = max(a0, abs(first[k])), max(b0, abs(second[k]))
-        k += 1
-    return max(max(a0, a1), max(a2, a3)), max(max(b0, b1), max(b2, b3))
+    """``(max(0, *|first|), max(0, *|second|))`` of two arrays of one size in one pass: the bits of
+    ``|x|`` (the sign bit cleared) order as the values (``_order_key``), so an integer max, which
+    vectorises, gives the float maximum exactly (a NaN's bits are beyond the infinities')."""
+    a = b = np.int64(0)  # the bits of +0.0
+    first_bits, second_bits = first.view(np.int64), second.view(np.int64)
+    for k in range(first_bits.size):
+        x, y = first_bits[k] & _MAGNITUDE_BITS, second_bits[k] & _MAGNITUDE_BITS
+        a = x if x > a else a
+        b = y if y > b else b
+    return np.int64(a).view(np.float64), np.int64(b).view(np.float64)
 
 
 @jit
