@@ -14,7 +14,9 @@ A rule is a ``[[rule]]`` table with selectors, exactly one bound and a one-line 
   (``swbench/reference/published.toml``; L2 is compared in the seed's unweighted norm, at its n);
   ``min_order``: the observed order between the coarsest and finest resolution present,
   ``log(E_first / E_last) / log(n_last / n_first)``, is at least this;
-  ``status``: every matched run has this status (or one of a list of statuses);
+  ``status``: every matched run has this status (or one of a list of statuses); a status rule
+  may leave runs out with ``except``, a list of tables of ``solver`` and ``case`` patterns (a run
+  matching every selector of one table is left out, and the verdict counts them);
   ``max_growth``: regression against a baseline results file, ``E <= E_base (1 + max_growth) + atol``
   (``atol``, a non-negative number, defaults to 1e-12, for errors at round-off) on the runs both
   files hold. Without a baseline the rule is *skipped*, counted apart, never passed.
@@ -46,7 +48,9 @@ from swbench.status import MISSING, REUSABLE, SKIPPED, STATUSES
 
 SELECTORS = ("solver", "family", "well_balanced", "case", "n", "variable", "norm")
 BOUNDS = ("max", "min", "max_ratio", "min_ratio", "min_order", "status", "max_growth")
-OTHER = ("name", "why", "quantity", "atol")
+OTHER = ("name", "why", "quantity", "atol", "except")
+#: the selectors of an ``except`` table of a status rule
+EXCEPT_SELECTORS = ("solver", "case")
 QUANTITIES = ("error", "error_unweighted_l2", "well_balance", "mass_drift", "steady_residual", "shoreline_error",
               "shoreline_trajectory_error")
 #: per-run scalars (no variable or norm); NaN where the quantity does not apply to the case
@@ -64,6 +68,7 @@ class Rule:
     selectors: dict = field(default_factory=dict)
     quantity: str = "error"
     atol: float = 1e-12
+    exceptions: tuple = ()  # status rules: tables of solver and case patterns whose runs are left out
 
 
 @dataclass(frozen=True)
@@ -124,6 +129,15 @@ def _check_types(entry, k, source):
     for key in ("max_ratio", "min_ratio", "max_growth"):
         if key in entry and entry[key] < 0:
             bad(key, "a non-negative number")
+    if "except" in entry:
+        if "status" not in entry:
+            bad("except", "given in a status rule only")
+        tables = entry["except"]
+        if not (isinstance(tables, list) and tables and all(
+                isinstance(t, dict) and t and set(t) <= set(EXCEPT_SELECTORS)
+                and all(isinstance(p, str) or (isinstance(p, list) and p and all(isinstance(v, str) for v in p))
+                        for p in t.values()) for t in tables)):
+            bad("except", "a list of tables of solver and case patterns")
 
 
 def _default_name(entry, kind):
@@ -167,7 +181,8 @@ def parse_rules(text, source="<rules>"):
         names.add(name)
         why = entry.get("why", "")
         selectors = {s: entry[s] for s in SELECTORS if s in entry}
-        rules.append(Rule(name, why, kind, bound, selectors, quantity, float(entry.get("atol", 1e-12))))
+        rules.append(Rule(name, why, kind, bound, selectors, quantity, float(entry.get("atol", 1e-12)),
+                          tuple(entry.get("except", ()))))
     return rules
 
 
@@ -297,13 +312,23 @@ def _check_status(ds, rule, picked):
     solvers, case_names, ns, _, _ = picked
     cells = [(str(ds.cell("status", solver=s, case=c, n=n)), f"{s}/{c}/n={n}") for s in solvers for c in case_names for n in ns]
     cells = [(status, where) for status, where in cells if status != SKIPPED]
+    kept = [(status, where) for status, where in cells if not _excepted(rule, where)]
+    left_out = f" ({len(cells) - len(kept)} left out by except)" if len(kept) < len(cells) else ""
+    cells = kept
     if not cells:
         _nothing(rule)
     wanted = " or ".join(rule.bound)
     bad = [(status, where) for status, where in cells if status not in rule.bound]
     if bad:
-        return Verdict(rule, False, f"{len(bad)} of {len(cells)} not {wanted}: {bad[0][0]}", bad[0][1])
-    return Verdict(rule, True, f"all {len(cells)} {wanted}", "")
+        return Verdict(rule, False, f"{len(bad)} of {len(cells)} not {wanted}: {bad[0][0]}{left_out}", bad[0][1])
+    return Verdict(rule, True, f"all {len(cells)} {wanted}{left_out}", "")
+
+
+def _excepted(rule, where):
+    """Whether the run ``solver/case/n=N`` matches one of the rule's ``except`` tables."""
+    solver, case = where.split("/")[:2]
+    return any(_match(table.get("solver", "*"), solver) and _match(table.get("case", "*"), case)
+               for table in rule.exceptions)
 
 
 def _check_ratio(ds, rule, picked):

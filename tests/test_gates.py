@@ -183,6 +183,22 @@ def test_regression_rule_catches_growth_against_the_baseline(committed, tmp_path
 
 
 @needs_committed
+def test_except_leaves_out_exactly_the_runs_it_names_and_says_how_many(committed, tmp_path):
+    rule = gates.parse_rules('[[rule]]\nname = "none-fail"\nsolver = "*"\nstatus = ["ok", "unconverged"]\n'
+                             'except = [{ solver = "sph-naive", case = "dam-break-*" }]\nwhy = "x"\n')
+    for where, passes in ((dict(solver="sph-naive", case="dam-break-dry", n=400), True),
+                          (dict(solver="sph-naive", case="bump-sf", n=400), False),
+                          (dict(solver="sph-wb", case="dam-break-dry", n=400), False)):
+        path = _altered(committed, tmp_path, lambda ds: _set(ds, "status", where, "diverged"))
+        (verdict,) = gates.gate_dataset(results.read_matrix_dataset(path), rule)
+        assert verdict.passed == passes, (where, verdict)
+        runs = committed.sizes["n"] * committed.sizes["case"] * committed.sizes["solver"]
+        left_out = 2 * committed.sizes["n"]  # sph-naive's two dam breaks at every n
+        assert f"{left_out} left out by except" in verdict.measured
+        assert f"of {runs - left_out} " in verdict.measured or f"all {runs - left_out} " in verdict.measured
+
+
+@needs_committed
 def test_a_rule_matching_nothing_exits_2_naming_it(tmp_path):
     rules = tmp_path / "rules.toml"
     rules.write_text('[[rule]]\nname = "ghost-rule"\nsolver = "no-such-solver"\nmax = 1.0\nwhy = "x"\n')
@@ -199,6 +215,8 @@ def test_a_rule_matching_nothing_exits_2_naming_it(tmp_path):
         ('[[rule]]\nsolver = "*"\nmax = "big"\n', "'big'"),
         ("[[rule]\nsolver =", "line 1"),
         ('[[rule]]\nsolver = "*"\nquantity = "speed"\nmax = 1\n', "speed"),
+        ('[[rule]]\nsolver = "*"\nmax = 1.0\nexcept = [{ case = "bump-*" }]\n', "status rule only"),
+        ('[[rule]]\nsolver = "*"\nstatus = "ok"\nexcept = [{ n = 100 }]\n', "tables of solver and case"),
     ],
 )
 def test_bad_rules_files_exit_2_with_one_line(text, named, tmp_path):
