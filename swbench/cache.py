@@ -147,10 +147,27 @@ def run_key(run_spec, settings):
 
     ``settings`` is the run's full ``RunSettings`` as a dict (defaults included).
     """
+    return run_keys([(run_spec, settings)])[0]
+
+
+def run_keys(runs):
+    """``run_key`` of every ``(run_spec, settings)`` of ``runs``, the sources read and hashed once
+    for all of them (harness and each solver's package: 4 ms a key when hashed per key, 1.2 s of
+    the paper matrix's 256), so every key is of the code on disk at one moment."""
+    from swbench import registry
+
+    harness, plugins, keys = harness_fingerprint(), {}, []
+    for run_spec, settings in runs:
+        cls = registry.get_solver_class(run_spec.solver)
+        if cls not in plugins:
+            plugins[cls] = plugin_fingerprint(cls)
+        keys.append(_run_key(run_spec, settings, harness, plugins[cls]))
+    return keys
+
+
+def _run_key(run_spec, settings, harness, plugin):
     from swbench import cases, params, registry
 
-    cls = registry.get_solver_class(run_spec.solver)
-    plugin = plugin_fingerprint(cls)
     if plugin is None:
         return None, None
     solver = registry.make_solver(run_spec.solver, run_spec.solver_params)
@@ -162,7 +179,7 @@ def run_key(run_spec, settings):
         "case_params": cases.get_case(run_spec.case).parameters(),
         "n": run_spec.n,
         "settings": settings,
-        "harness": harness_fingerprint(),
+        "harness": harness,
         "plugin": plugin,
         "versions": _versions(),
     }

@@ -286,12 +286,15 @@ def main(argv=None, out=None, err=None):
         debug, command = args.debug, args.command
         if args.command == "list":
             return _cmd_list(args, out)
-        if args.command == "run":
-            return _cmd_run(args, out, err)
-        if args.command == "report":
-            return _cmd_report(args, out)
-        if args.command == "gate":
-            return _cmd_gate(args, out)
+        if args.command in ("run", "report", "gate"):
+            from swbench.results import numpy_only_xarray
+
+            with numpy_only_xarray():
+                if args.command == "run":
+                    return _cmd_run(args, out, err)
+                if args.command == "report":
+                    return _cmd_report(args, out)
+                return _cmd_gate(args, out)
         _parser().print_help(out)
         return EXIT_BAD_INPUT
     except GateFailure as exc:

@@ -380,7 +380,7 @@ def execute(spec, out_dir, jobs=1, executor="local", scheduler=None, fresh=False
     store = store and out_dir is not None
     fresh = fresh or out_dir is None
     cache_dir = Path(out_dir) / ".cache" if out_dir is not None else None
-    keys = {id(r): cache.run_key(r, r.run_settings()) for r in runs}
+    keys = dict(zip(map(id, runs), cache.run_keys([(r, r.run_settings()) for r in runs])))
     done = {}
     todo = []
     for run_spec in runs:

@@ -6,6 +6,7 @@ Every file is written to a temporary file in the target folder and renamed over 
 
 from __future__ import annotations
 
+import contextlib
 import datetime
 import os
 import platform
@@ -23,6 +24,50 @@ from swbench.outdir import temporary_prefix
 
 VARIABLES = ("h", "q")
 NORMS = ("L1", "L2", "Linf")
+
+
+@contextlib.contextmanager
+def numpy_only_xarray():
+    """While ``dask.array`` is not imported, tell xarray that no array is a dask array.
+
+    xarray asks of every array it wraps whether it is a dask array and, when dask is installed,
+    imports ``dask.array`` to ask (0.9 s, measured: a third of ``swbench gate``). While that
+    module is not imported no object can be a dask array, so the answer "none" is exact; the
+    entry (and the scheduler probe below) is taken back on exit (xarray's own probe then runs as before), and with another xarray
+    (no such cache) this does nothing. For the command line, whose datasets are numpy's."""
+    try:
+        from xarray.backends import locks, writers
+        from xarray.namedarray import pycompat
+
+        cache = pycompat._cached_duck_array_modules
+        absent = object.__new__(pycompat.DuckArrayModule)
+        absent.module, absent.version, absent.type, absent.available = None, pycompat.Version("0.0.0"), (), False
+        probes = [(module, module.get_dask_scheduler) for module in (writers, locks)]
+    except (ImportError, AttributeError, TypeError):  # pragma: no cover - another xarray
+        yield
+        return
+    if "dask" in cache or "dask.array" in sys.modules:
+        yield
+        return
+    cache["dask"] = absent
+    # to_netcdf asks which dask scheduler is active (importing dask.distributed, 0.4 s) to decide
+    # whether dask-chunked variables need their file closed after each write and which lock a
+    # write takes: with no dask array no dask scheduler writes, and the answer is the one it
+    # gives without dask installed (none: a threading lock)
+    for module, _ in probes:
+        module.get_dask_scheduler = _no_dask_scheduler
+    try:
+        yield
+    finally:
+        if cache.get("dask") is absent:
+            del cache["dask"]
+        for module, probe in probes:
+            if module.get_dask_scheduler is _no_dask_scheduler:
+                module.get_dask_scheduler = probe
+
+
+def _no_dask_scheduler(get=None, collection=None):
+    return None
 
 #: units and long names of the matrix results (CF-style attributes)
 MATRIX_ATTRS = {

@@ -106,3 +106,32 @@ def test_the_schema_document_names_everything_in_the_committed_files(name):
         names = set(nc.variables) | {d for d in nc.dimensions if not d.startswith("string")} | set(nc.ncattrs())
     missing = sorted(n for n in names if f"`{n}`" not in schema)
     assert not missing, missing
+
+
+def test_the_command_lines_xarray_without_dask_writes_the_same_file_and_leaves_xarray_as_it_was(tmp_path):
+    """``results.numpy_only_xarray`` (the CLI's: no dask.array import for numpy datasets) writes
+    and reads the very same file, and on exit xarray's dask probe is its own again, in a fresh
+    interpreter (dask.array not yet imported there)."""
+    script = f"""
+import sys, numpy as np, xarray as xr
+from xarray.backends import locks, writers
+from xarray.namedarray import pycompat
+from swbench import results
+probes = (writers.get_dask_scheduler, locks.get_dask_scheduler)
+with results.numpy_only_xarray():
+    ds = xr.Dataset({{"e": (("n",), np.arange(3.0))}}, coords={{"n": [1, 2, 3]}}, attrs={{"a": "b"}})
+    inside = "dask.array" in sys.modules
+    results.write_netcdf(ds, r"{tmp_path}/inside.nc")
+    read_inside = results.read_dataset(r"{tmp_path}/inside.nc").load()
+left = "dask" in pycompat._cached_duck_array_modules
+back = (writers.get_dask_scheduler, locks.get_dask_scheduler) == probes
+results.write_netcdf(ds, r"{tmp_path}/outside.nc")
+print(inside, left, back, read_inside.identical(results.read_dataset(r"{tmp_path}/outside.nc").load()))
+"""
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
+    dask_imported, probe_left, probes_back, same = done.stdout.split()
+    assert dask_imported == "False" and probe_left == "False" and probes_back == "True" and same == "True"
+    # the bytes xarray writes do not depend on the lock it writes under
+    inside = netCDF4.Dataset(tmp_path / "inside.nc")
+    outside = netCDF4.Dataset(tmp_path / "outside.nc")
+    assert inside.ncattrs() == outside.ncattrs() and np.array_equal(inside["e"][:], outside["e"][:])
