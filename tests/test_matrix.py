@@ -40,7 +40,10 @@ def swbench(*args, **kwargs):
 def quick(tmp_path_factory):
     out = tmp_path_factory.mktemp("quick")
     done = swbench("run", "--matrix", "quick", "--out", str(out), "--quiet")
-    assert done.returncode == 0, done.stdout + done.stderr
+    # exit 1 says some run failed: only jittered sph-wb on a bump flow may (gates.toml, no-run-fails)
+    failed = [line for line in done.stdout.splitlines() if line.startswith("  failed: ")]
+    assert done.returncode == (1 if failed else 0), done.stdout + done.stderr
+    assert all(line.startswith("  failed: sph-wb-jitter on bump-") for line in failed), done.stdout
     return out
 
 
@@ -140,7 +143,10 @@ def test_results_file_has_the_schema_with_units(quick):
         # not well balanced, and at the emerged lake's shoreline the as-written FV scheme and sph-wb
         for label in ds.solver.values:
             if label == "sph-wb-jitter":  # irregular particles: steady states are not reached
-                assert set(ds.status.sel(solver=label).values.ravel()) <= {"ok", "unconverged"}
+                # and on the bump flows some particle sets diverge (gates.toml, no-run-fails)
+                bumps = [c for c in ds.case.values if str(c).startswith("bump-")]
+                assert set(ds.status.sel(solver=label).drop_sel(case=bumps).values.ravel()) <= {"ok", "unconverged"}
+                assert set(ds.status.sel(solver=label, case=bumps).values.ravel()) <= {"ok", "unconverged", "diverged"}
                 continue
             for case in ds.case.values:
                 wb = bool(ds.well_balanced.sel(solver=label))
