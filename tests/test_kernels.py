@@ -90,3 +90,22 @@ def test_cubic_spline_at_h_equal_dx_is_the_finite_volume_scheme(flux):
     fv_mom = (face_mom[start:stop] - face_mom[start - 1:stop - 1]) / grid.dx
     assert np.allclose(sph_mass, fv_mass, rtol=0, atol=1e-13 * np.max(np.abs(fv_mass)))
     assert np.allclose(sph_mom, fv_mom, rtol=0, atol=1e-13 * np.max(np.abs(fv_mom)))
+
+
+def test_the_kernels_powers_are_ieee_products_the_same_on_every_machine():
+    """W and dW/dr are products, sums and quotients of IEEE doubles, so Python's float arithmetic
+    gives them to the last bit; numpy's ``x ** 3`` would take the CPU build target's ``pow``
+    (SVML's on AVX-512, libm's on AVX2), whose last bits differ between machines (module docstring)."""
+    from swbench.solvers.kernels import cubic_spline, cubic_spline_derivative, wendland, wendland_derivative
+
+    h = 0.37
+    r = np.random.default_rng(5).uniform(-2.0 * h, 2.0 * h, 2000)
+    for k, x in enumerate(r):
+        q = abs(x) / h
+        u = 2.0 - q
+        sign = 1.0 if x > 0 else (-1.0 if x < 0 else 0.0)
+        cubic = (4.0 - 6.0 * (q * q) + 3.0 * (q * q * q)) / (6.0 * h) if q < 1.0 else (u * u * u) / (6.0 * h)
+        cubic_d = (-12.0 * q + 9.0 * (q * q)) / (6.0 * h) if q < 1.0 else -(u * u) / (2.0 * h)
+        assert cubic_spline(x, h) == cubic and cubic_spline_derivative(x, h) == sign * cubic_d / h
+        assert wendland(x, h) == 3.0 * ((u * u) * (u * u)) * (1.0 + 2.0 * q) / (64.0 * h)
+        assert wendland_derivative(x, h) == sign * (-30.0 * q * (u * u * u) / (64.0 * h)) / h

@@ -14,6 +14,12 @@ normalisations: the cubic spline's ``10 / (7 pi h^2)`` (Monaghan 1992, eq. 2.6) 
 C2's ``7 / (4 pi h^2)`` for ``(1 - q/2)^4 (1 + 2q)`` (Dehnen & Aly 2012, MNRAS 425, 1068, table 1,
 with support ``2h``), so each 2D kernel is its 1D form times ``15 / (7 pi h)`` and ``7 / (3 pi h)``;
 ``2 pi int_0^2h W(r) r dr = 1`` is checked by a test. ``dW/dr`` is then the radial derivative.
+
+The powers are products (``u * u * u``, not ``u ** 3``): numpy computes ``x ** 3`` with the
+``power`` function of the CPU's build target (SVML's on an AVX-512 machine, libm's on an AVX2
+one), whose last bits differ between them, so the particles' weights, and every SPH result that
+amplifies them (the seed's sph-wb on jittered particles, on Thacker's planar surface), differed
+between machines; a product of IEEE operations is the same number everywhere.
 """
 
 from __future__ import annotations
@@ -29,29 +35,34 @@ def _q(r, h):
 
 def cubic_spline(r, h):
     q = _q(r, h)
-    inner = (4.0 - 6.0 * q**2 + 3.0 * q**3) / (6.0 * h)
-    outer = (2.0 - q) ** 3 / (6.0 * h)
+    q2, u = q * q, 2.0 - q
+    inner = (4.0 - 6.0 * q2 + 3.0 * (q2 * q)) / (6.0 * h)
+    outer = (u * u * u) / (6.0 * h)
     return np.where(q < 1.0, inner, np.where(q < 2.0, outer, 0.0))
 
 
 def cubic_spline_derivative(r, h):
     r = np.asarray(r, dtype=float)
     q = _q(r, h)
-    inner = (-12.0 * q + 9.0 * q**2) / (6.0 * h)
-    outer = -((2.0 - q) ** 2) / (2.0 * h)
+    u = 2.0 - q
+    inner = (-12.0 * q + 9.0 * (q * q)) / (6.0 * h)
+    outer = -(u * u) / (2.0 * h)
     dwdq = np.where(q < 1.0, inner, np.where(q < 2.0, outer, 0.0))
     return np.sign(r) * dwdq / h
 
 
 def wendland(r, h):
     q = _q(r, h)
-    return np.where(q < 2.0, 3.0 * (2.0 - q) ** 4 * (1.0 + 2.0 * q) / (64.0 * h), 0.0)
+    u = 2.0 - q
+    u2 = u * u
+    return np.where(q < 2.0, 3.0 * (u2 * u2) * (1.0 + 2.0 * q) / (64.0 * h), 0.0)
 
 
 def wendland_derivative(r, h):
     r = np.asarray(r, dtype=float)
     q = _q(r, h)
-    dwdq = np.where(q < 2.0, -30.0 * q * (2.0 - q) ** 3 / (64.0 * h), 0.0)
+    u = 2.0 - q
+    dwdq = np.where(q < 2.0, -30.0 * q * (u * u * u) / (64.0 * h), 0.0)
     return np.sign(r) * dwdq / h
 
 

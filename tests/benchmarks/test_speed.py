@@ -122,7 +122,9 @@ def test_quick_matrix(benchmark, tmp_path):
         return records
 
     records = benchmark.pedantic(run_quick, rounds=1, iterations=1)
-    assert all(r["status"] in ("ok", "unconverged") for r in records)
+    # jittered sph-wb on a bump flow may diverge (gates.toml, no-run-fails); nothing else may
+    assert all(r["status"] in ("ok", "unconverged") for r in records
+               if not (r["label"] == "sph-wb-jitter" and r["case"].startswith("bump-")))
 
 
 # --- the vector units' pace: the yardstick of issue #16 -----------------------------------------
