@@ -32,11 +32,21 @@ def _fmt(value):
 
 
 def markdown(frame):
-    """A pipe table of a DataFrame (pandas ``to_markdown``, index dropped), numbers formatted for
-    reading; a ``|`` inside a cell (``max|q|``) is escaped so that it does not end the cell."""
-    cells = frame.map(lambda v: _fmt(v).replace("|", r"\|"))
-    cells.columns = [str(c).replace("|", r"\|") for c in frame.columns]
-    return cells.to_markdown(index=False, disable_numparse=True) + "\n"
+    """A pipe table of a DataFrame (index dropped), numbers formatted for reading; a ``|`` inside a
+    cell (``max|q|``) is escaped so that it does not end the cell.
+
+    The layout is tabulate's "pipe" format as pandas' ``to_markdown(index=False,
+    disable_numparse=True)`` writes it (every cell a left-aligned string, a column as wide as its
+    widest cell and at least its header plus two, no colon in a table without rows, cells stripped), written here: tabulate's type detection of
+    every cell was 3.5 ms a table, a third of the quick matrix's tables (a test compares the two)."""
+    header = [str(c).replace("|", r"\|").strip() for c in frame.columns]
+    rows = [[_fmt(v).replace("|", r"\|").strip() for v in row] for row in frame.itertuples(index=False, name=None)]
+    widths = [max([len(h) + 2] + [len(row[k]) for row in rows]) for k, h in enumerate(header)]
+    lines = ["| " + " | ".join(h.ljust(w) for h, w in zip(header, widths)) + " |",
+             # tabulate marks the alignment of a column with a colon only when the table has rows
+             "|" + "|".join((":" if rows else "-") + "-" * (w + 1) for w in widths) + "|"]
+    lines += ["| " + " | ".join(c.ljust(w) for c, w in zip(row, widths)) + " |" for row in rows]
+    return "\n".join(lines) + "\n"
 
 
 _LATEX_SPECIAL = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "$": r"\$", "#": r"\#", "_": r"\_",

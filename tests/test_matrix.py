@@ -8,6 +8,9 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
+from hypothesis import given
+from hypothesis import strategies as st
 import pytest
 
 from swbench import cli, matrix, report, results, tables
@@ -355,3 +358,15 @@ def test_a_matrix_of_1d_and_2d_cases_skips_what_a_solver_cannot_run(tmp_path, ca
     rules.write_text('[[rule]]\nname = "fv-2d-lake"\nfamily = "fv"\ncase = "lake-at-rest-2d"\nquantity = "well_balance"\n'
                      'max = 1e-12\nwhy = "well balanced in 2D"\n')
     assert cli.main(["gate", str(out / "results.nc"), "--rules", str(rules)]) == 0
+
+
+@given(st.lists(st.tuples(st.integers(-10**6, 10**6), st.floats(allow_nan=True, allow_infinity=False, width=64),
+                          st.sampled_from(["ok", "unconverged (stalled)", "diverged", "max|q|", "–", ""])), max_size=6),
+       st.lists(st.text("nLq|h_1", min_size=1, max_size=9), min_size=3, max_size=3, unique=True))
+def test_markdown_tables_are_the_pipe_tables_pandas_writes(rows, header):
+    """``tables.markdown`` writes what pandas' ``to_markdown`` (tabulate's "pipe" format) writes for
+    the same cells, rows or none, ``|`` escaped."""
+    frame = pd.DataFrame(rows, columns=header)
+    cells = frame.map(lambda v: tables._fmt(v).replace("|", r"\|"))
+    cells.columns = [str(c).replace("|", r"\|") for c in frame.columns]
+    assert tables.markdown(frame) == cells.to_markdown(index=False, disable_numparse=True) + "\n"
