@@ -143,12 +143,16 @@ def test_a_vanishing_gravity_is_diverged_not_ok():
 
 
 def test_a_jittered_steady_run_is_not_ok_and_the_shipped_rule_fails_on_it(tmp_path):
-    # it used to end "ok" at t_end with residual 150 and q Linf 15; its discharge passes 1.4e4
-    # m2/s at t = 232 s (above sqrt(g (100 H)^3) = 8.9e3): diverged, on either backend
+    # it used to end "ok" at t_end with residual 150 and q Linf 15. Whether it now diverges (its
+    # discharge passing sqrt(g (100 H)^3) = 8.9e3 m2/s: with numpy's pow in the kernels, at t =
+    # 232 s) or ends unconverged (residual 4.2 at t_end, with the kernels' powers as products)
+    # hangs on the last bits of the particles' weights (README, the particle study): never ok
     done = swbench("run", "--case", "bump-sf", "--solver", "sph-wb", "--n", "100", "--param", "jitter=0.2")
-    assert done.returncode == 1 and "status diverged (implausible)" in done.stdout, done.stdout
+    status = "diverged" if "status diverged (implausible)" in done.stdout else "unconverged"
+    assert f"status {status}" in done.stdout and done.returncode == (1 if status == "diverged" else 0), done.stdout
     spec = spec_file(tmp_path / "jitter.toml", ["bump-sf"], [100], [("sph-wb", "params = { jitter = 0.2 }\n")])
-    assert swbench("run", "--matrix", str(spec), "--out", str(tmp_path / "out"), "--quiet").returncode == 1
+    exit_code = swbench("run", "--matrix", str(spec), "--out", str(tmp_path / "out"), "--quiet").returncode
+    assert exit_code == (1 if status == "diverged" else 0)
     shipped = (ROOT / "swbench" / "reference" / "gates.toml").read_text()
     start = shipped.index('[[rule]]\nname = "first-order-schemes-converge-on-steady-flows"')
     rules = tmp_path / "rules.toml"
@@ -157,7 +161,7 @@ def test_a_jittered_steady_run_is_not_ok_and_the_shipped_rule_fails_on_it(tmp_pa
         'solver = "sph-wb"'))
     gate = swbench("gate", str(tmp_path / "out" / "results.nc"), "--rules", str(rules))
     assert gate.returncode == 1 and "first-order-schemes-converge-on-steady-flows" in gate.stderr
-    assert "diverged" in gate.stdout
+    assert status in gate.stdout
 
 
 def test_the_residual_means_something_on_a_lake():
