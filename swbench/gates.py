@@ -310,11 +310,18 @@ def _check_bound(ds, rule, picked):
 
 def _check_status(ds, rule, picked):
     solvers, case_names, ns, _, _ = picked
-    cells = [(str(ds.cell("status", solver=s, case=c, n=n)), f"{s}/{c}/n={n}") for s in solvers for c in case_names for n in ns]
-    cells = [(status, where) for status, where in cells if status != SKIPPED]
-    kept = [(status, where) for status, where in cells if not _excepted(rule, where)]
-    left_out = f" ({len(cells) - len(kept)} left out by except)" if len(kept) < len(cells) else ""
-    cells = kept
+    cells, excepted = [], 0
+    for s in solvers:
+        for c in case_names:
+            for n in ns:
+                status = str(ds.cell("status", solver=s, case=c, n=n))
+                if status == SKIPPED:
+                    continue
+                if _excepted(rule, s, c):
+                    excepted += 1
+                    continue
+                cells.append((status, f"{s}/{c}/n={n}"))
+    left_out = f" ({excepted} left out by except)" if excepted else ""
     if not cells:
         _nothing(rule)
     wanted = " or ".join(rule.bound)
@@ -324,9 +331,8 @@ def _check_status(ds, rule, picked):
     return Verdict(rule, True, f"all {len(cells)} {wanted}{left_out}", "")
 
 
-def _excepted(rule, where):
-    """Whether the run ``solver/case/n=N`` matches one of the rule's ``except`` tables."""
-    solver, case = where.split("/")[:2]
+def _excepted(rule, solver, case):
+    """Whether the runs of ``solver`` on ``case`` match one of the rule's ``except`` tables."""
     return any(_match(table.get("solver", "*"), solver) and _match(table.get("case", "*"), case)
                for table in rule.exceptions)
 
