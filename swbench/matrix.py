@@ -509,11 +509,13 @@ def status_counts(records):
 
 def summary_line(records, computed):
     counts = status_counts(records)
-    failed = sum(v for k, v in counts.items() if k != runner.OK and k != runner.UNCONVERGED)
+    failed = sum(v for k, v in counts.items() if k not in (runner.OK, runner.UNCONVERGED, runner.INCOMPLETE))
     stalled = sum(r["stop_reason"] == "stalled" for r in records)
+    incomplete = counts.get(runner.INCOMPLETE, 0)
     return (f"{len(records)} runs ({computed} computed, {len(records) - computed} from cache): "
             f"{counts.get(runner.OK, 0)} ok, {counts.get(runner.UNCONVERGED, 0)} unconverged"
-            f"{f' ({stalled} stalled)' if stalled else ''}, {failed} failed")
+            f"{f' ({stalled} stalled)' if stalled else ''}"
+            f"{f', {incomplete} incomplete' if incomplete else ''}, {failed} failed")
 
 
 def study_spec(case, solver, solver_params, resolutions):
@@ -560,12 +562,12 @@ def run_from_cli(args, out, err, overrides=None, spec=None, default_out=None):
         written = report.write_all(dataset, profile_set, out_dir, jobs, figures=not getattr(args, "no_figures", False))
         removed = outdir.replace_outputs(out_dir, written)
     failed = [r for r in records if r["status"] in runner.FAILED]
-    unconverged = [r for r in records if r["status"] == runner.UNCONVERGED]
     out.write(f"{summary_line(records, computed)}; results in {out_dir}\n")
     for r in failed:
         out.write(f"  failed: {r['label']} on {r['case']} n={r['n']}: {r['status']} {r['message']}\n")
-    for r in unconverged:
-        out.write(f"  unconverged: {r['label']} on {r['case']} n={r['n']}: {r['message']}\n")
+    for status in (runner.UNCONVERGED, runner.INCOMPLETE):
+        for r in (r for r in records if r["status"] == status):
+            out.write(f"  {status}: {r['label']} on {r['case']} n={r['n']}: {r['message']}\n")
     for path in written:
         out.write(f"  written {path}\n")
     for path in removed:

@@ -25,7 +25,8 @@ from __future__ import annotations
 
 import numpy as np
 
-STATUS_MEANINGS = ("ok", "unconverged", "diverged", "timeout", "error", "missing", "skipped")
+#: codes are positions: a status added later goes at the end, so older files keep their meaning
+STATUS_MEANINGS = ("ok", "unconverged", "diverged", "timeout", "error", "missing", "skipped", "incomplete")
 STOP_MEANINGS = ("none", "t_end", "steady", "stalled", "max_steps", "wall", "non-finite", "negative-depth",
                  "implausible", "exception")
 FLAGS = {"status": STATUS_MEANINGS, "stop_reason": STOP_MEANINGS}

@@ -21,6 +21,7 @@ import xarray as xr
 import swbench
 from swbench.errors import InputError
 from swbench.outdir import temporary_prefix
+from swbench.status import INCOMPLETE
 
 VARIABLES = ("h", "q")
 NORMS = ("L1", "L2", "Linf")
@@ -92,7 +93,7 @@ MATRIX_ATTRS = {
                              "|centres| + |radii|)"),
     "shoreline_trajectory_error": ("m", "largest distance between the numerical and exact shorelines over the "
                                         "times recorded during the run (profiles.nc: shoreline_time)"),
-    "status": (None, "run status: ok, unconverged, diverged, timeout, error, missing, skipped"),
+    "status": (None, "run status: ok, unconverged, incomplete, diverged, timeout, error, missing, skipped"),
     "stop_reason": (None, "why the run stopped: t_end, steady, stalled, max_steps, wall, non-finite, "
                           "negative-depth, implausible, exception"),
 }
@@ -319,7 +320,9 @@ def matrix_dataset(records, spec):
     data = {
         "error": (dims3 + ("variable", "norm"), error),
         "error_unweighted_l2": (dims3 + ("variable",), unweighted),
-        "order": (dims3 + ("variable", "norm"), _orders(error, resolutions)),
+        # an incomplete run's errors are of another time than its neighbours': no order from them
+        "order": (dims3 + ("variable", "norm"),
+                  _orders(np.where((status == INCOMPLETE)[..., None, None], np.nan, error), resolutions)),
         **{key: (dims3, value) for key, value in scalars.items()},
         **{key: (dims3, value) for key, value in work.items()},
         "status": (dims3, status.astype(str)),
@@ -357,7 +360,7 @@ def matrix_dataset(records, spec):
                                        {"long_name": "units of error_unweighted_l2, per variable"})
     ds["error"].attrs["units_variable"] = "error_units"
     ds["error_unweighted_l2"].attrs["units_variable"] = "error_unweighted_l2_units"
-    ds["message"].attrs["long_name"] = "why a run failed or stalled"
+    ds["message"].attrs["long_name"] = "why a run failed, stalled, is unconverged or incomplete"
     solver_params = {}
     for entry in spec.solvers:
         solver = registry.make_solver(entry.name, entry.params)

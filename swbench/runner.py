@@ -31,6 +31,8 @@ Verdicts (a verdict never flatters):
 - ``unconverged``: the exact solution is steady (``Case.steady``) and the last residual is above
   ``steady_tol``, whatever stopped the run (``t_end``, a stall, ``max_steps``): the state is not
   the steady state the errors are measured against;
+- ``incomplete``: the exact solution depends on time and ``max_steps`` stopped the run before
+  ``t_end``: its errors are of ``t_final``, not of the time the case is judged at;
 - ``timeout``: the wall-clock limit; ``error``: the solver plugin raised (its message kept);
 - ``ok``: none of these.
 """
@@ -47,7 +49,7 @@ from swbench.boundary import fill_ghosts, fill_wall_ghosts_2d
 from swbench.errors import InputError, SwbenchError
 from swbench.grid import lattice_points, uniform_points, with_ghosts, with_ghosts_2d
 
-from swbench.status import DIVERGED, ERROR, FAILED, OK, STATUSES, TIMEOUT, UNCONVERGED  # noqa: F401
+from swbench.status import DIVERGED, ERROR, FAILED, INCOMPLETE, OK, STATUSES, TIMEOUT, UNCONVERGED  # noqa: F401
 _HISTORY_EVERY = stepping.HISTORY_EVERY
 _CHUNK_SECONDS = 0.05  # the compiled loop returns to the runner about this often
 _CHUNK_MAX = 1 << 20
@@ -243,8 +245,15 @@ class _Loop:
         return False
 
     def verdict(self):
-        """``unconverged`` for a run that ended ok but short of the steady state it is judged by."""
-        if self.status != OK or not self.case.steady:
+        """``unconverged`` for a run that ended ok but short of the steady state it is judged by;
+        ``incomplete`` for one stopped by ``max_steps`` short of the time it is judged at."""
+        if self.status != OK:
+            return
+        if not self.case.steady:
+            if self.reason == "max_steps" and self.t < self.t_end:
+                self.status = INCOMPLETE
+                self.message = (f"stopped by max_steps = {self.settings.max_steps} at t={self.t:.6g} before "
+                                f"t_end={self.t_end:.6g}: errors of t={self.t:.6g}")
             return
         residual = self.history[-1][2] if self.history else float("nan")
         if not residual <= self.settings.steady_tol:

@@ -3,6 +3,10 @@
 - ``ok``: the run reached its end and its state is what the errors are measured against;
 - ``unconverged``: the exact solution is steady but the last residual is above ``steady_tol``
   (the state is not that steady state); the gate's rules decide about it, not the matrix;
+- ``incomplete``: the exact solution depends on time and the run stopped at ``max_steps`` (a
+  requested stop) before its end time: its errors are of the time it reached (``t_final``), not
+  of the end time its case (or ``t_end``) asks for, so they say nothing about the run asked for;
+  not a failure of the matrix, but not ``ok`` either (its orders of convergence are not taken);
 - ``diverged``: a non-finite time step or state, a negative or an implausible depth or discharge;
 - ``timeout``: the wall-clock limit; ``error``: the solver plugin raised.
 
@@ -12,9 +16,10 @@ not match it).
 """
 
 OK, UNCONVERGED, DIVERGED, TIMEOUT, ERROR = "ok", "unconverged", "diverged", "timeout", "error"
-STATUSES = (OK, UNCONVERGED, DIVERGED, TIMEOUT, ERROR)
+INCOMPLETE = "incomplete"
+STATUSES = (OK, UNCONVERGED, INCOMPLETE, DIVERGED, TIMEOUT, ERROR)
 #: statuses that make ``swbench run`` exit 1
 FAILED = (DIVERGED, TIMEOUT, ERROR)
 #: statuses of runs worth caching: the others are computed again on the next run
-REUSABLE = (OK, UNCONVERGED)
+REUSABLE = (OK, UNCONVERGED, INCOMPLETE)
 MISSING, SKIPPED = "missing", "skipped"

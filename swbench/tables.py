@@ -141,10 +141,12 @@ def summary_frame(ds):
 
 def summary_markdown(ds):
     frame = summary_frame(ds)
-    failed = frame[~frame.status.isin(["ok", "unconverged"])]
+    failed = frame[~frame.status.isin(["ok", "unconverged", "incomplete"])]
     unconverged = frame[frame.status == "unconverged"]
+    incomplete = frame[frame.status == "incomplete"]
     stalled = frame[frame.stop == "stalled"]
     counts = (f"{len(frame)} runs: {int((frame.status == 'ok').sum())} ok, {len(unconverged)} unconverged, "
+              f"{f'{len(incomplete)} incomplete, ' if len(incomplete) else ''}"
               f"{len(failed)} failed (diverged, timeout, error or missing).")
     lines = [
         "# Summary of every run",
@@ -157,7 +159,8 @@ def summary_markdown(ds):
         "stop: t_end, steady (residual max|dq/dt| / max(max|q|, sqrt(g H^3)) below steady_tol), stalled "
         "(the residual stopped falling, see the runner's stall_window); residual: the last one recorded. "
         "status unconverged: the exact solution is steady but the last residual is above steady_tol, so "
-        "the errors are of a state that is not the steady state.",
+        "the errors are of a state that is not the steady state. status incomplete: the exact solution "
+        "depends on time and max_steps stopped the run before its end time, so the errors are of t final.",
         "",
         markdown(frame),
     ]
@@ -168,6 +171,10 @@ def summary_markdown(ds):
         lines += ["", f"**{len(unconverged)} runs unconverged:**", ""]
         lines += [f"- {r['solver']} on {r['case']}, n = {r['n']}: residual {r['residual']:.2g} at t = {r['t final (s)']:.4g} s"
                   f" ({r['stop']})" for _, r in unconverged.iterrows()]
+    if len(incomplete):
+        lines += ["", f"**{len(incomplete)} runs incomplete** (stopped by max_steps before their end time):", ""]
+        lines += [f"- {r['solver']} on {r['case']}, n = {r['n']}: t final {r['t final (s)']:.4g} s"
+                  for _, r in incomplete.iterrows()]
     if len(stalled):
         lines += ["", f"**{len(stalled)} steady runs stalled** (their errors are of a state that is not steady):", ""]
         lines += [f"- {r['solver']} on {r['case']}, n = {r['n']}: residual {r['residual']:.2g} at t = {r['t final (s)']:.4g} s"

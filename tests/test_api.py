@@ -43,7 +43,11 @@ def test_run_matrix_returns_the_results_and_without_out_leaves_no_file_and_no_ca
     ds = swbench.run_matrix(SMALL, max_steps=30)
     assert list(tmp_path.iterdir()) == []  # no outputs, no .cache: a monkeypatched session cannot poison one
     assert dict(ds.sizes) == {"solver": 1, "case": 2, "n": 2, "variable": 2, "norm": 3}
-    assert set(ds.status.values.ravel()) <= {"ok", "unconverged"}
+    # 30 steps: short of the steady state (bump-tf) and of the dam break's end time
+    assert list(ds.status.sel(case="bump-tf").values.ravel()) == ["unconverged"] * 2
+    dam = ds.sel(solver="hydrostatic-upwind", case="dam-break-wet")
+    reached = dam.t_final.values == cases.get_case("dam-break-wet").duration
+    assert list(dam.status.values) == [("ok" if r else "incomplete") for r in reached] and not reached.all()
     written = swbench.run_matrix(SMALL, max_steps=30, out=tmp_path / "out")
     assert (tmp_path / "out" / "results.nc").is_file() and (tmp_path / "out" / "summary.md").is_file()
     assert np.array_equal(written.error.values, ds.error.values, equal_nan=True)

@@ -173,6 +173,34 @@ def test_the_residual_means_something_on_a_lake():
     assert jittered.status == "unconverged" and np.max(np.abs(jittered.q)) > 0.1
 
 
+def test_a_time_dependent_run_stopped_by_max_steps_is_incomplete_not_ok(tmp_path):
+    # it used to end "ok" with the errors of the time it reached (the 2d report's jittered sph-wb
+    # on thacker-2d, stopped at t = 0.61 of 2.24 s): numbers of another run than the one asked for
+    spec = spec_file(tmp_path / "short.toml", ["dam-break-wet", "bump-tf"], [40, 80], [("hydrostatic-upwind", "")],
+                     run={"max_steps": 5})
+    out = tmp_path / "out"
+    done = swbench("run", "--matrix", str(spec), "--out", str(out), "--quiet")
+    assert done.returncode == 0, done.stderr  # a requested stop, not a failed run
+    assert "0 ok, 2 unconverged, 2 incomplete, 0 failed" in done.stdout, done.stdout
+    assert "incomplete: hydrostatic-upwind on dam-break-wet n=40: stopped by max_steps = 5" in done.stdout
+    with results.read_dataset(out / "results.nc") as ds:
+        dam = ds.sel(solver="hydrostatic-upwind", case="dam-break-wet")
+        assert list(dam.status.values) == ["incomplete", "incomplete"]
+        assert np.all(dam.t_final.values < 6.0) and np.all(np.isfinite(dam.error.values))
+        assert np.all(np.isnan(dam.order.values))  # errors of two different times give no order
+    assert "2 runs incomplete" in (out / "summary.md").read_text()
+    shipped = (ROOT / "swbench" / "reference" / "gates.toml").read_text()
+    start = shipped.index('[[rule]]\nname = "no-run-fails"')
+    rules = tmp_path / "rules.toml"
+    rules.write_text(shipped[start:shipped.index("[[rule]]", start + 1)])
+    gate = swbench("gate", str(out / "results.nc"), "--rules", str(rules))
+    assert gate.returncode == 1 and "no-run-fails" in gate.stderr
+    assert "incomplete" in gate.stdout, gate.stdout
+    # run to its end, the same run is ok
+    full = runner.run(matrix.cases.get_case("dam-break-wet"), matrix.registry.make_solver("hydrostatic-upwind"), 40)
+    assert full.status == "ok" and full.t == 6.0
+
+
 # --- one meaning per flag --------------------------------------------------------------------
 def test_runner_flags_override_the_spec_for_every_run_and_are_recorded(tmp_path):
     spec = spec_file(tmp_path / "s.toml", ["bump-tf", "dam-break-wet"], [40],
