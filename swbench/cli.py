@@ -2,8 +2,9 @@
 
 Exit codes: 0 success, 1 a run failed (diverged, timeout, error: an ``unconverged`` run is
 reported, and left to the gate) or a gate's rule failed, 2 bad input (one line on stderr, no
-traceback unless ``--debug``). For ``gate`` exit 1 means only "an accuracy rule failed": anything
-else, a bug of ours included, is 2, so that CI can tell a broken file from a worse scheme.
+traceback unless ``--debug``). For ``gate`` exit 1 means only "a verdict failed" (an accuracy rule,
+or ``results-from-installed-code``: results of other code than the installed): anything else, a
+bug of ours included, is 2, so that CI can tell a broken file from a worse scheme.
 
 Each flag of ``run`` has one meaning: the runner flags (``RUNNER_FLAGS``) set the runner of a
 single run, or override the spec for every run of a matrix; the single-run flags (``--case``,
@@ -152,6 +153,9 @@ def _parser(names=True):
     gate.add_argument("--rules", help="rules TOML (default: swbench/reference/gates.toml)")
     gate.add_argument("--baseline", help="baseline results file for regression rules")
     gate.add_argument("--junit", help="write JUnit XML here")
+    gate.add_argument("--any-code", action="store_true",
+                      help="judge results whatever code computed them (else a file of other code than the "
+                           "installed fails results-from-installed-code)")
     return parser
 
 
@@ -266,7 +270,7 @@ def _cmd_gate(args, out):
 
     if args.junit:
         results.check_writable(args.junit, "--junit")
-    verdicts = gates.gate_file(args.results, args.rules, args.baseline)
+    verdicts = gates.gate_file(args.results, args.rules, args.baseline, check_code=not args.any_code)
     out.write(gates.verdict_table(verdicts))
     if args.junit:
         gates.write_junit(verdicts, args.junit)

@@ -21,6 +21,16 @@ A rule is a ``[[rule]]`` table with selectors, exactly one bound and a one-line 
   (``atol``, a non-negative number, defaults to 1e-12, for errors at round-off) on the runs both
   files hold. Without a baseline the rule is *skipped*, counted apart, never passed.
 
+Before the rules, one verdict the rules file does not hold: ``results-from-installed-code``. The
+results record the code that computed them (``harness_code``: swbench's run modules and exact
+solutions, ``swbench.cache.harness_fingerprint``; ``solver_code``: each solver's distribution,
+version and source hash, ``swbench.cache.plugin_fingerprint``); a file whose code is not the code
+installed now (a solver edited since, another version, a solver not installed, a file that does
+not record its code) fails it, naming what differs: its numbers say nothing about the code the
+gate's verdict would be read as being about. ``swbench gate --any-code`` judges a file whatever
+code made it; the verdict is then *skipped*, never passed. A baseline is not checked: it is older
+code by design.
+
 Every field is type-checked (``well_balanced`` is a boolean, ``status`` a known status, ``atol``
 a non-negative number, ``name`` and ``why`` strings, ``n`` integers): a bad rules file is an
 ``SpecError`` (exit 2). A rule of a user's rules file that matches nothing in the results is an error (exit 2, the
@@ -408,13 +418,67 @@ def _check_growth(ds, rule, picked, baseline):
     return Verdict(rule, not math.isnan(value) and value <= 0, f"excess {_fmt(value)}", where)
 
 
-def gate_dataset(ds, rules, baseline=None, strict=True):
-    """One verdict per rule; ``strict``: a rule matching nothing is a SpecError, else it is
-    listed as not applicable (for the shipped rules on another matrix)."""
+CODE_RULE = Rule(
+    name="results-from-installed-code", kind="code", bound="installed",
+    why="the results were computed by the code installed now (harness and every solver), so a verdict on them is one on it")
+
+
+def _recorded(ds, name):
+    import json
+
+    try:
+        return json.loads(ds.attrs[name])
+    except (KeyError, TypeError, ValueError):
+        return None
+
+
+def _code_text(code):
+    package = f"{code['distribution']} {code.get('version')}, " if code.get("distribution") else ""
+    return f"{package}source {str(code.get('source'))[:12]}"
+
+
+def code_verdict(ds, check=True):
+    """The ``results-from-installed-code`` verdict (module docstring); ``check=False`` skips it."""
+    from swbench import cache, registry
+    from swbench.errors import SwbenchError
+
+    if not check:
+        return Verdict(CODE_RULE, False, "not checked (--any-code)", "", skipped=True)
+    differ = []
+    recorded_harness, installed_harness = ds.attrs.get("harness_code"), cache.harness_fingerprint()
+    if recorded_harness is None:
+        differ.append("harness: not recorded (a file written before results recorded it)")
+    elif recorded_harness != installed_harness:
+        differ.append(f"harness: source {recorded_harness[:12]} recorded, {installed_harness[:12]} installed")
+    solver_code = _recorded(ds, "solver_code")
+    labels = [str(s) for s in ds.solver.values]
+    names = [str(s) for s in ds["solver_name"].values] if "solver_name" in ds else labels
+    for label, name in zip(labels, names):
+        then = (solver_code or {}).get(label)
+        if name in registry.unavailable:
+            differ.append(f"{label}: solver {name} not installed ({registry.unavailable[name]})")
+            continue
+        try:
+            now = cache.plugin_fingerprint(registry.get_solver_class(name))
+        except SwbenchError:
+            differ.append(f"{label}: solver {name} not installed")
+            continue
+        if then is None or now is None:
+            differ.append(f"{label}: code {'not recorded' if then is None else 'of the installed solver unreadable'}")
+        elif then != now:
+            differ.append(f"{label}: {_code_text(then)} recorded, {_code_text(now)} installed")
+    if differ:
+        return Verdict(CODE_RULE, False, f"{len(differ)} of {len(labels) + 1} differ", "; ".join(differ))
+    return Verdict(CODE_RULE, True, "recorded == installed", f"harness and {len(labels)} solvers")
+
+
+def gate_dataset(ds, rules, baseline=None, strict=True, check_code=True):
+    """The code verdict, then one verdict per rule; ``strict``: a rule matching nothing is a
+    SpecError, else it is listed as not applicable (for the shipped rules on another matrix)."""
     # the rules read thousands of single cells: through numpy arrays, not xarray's .sel
     ds = ds if isinstance(ds, results.Cells) else results.Cells(ds)
     baseline = baseline if baseline is None or isinstance(baseline, results.Cells) else results.Cells(baseline)
-    verdicts = []
+    verdicts = [code_verdict(ds, check_code)]
     for rule in rules:
         if strict:
             verdicts.append(_verdict(ds, rule, baseline))
@@ -441,16 +505,16 @@ def _verdict(ds, rule, baseline):
     return _check_growth(ds, rule, picked, baseline)
 
 
-def gate_file(results_path, rules_path=None, baseline_path=None):
+def gate_file(results_path, rules_path=None, baseline_path=None, check_code=True):
     rules = load_rules(rules_path)
     ds = results.read_matrix_dataset(results_path)
     baseline = results.read_matrix_dataset(baseline_path, "--baseline") if baseline_path else None
-    return gate_dataset(ds, rules, baseline, strict=rules_path is not None)
+    return gate_dataset(ds, rules, baseline, strict=rules_path is not None, check_code=check_code)
 
 
 def _bound_text(rule):
     symbol = {"max": "<=", "min": ">=", "max_ratio": "ratio <=", "min_ratio": "ratio >=", "min_order": "order >=",
-              "status": "status ==", "max_growth": "growth <="}[rule.kind]
+              "status": "status ==", "max_growth": "growth <=", "code": "code =="}[rule.kind]
     bound = " or ".join(rule.bound) if rule.kind == "status" else rule.bound
     return f"{symbol} {bound}"
 

@@ -376,6 +376,7 @@ def matrix_dataset(records, spec):
         "run_settings": json.dumps(_run_settings(spec), sort_keys=True),
         "solver_parameters": json.dumps(solver_params, sort_keys=True, default=str),
         "solver_code": json.dumps(_solver_code(spec), sort_keys=True),
+        "harness_code": _harness_code(),
         "case_parameters": json.dumps({c: _case_params(c) for c in case_names}, sort_keys=True),
         "norms": "L1 = sum dx|e|, L2 = sqrt(sum dx e^2), Linf = max|e| (SWASHES); error_unweighted_l2 = sqrt(sum e^2)",
     })
@@ -394,6 +395,13 @@ def _solver_code(spec):
     from swbench import cache, registry
 
     return {entry.label: cache.plugin_fingerprint(registry.get_solver_class(entry.name)) for entry in spec.solvers}
+
+
+def _harness_code():
+    """The sha256 of swbench's run modules and exact solutions (``swbench.cache.harness_fingerprint``)."""
+    from swbench import cache
+
+    return cache.harness_fingerprint()
 
 
 def _run_settings(spec):

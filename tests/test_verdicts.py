@@ -101,6 +101,44 @@ def test_an_edited_plugin_is_run_again_not_served_from_the_cache(tmp_path):
     assert edited != first
 
 
+def _gate_with_plugin(tmp_path, *flags):
+    rules = tmp_path / "rules.toml"
+    rules.write_text('[[rule]]\nname = "runs-end"\nsolver = "*"\nstatus = "ok"\nwhy = "the run ends"\n')
+    env = {**os.environ, "PYTHONPATH": str(tmp_path) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    return subprocess.run([sys.executable, str(tmp_path / "launch.py"), "gate", str(tmp_path / "out" / "results.nc"),
+                           "--rules", str(rules), *flags], capture_output=True, text=True, env=env, timeout=600)
+
+
+def test_a_gate_on_results_of_other_code_than_the_installed_fails_naming_it(tmp_path, monkeypatch):
+    from swbench import gates
+
+    _plugin_matrix(tmp_path, 0.0)
+    same = _gate_with_plugin(tmp_path)
+    assert same.returncode == 0 and "| results-from-installed-code" in same.stdout, same.stdout + same.stderr
+    (tmp_path / "edited_plugin.py").write_text(PLUGIN.format(diffusion=0.05))  # edited since the run
+    edited = _gate_with_plugin(tmp_path)
+    assert edited.returncode == 1 and "failed: results-from-installed-code" in edited.stderr, edited.stdout + edited.stderr
+    assert "test-edited: source" in edited.stdout and "recorded" in edited.stdout  # the plugin's own source
+    assert "runs-end" not in edited.stderr  # the file's own rule still passes: only the code verdict fails
+    anyway = _gate_with_plugin(tmp_path, "--any-code")
+    assert anyway.returncode == 0 and "not checked (--any-code)" in anyway.stdout and "skipped" in anyway.stdout
+    # the harness: a run module edited since (planted in-process), and a file that does not record its code
+    spec = spec_file(tmp_path / "fv.toml", ["dam-break-wet"], [40], [("hydrostatic-upwind", "")])
+    assert swbench("run", "--matrix", str(spec), "--out", str(tmp_path / "fv"), "--quiet").returncode == 0
+    with results.read_dataset(tmp_path / "fv" / "results.nc") as ds:
+        ds.load()
+    assert gates.code_verdict(ds).passed
+    from swbench import cache
+
+    real = cache.harness_fingerprint()
+    monkeypatch.setattr(cache, "harness_fingerprint", lambda: "f" * 64)
+    moved = gates.code_verdict(ds)
+    assert moved.failed and f"harness: source {real[:12]} recorded, ffffffffffff installed" in moved.where
+    monkeypatch.undo()
+    del ds.attrs["harness_code"]
+    assert "harness: not recorded" in gates.code_verdict(ds).where
+
+
 def test_a_swapped_or_foreign_cache_entry_is_recomputed(tmp_path):
     spec = spec_file(tmp_path / "two.toml", ["dam-break-wet", "dam-break-dry"], [40], [("hydrostatic-upwind", "")])
     out = tmp_path / "out"
