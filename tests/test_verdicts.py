@@ -460,7 +460,8 @@ def test_a_rule_needing_a_baseline_is_skipped_and_counted_apart(tmp_path):
     rules.write_text('[[rule]]\nname = "ok"\nsolver = "*"\nstatus = ["ok", "unconverged"]\n'
                      '[[rule]]\nname = "growth"\nsolver = "*"\nmax_growth = 0.02\n')
     done = swbench("gate", str(COMMITTED), "--rules", str(rules))
-    assert done.returncode == 0 and "1 passed, 0 failed, 1 skipped of 2 rules" in done.stdout, done.stdout
+    # the two rules and the code verdict (the committed results are of the code installed now)
+    assert done.returncode == 0 and "2 passed, 0 failed, 1 skipped of 3 rules" in done.stdout, done.stdout
 
 
 def test_junit_is_valid_xml_for_any_rule_name(tmp_path):
