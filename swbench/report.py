@@ -14,11 +14,12 @@ RESULTS, PROFILES = "results.nc", "profiles.nc"
 
 def write_tables(ds, out_dir):
     out_dir = Path(out_dir)
+    paper = tables.paper_frame(ds)
     texts = {
         "summary.md": tables.summary_markdown(ds),
         "convergence.md": tables.convergence_markdown(ds),
-        "paper-table.md": tables.paper_markdown(ds),
-        "paper-table.tex": tables.paper_latex(ds),
+        "paper-table.md": tables.paper_markdown(ds, frame=paper),
+        "paper-table.tex": tables.paper_latex(ds, frame=paper),
     }
     if len(set(tables.jitter_of(ds).values())) > 1:  # a particle study: uniform and jittered points
         texts["particles.md"] = tables.particle_markdown(ds)

@@ -231,6 +231,7 @@ def paper_frame(ds, n=PAPER_N):
     """
     _, published = published_entries()
     have_n = n in ds.n.values
+    cells = results.Cells(ds)
     rows = []
     for case, short in PAPER_CASES:
         if case not in ds.case.values:
@@ -239,10 +240,10 @@ def paper_frame(ds, n=PAPER_N):
             name = str(ds.solver_name.sel(solver=label).values)
             seed = published.get((name, case)) if str(label) == name else None
             if have_n:
-                sel = ds.sel(solver=label, case=case, n=n)
-                l2 = sel.error_unweighted_l2.sel(variable="q").item()
-                linf = sel.error.sel(variable="q", norm="Linf").item()
-                status = str(sel.status.values)
+                at = {"solver": str(label), "case": case, "n": n}
+                l2 = float(cells.cell("error_unweighted_l2", **at, variable="q"))
+                linf = float(cells.cell("error", **at, variable="q", norm="Linf"))
+                status = str(cells.cell("status", **at))
             else:
                 l2 = linf = float("nan")
                 status = "missing"
@@ -271,8 +272,9 @@ def _paper_caption(ds, n):
     )
 
 
-def paper_markdown(ds, n=PAPER_N):
-    frame = paper_frame(ds, n)
+def paper_markdown(ds, n=PAPER_N, frame=None):
+    """``frame``: the ``paper_frame(ds, n)`` when the caller has it."""
+    frame = paper_frame(ds, n) if frame is None else frame
     return "# The seed's table\n\n" + _paper_caption(ds, n) + "\n\n" + markdown(frame)
 
 
@@ -294,10 +296,10 @@ def _paper_caption_latex(ds, n):
 PAPER_LATEX_GROUPS = (("", 3), (r"$L^2$", 3), (r"$L^\infty$", 3))
 
 
-def paper_latex(ds, n=PAPER_N):
+def paper_latex(ds, n=PAPER_N, frame=None):
     """The seed's table as a standalone LaTeX document (``pdflatex paper-table.tex``); a paper
     takes the ``table`` environment between the markers, with ``booktabs`` and ``graphicx``."""
-    frame = paper_frame(ds, n).rename(columns=lambda c: c.split()[-1] if c.startswith(("L2 ", "Linf ")) else c)
+    frame = (paper_frame(ds, n) if frame is None else frame).rename(columns=lambda c: c.split()[-1] if c.startswith(("L2 ", "Linf ")) else c)
     table = latex(frame, _paper_caption_latex(ds, n), PAPER_LATEX_GROUPS)
     return (
         "% The seed's table, written by swbench. Compiles as it is (pdflatex paper-table.tex); in a paper,\n"
@@ -324,9 +326,10 @@ def jitter_of(ds):
     return {label: float(p.get("jitter", 0.0)) for label, p in solver_parameters(ds).items()}
 
 
-def _order(ds, label, case, variable):
+def _order(ds, label, case, variable, cells=None):
     n = ds.n.values
-    first, last = ds.error.sel(solver=label, case=case, variable=variable, norm="L1").values[[0, -1]]
+    errors = (cells or results.Cells(ds)).cell("error", solver=label, case=case, variable=variable, norm="L1")
+    first, last = errors[[0, -1]]
     if not (first > 0 and last > 0):
         return float("nan")
     return float(np.log(first / last) / np.log(n[-1] / n[0]))
@@ -336,25 +339,26 @@ def particle_frame(ds):
     """Per scheme and jitter: keeps the lake at rest? converges? conserves mass? (finest n)."""
     jitters = jitter_of(ds)
     n_last = int(ds.n.values[-1])
+    cells = results.Cells(ds)
+    closed = [c for c in ds.case.values if "closed_domain" in ds and bool(cells.cell("closed_domain", case=c))]
     rows = []
     for label in ds.solver.values:
         label = str(label)
         scheme = label.rsplit("-j", 1)[0] if "-j" in label else label
-        sel = ds.sel(solver=label, n=n_last)
+        at = {"solver": label, "n": n_last}
         row = {"scheme": scheme, "jitter": jitters.get(label, 0.0)}
         if "lake-at-rest" in ds.case.values:
-            lake = sel.sel(case="lake-at-rest")
-            residual = float(lake.well_balance)
+            residual = float(cells.cell("well_balance", **at, case="lake-at-rest"))
             row["lake: max abs q"] = residual
             row["lake at rest"] = "yes" if residual <= 1e-12 else "no"
         for case, short in (("dam-break-wet", "Stoker"), ("bump-sf", "SF")):
             if case in ds.case.values:
-                row[f"{short}: L1 h"] = float(sel.error.sel(case=case, variable="h", norm="L1"))
-                row[f"{short}: order"] = _order(ds, label, case, "h")
-        closed = [c for c in ds.case.values if "closed_domain" in ds and bool(ds.closed_domain.sel(case=c))]
-        drifts = ds.mass_drift.sel(solver=label, case=closed).values if closed else np.array([np.nan])
+                row[f"{short}: L1 h"] = float(cells.cell("error", **at, case=case, variable="h", norm="L1"))
+                row[f"{short}: order"] = _order(ds, label, case, "h", cells)
+        drifts = np.array([cells.cell("mass_drift", solver=label, case=c) for c in closed]).ravel() \
+            if closed else np.array([np.nan])
         row["mass drift (max)"] = float(np.nanmax(drifts)) if np.any(np.isfinite(drifts)) else float("nan")
-        statuses = [str(s) for s in ds.status.sel(solver=label).values.ravel()]
+        statuses = [str(s) for s in cells.cell("status", solver=label).ravel()]
         bad = {s: statuses.count(s) for s in sorted(set(statuses)) if s != "ok"}
         row["not ok"] = ", ".join(f"{k} {v}" for k, v in bad.items()) or "–"
         rows.append(row)
