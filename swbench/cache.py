@@ -21,7 +21,8 @@ entries under the on-disk code's key).
 Each entry (``<out>/.cache/<digest>.npz``) stores its full key beside the record and the
 profiles, and ``load`` checks all of it: the stored key equals the expected one, the record has
 every field with the right type and names this run, every profile array has ``n`` points, and
-the run succeeded (``ok`` or ``unconverged``; a failed or timed-out run is computed again). A
+the run succeeded (``ok``, ``unconverged`` or ``incomplete``; a failed or timed-out run is
+computed again). A
 mismatched, torn or foreign entry is ignored and overwritten.
 """
 
@@ -119,12 +120,23 @@ def _distribution(top):
         return name, None
 
 
+def _solver_package(module_name):
+    """(top-level package, the package whose source is the solver's) of a solver's module."""
+    top = module_name.split(".")[0]
+    return top, BUILT_IN_SOLVERS if module_name.startswith(BUILT_IN_SOLVERS + ".") else top
+
+
+def _package_digest(path):
+    """``source_digest`` of a package (``path`` its ``__init__.py``: every ``.py`` under it) or module."""
+    path = Path(path)
+    return source_digest(_package_sources(path.parent) if path.name == "__init__.py" else [path])
+
+
 def plugin_fingerprint(cls):
     """Distribution, version and source hash of the package that defines the solver ``cls``,
     or None when its source cannot be read. A built-in solver's package is ``swbench.solvers``
     (swbench's other modules are in the harness fingerprint or change no result)."""
-    top = cls.__module__.split(".")[0]
-    package = BUILT_IN_SOLVERS if cls.__module__.startswith(BUILT_IN_SOLVERS + ".") else top
+    top, package = _solver_package(cls.__module__)
     module = sys.modules.get(package)
     path = getattr(module, "__file__", None)
     if path is None or top == "__main__":
@@ -134,12 +146,36 @@ def plugin_fingerprint(cls):
             return None
         digest = hashlib.sha256(text.encode()).hexdigest()
     else:
-        path = Path(path)
-        sources = _package_sources(path.parent) if path.name == "__init__.py" else [path]
-        digest = source_digest(sources)
+        digest = _package_digest(path)
     dist, version = _distribution(top)
     return {"module": cls.__module__, "class": cls.__qualname__, "distribution": dist, "version": version,
             "source": digest}
+
+
+def entry_point_fingerprint(module_name, qualname, distribution):
+    """``plugin_fingerprint`` of the class ``module_name:qualname`` (an entry point's target)
+    without importing it: its package's files from ``importlib.util.find_spec``, the version that
+    of the installed ``distribution``. So a results file's recorded code can be checked against
+    the installed one without importing every solver (numba, a peer's library: 0.4 s of a gate).
+    Equal to ``plugin_fingerprint`` when the class is defined in that module and its package is
+    installed from ``distribution``; None when the package's files cannot be found."""
+    import importlib.util
+
+    _, package = _solver_package(module_name)
+    try:
+        spec = importlib.util.find_spec(package)
+    except (ImportError, ValueError):
+        return None
+    if spec is None or not spec.has_location or not spec.origin:
+        return None
+    version = None
+    if distribution:
+        try:
+            version = importlib.metadata.version(distribution)
+        except importlib.metadata.PackageNotFoundError:
+            version = None
+    return {"module": module_name, "class": qualname, "distribution": distribution, "version": version,
+            "source": _package_digest(spec.origin)}
 
 
 def run_key(run_spec, settings):

@@ -437,6 +437,22 @@ def _code_text(code):
     return f"{package}source {str(code.get('source'))[:12]}"
 
 
+def _entry_point_code(name, recorded):
+    """The installed code of the solver entry point ``name`` as ``cache.entry_point_fingerprint``
+    sees it, without importing it; None for a solver registered in this process or without an
+    entry point of that name (the caller then loads the solver)."""
+    from importlib.metadata import entry_points
+
+    from swbench import cache, registry
+
+    if name in registry.registered_names():
+        return None
+    point = next((ep for ep in entry_points(group=registry.GROUP) if ep.name == name), None)
+    if point is None:
+        return None
+    return cache.entry_point_fingerprint(point.module, point.attr, recorded.get("distribution"))
+
+
 def code_verdict(ds, check=True):
     """The ``results-from-installed-code`` verdict (module docstring); ``check=False`` skips it."""
     from swbench import cache, registry
@@ -455,6 +471,8 @@ def code_verdict(ds, check=True):
     names = [str(s) for s in ds["solver_name"].values] if "solver_name" in ds else labels
     for label, name in zip(labels, names):
         then = (solver_code or {}).get(label)
+        if then is not None and _entry_point_code(name, then) == then:
+            continue  # the installed entry point's package is the recorded code
         if name in registry.unavailable:
             differ.append(f"{label}: solver {name} not installed ({registry.unavailable[name]})")
             continue

@@ -139,6 +139,21 @@ def test_a_gate_on_results_of_other_code_than_the_installed_fails_naming_it(tmp_
     assert "harness: not recorded" in gates.code_verdict(ds).where
 
 
+def test_the_gate_reads_an_installed_solver_s_code_as_the_run_recorded_it_without_importing_it():
+    # the code verdict compares without importing each solver (numba, a peer's library); what it
+    # reads must be what a run records, for every installed entry point
+    from importlib.metadata import entry_points
+
+    from swbench import cache, registry
+
+    points = [ep for ep in entry_points(group=registry.GROUP) if ep.name not in registry.unavailable]
+    assert {"hydrostatic-upwind", "sph-naive", "sph-renormalised", "sph-wb", "muscl-hydrostatic"} <= {ep.name for ep in points}
+    for ep in points:
+        recorded = cache.plugin_fingerprint(registry.get_solver_class(ep.name))
+        assert cache.entry_point_fingerprint(ep.module, ep.attr, recorded["distribution"]) == recorded, ep.name
+    assert cache.entry_point_fingerprint("no_such_package_here.solver", "Solver", None) is None
+
+
 def test_a_swapped_or_foreign_cache_entry_is_recomputed(tmp_path):
     spec = spec_file(tmp_path / "two.toml", ["dam-break-wet", "dam-break-dry"], [40], [("hydrostatic-upwind", "")])
     out = tmp_path / "out"
