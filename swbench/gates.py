@@ -31,6 +31,10 @@ gate's verdict would be read as being about. ``swbench gate --any-code`` judges 
 code made it; the verdict is then *skipped*, never passed. A baseline is not checked: it is older
 code by design.
 
+An ``incomplete`` run (stopped by ``max_steps`` before its end time) gives every bound, ratio,
+order and growth rule NaN, which fails, its location marked "(incomplete)": its numbers are of
+an earlier time than the one its case is judged at.
+
 Every field is type-checked (``well_balanced`` is a boolean, ``status`` a known status, ``atol``
 a non-negative number, ``name`` and ``why`` strings, ``n`` integers): a bad rules file is an
 ``SpecError`` (exit 2). A rule of a user's rules file that matches nothing in the results is an error (exit 2, the
@@ -54,7 +58,7 @@ import numpy as np
 
 from swbench import params, results
 from swbench.errors import SpecError
-from swbench.status import MISSING, REUSABLE, SKIPPED, STATUSES
+from swbench.status import INCOMPLETE, MISSING, REUSABLE, SKIPPED, STATUSES
 
 SELECTORS = ("solver", "family", "well_balanced", "case", "n", "variable", "norm")
 BOUNDS = ("max", "min", "max_ratio", "min_ratio", "min_order", "status", "max_growth")
@@ -255,19 +259,30 @@ def _values(ds, rule, picked):
                 if str(ds.cell("status", solver=s, case=c, n=n)) == SKIPPED:
                     continue  # the solver does not run the case's dimension: not a result
                 if rule.quantity in SCALARS:
-                    value = float(ds.cell(rule.quantity, solver=s, case=c, n=n))
-                    if math.isnan(value) and _flag(ds, rule.quantity, c) is None \
+                    value, note = _measured(ds, rule.quantity, s, c, n)
+                    if math.isnan(value) and not note and _flag(ds, rule.quantity, c) is None \
                             and str(ds.cell("status", solver=s, case=c, n=n)) in REUSABLE:
                         continue  # a file without the flags: NaN of a finished run means "not this case"
-                    out.append((value, f"{s}/{c}/n={n}"))
+                    out.append((value, f"{s}/{c}/n={n}{note}"))
                     continue
                 for v in variables:
                     if rule.quantity == "error_unweighted_l2":
-                        out.append((float(ds.cell("error_unweighted_l2", solver=s, case=c, n=n, variable=v)), f"{s}/{c}/n={n}/{v}"))
+                        value, note = _measured(ds, "error_unweighted_l2", s, c, n, variable=v)
+                        out.append((value, f"{s}/{c}/n={n}/{v}{note}"))
                         continue
                     for m in norms:
-                        out.append((float(ds.cell("error", solver=s, case=c, n=n, variable=v, norm=m)), f"{s}/{c}/n={n}/{v}/{m}"))
+                        value, note = _measured(ds, "error", s, c, n, variable=v, norm=m)
+                        out.append((value, f"{s}/{c}/n={n}/{v}/{m}{note}"))
     return out
+
+
+def _measured(ds, name, solver, case, n, **labels):
+    """(value, note) of one run's ``name`` for a rule: NaN and " (incomplete)" for an incomplete
+    run, whose numbers are of an earlier time than the one its case is judged at, so that no
+    bound holds of them (a max-error rule passed on a dam break stopped after 5 steps)."""
+    if str(ds.cell("status", solver=solver, case=case, n=n)) == INCOMPLETE:
+        return float("nan"), " (incomplete)"
+    return float(ds.cell(name, solver=solver, case=case, n=n, **labels)), ""
 
 
 _APPLIES = {"mass_drift": "closed_domain", "well_balance": "at_rest", "shoreline_error": "moving_shoreline",
@@ -364,9 +379,9 @@ def _check_ratio(ds, rule, picked):
                     entry = published.get((name, c))
                     if entry is None or v != "q" or m not in ("L2", "Linf"):
                         continue
-                    ours = (ds.cell("error_unweighted_l2", solver=s, case=c, n=n, variable=v) if m == "L2"
-                            else ds.cell("error", solver=s, case=c, n=n, variable=v, norm=m))
-                    pairs.append((float(ours) / entry[m], f"{s}/{c}/n={n}/{v}/{m}"))
+                    ours, note = (_measured(ds, "error_unweighted_l2", s, c, n, variable=v) if m == "L2"
+                                  else _measured(ds, "error", s, c, n, variable=v, norm=m))
+                    pairs.append((ours / entry[m], f"{s}/{c}/n={n}/{v}/{m}{note}"))
     if not pairs:
         _nothing(rule)
     upper = rule.kind == "max_ratio"
@@ -385,11 +400,11 @@ def _check_order(ds, rule, picked):
         for c in case_names:
             for v in variables:
                 for m in norms:
-                    e_first = float(ds.cell("error", solver=s, case=c, n=first, variable=v, norm=m))
-                    e_last = float(ds.cell("error", solver=s, case=c, n=last, variable=v, norm=m))
+                    e_first, note_first = _measured(ds, "error", s, c, first, variable=v, norm=m)
+                    e_last, note_last = _measured(ds, "error", s, c, last, variable=v, norm=m)
                     with np.errstate(divide="ignore", invalid="ignore"):
                         order = math.log(e_first / e_last) / math.log(last / first) if e_first > 0 and e_last > 0 else float("nan")
-                    pairs.append((order, f"{s}/{c}/n={first}..{last}/{v}/{m}"))
+                    pairs.append((order, f"{s}/{c}/n={first}..{last}/{v}/{m}{note_first or note_last}"))
     if not pairs:
         _nothing(rule)
     value, where = _worst(pairs, larger_is_worse=False)
@@ -408,10 +423,10 @@ def _check_growth(ds, rule, picked, baseline):
                     continue
                 for v in variables:
                     for m in norms:
-                        ours = float(ds.cell("error", solver=s, case=c, n=n, variable=v, norm=m))
+                        ours, note = _measured(ds, "error", s, c, n, variable=v, norm=m)
                         base = float(baseline.cell("error", solver=s, case=c, n=n, variable=v, norm=m))
                         excess = ours - (base * (1.0 + rule.bound) + rule.atol)
-                        pairs.append((excess, f"{s}/{c}/n={n}/{v}/{m}: {ours:.3g} vs {base:.3g}"))
+                        pairs.append((excess, f"{s}/{c}/n={n}/{v}/{m}: {ours:.3g} vs {base:.3g}{note}"))
     if not pairs:
         raise NothingMatched(f"rule {rule.name!r} matches no run that the baseline also holds")
     value, where = _worst(pairs)

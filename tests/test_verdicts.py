@@ -249,6 +249,12 @@ def test_a_time_dependent_run_stopped_by_max_steps_is_incomplete_not_ok(tmp_path
     gate = swbench("gate", str(out / "results.nc"), "--rules", str(rules))
     assert gate.returncode == 1 and "no-run-fails" in gate.stderr
     assert "incomplete" in gate.stdout, gate.stdout
+    # an error bound the early state meets, and an order across n: no verdict from such numbers
+    rules.write_text('[[rule]]\nname = "stoker-bound"\nsolver = "*"\ncase = "dam-break-wet"\nmax = 10.0\n'
+                     '[[rule]]\nname = "stoker-order"\nsolver = "*"\ncase = "dam-break-wet"\nmin_order = -10.0\n')
+    gate = swbench("gate", str(out / "results.nc"), "--rules", str(rules))
+    assert gate.returncode == 1 and "failed: stoker-bound, stoker-order" in gate.stderr, gate.stdout + gate.stderr
+    assert "dam-break-wet/n=40/h/L1 (incomplete)" in gate.stdout, gate.stdout
     # run to its end, the same run is ok
     full = runner.run(matrix.cases.get_case("dam-break-wet"), matrix.registry.make_solver("hydrostatic-upwind"), 40)
     assert full.status == "ok" and full.t == 6.0
