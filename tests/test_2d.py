@@ -502,3 +502,46 @@ def test_a_run_with_no_point_where_the_exact_solution_is_known_has_no_error(monk
     assert all(np.isnan(v) for norms in result.errors().values() for v in norms.values())
     record, _ = matrix.execute_run(RunSpec("fv", "hydrostatic-upwind", {}, "dam-break-wet-2d-rotated", 8, {"max_steps": 5}))
     assert np.isnan(record["error_h_L1"]) and np.isnan(record["error_unweighted_h"])
+
+
+def _numpy_largest_speed(inner, u, v, c):
+    """``_stable_dt``'s speed as the numpy operators take it: ``np.max(np.hypot(u, v) + c)``."""
+    return float(np.max(np.hypot(u, v)[inner] + c[inner]))
+
+
+_SPEEDS = st.one_of(st.floats(-1e3, 1e3), st.floats(-1e-150, 1e-150), st.floats(-1e300, 1e300),
+                    st.sampled_from([0.0, -0.0, 1.0, -1.0, 1.34e154, -2e154, np.inf, -np.inf, np.nan, 5e-324]))
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.tuples(_SPEEDS, _SPEEDS, st.one_of(st.floats(0, 1e3), st.sampled_from([0.0, 1e300, np.inf, np.nan]))),
+                min_size=1, max_size=40), st.data())
+def test_the_compiled_largest_speed_is_numpy_s_hypot_maximum_bit_for_bit(points, data):
+    # it takes hypot only where a vectorised estimate says the maximum can be (its docstring's
+    # bound): ties, near ties, under- and overflowing squares, infinities and NaN give numpy's bits
+    from swbench.solvers import compiled2d
+
+    u, v, c = (np.array(column, dtype=float) for column in zip(*points))
+    if data.draw(st.booleans()):  # near ties: copies of one point's speed a few ulps apart
+        k = data.draw(st.integers(0, u.size - 1))
+        u = np.where(np.arange(u.size) % 2 == 0, np.nextafter(u[k], np.inf), u)
+        v[:] = v[k]
+    inner = np.array(sorted(set(data.draw(st.lists(st.integers(0, u.size - 1), min_size=1)))), dtype=np.int64)
+    with np.errstate(all="ignore"):
+        expected = _numpy_largest_speed(inner, u, v, c)
+    got = compiled2d._largest_speed(inner, u, v, c, np.empty(u.size))
+    assert (np.isnan(got) and np.isnan(expected)) or (got == expected and np.signbit(got) == np.signbit(expected)), \
+        (got, expected)
+
+
+def test_the_largest_speed_survives_an_estimate_that_orders_two_points_the_other_way():
+    # sqrt(u^2 + v^2) puts a above b and hypot b above a (found by search): the largest is b's,
+    # which only the slack of the estimate's threshold keeps among the points taken exactly
+    from swbench.solvers import compiled2d
+
+    u = np.array([float.fromhex("0x1.ac51433ebe8f8p+0"), float.fromhex("0x1.ac51433ebe8f9p+0")])
+    v = np.array([float.fromhex("-0x1.4a6ee15c84375p+0"), float.fromhex("-0x1.4a6ee15c84374p+0")])
+    c = np.zeros(2)
+    assert np.sqrt(u[0] ** 2 + v[0] ** 2) > np.sqrt(u[1] ** 2 + v[1] ** 2) and np.hypot(u[1], v[1]) > np.hypot(u[0], v[0])
+    inner = np.arange(2, dtype=np.int64)
+    assert compiled2d._largest_speed(inner, u, v, c, np.empty(2)) == _numpy_largest_speed(inner, u, v, c)

@@ -18,7 +18,8 @@ import math
 
 import numpy as np
 
-from swbench.solvers.compiled import HLL, _desingularised_velocity, _hll, _rusanov, _upwind, _velocity, jit
+from swbench.solvers.compiled import (HLL, _desingularised_velocity, _hll, _largest, _rusanov, _smallest, _upwind,
+                                      _velocity, jit)
 
 
 # --- hydrostatic upwind FV in 2D -------------------------------------------------------------
@@ -194,16 +195,48 @@ def sph2d_workspace(n_points, n_bands, n_inner):
             np.empty((16, n_points)))
 
 
+#: relative and absolute slack of ``_largest_speed``'s estimate (module docstring of ``_largest_speed``)
+_SPEED_SLACK, _SPEED_FLOOR = 1e-12, 1e-140
+
+
 @jit
-def _largest_speed(inner, u, v, c):
-    """``max_i |u_i| + c_i`` over the interior points (``np.hypot``'s length; NaN if any is NaN, as
-    ``np.max``), the speed of the operators' ``_stable_dt``."""
-    largest, invalid = -np.inf, False
+def _speed_estimates(inner, u, v, c, estimate):
     for k in range(inner.size):
         i = inner[k]
-        s = math.hypot(u[i], v[i]) + c[i]
-        invalid |= s != s
-        largest = max(largest, s)
+        u_i, v_i = u[i], v[i]
+        estimate[k] = math.sqrt(u_i * u_i + v_i * v_i) + c[i]
+
+
+@jit
+def _largest_speed(inner, u, v, c, work):
+    """``max_i |u_i| + c_i`` over the interior points with ``np.hypot``'s length (NaN if any is
+    NaN, as ``np.max``), the speed of the operators' ``_stable_dt``; ``work``: scratch of at least
+    ``inner.size``.
+
+    ``hypot`` is a libm call per point (1.5 of the sph-wb operator's 9.7 ms at 256^2), so it is
+    taken only where it can be the largest. The estimate ``t_i = sqrt(u^2 + v^2) + c_i`` (a
+    vectorised pass) is within a few ulps of ``s_i = hypot(u_i, v_i) + c_i`` but where ``u^2``
+    under- or overflows: ``|t_i - s_i| <= d s_i + e`` with ``d`` ~ 1e-15 and ``e`` ~ 1e-154 (both
+    squares below the smallest normal), an overflow giving ``t_i = inf``. For the largest ``s_k``,
+    ``t_k >= s_k (1 - d) - e >= t_j (1 - d)^2 - 2 e`` for every ``j``, so every ``i`` with ``t_i >=
+    max t (1 - 1e-12) - 1e-140`` (and every NaN ``t_i``: ``hypot(inf, nan)`` is ``inf``) holds ``k``;
+    the exact ``s_i`` of those alone give the same maximum, bit for bit. The estimates are ``>= 0``
+    (``c_i >= 0``), so their maximum starts at 0."""
+    n = inner.size
+    estimate = work[:n]
+    _speed_estimates(inner, u, v, c, estimate)
+    top = _largest(estimate, 0.0)
+    # an infinite (or NaN) estimate bounds nothing (an overflowed u^2 beside a finite c_j above
+    # its hypot): every point is then taken exactly
+    threshold = top - (_SPEED_SLACK * top + _SPEED_FLOOR) if top < np.inf else -np.inf
+    largest, invalid = -np.inf, False
+    for k in range(n):
+        t = estimate[k]
+        if t >= threshold or t != t:
+            i = inner[k]
+            s = math.hypot(u[i], v[i]) + c[i]
+            invalid |= s != s
+            largest = max(largest, s)
     return np.nan if invalid else largest
 
 
@@ -324,7 +357,7 @@ def sph2d_naive_kernel(h, qx, qy, z, dh, dqx, dqy, args):
         dh[k] = -2.0 * sums[0, k]
         dqx[k] = -2.0 * sums[1, k] - g * h_i * sums[3, k]
         dqy[k] = -2.0 * sums[2, k] - g * h_i * sums[4, k]
-    return np.inf, _largest_speed(inner, u, v, c)
+    return np.inf, _largest_speed(inner, u, v, c, scratch[0])
 
 
 @jit
@@ -453,6 +486,19 @@ def _wb_vector_sums(bands, x_pair, h_pair, out, acc):
 
 
 @jit
+def _emptying_times(inner, big_h, outflow, out):
+    """``H_i / (2 outflow_i)`` where a particle loses water, else inf, into ``out[:inner.size]``: a
+    pass of its own, so that it vectorises, its minimum taken apart (``_smallest``)."""
+    times = out[:inner.size]
+    for k in range(inner.size):
+        loss = 2.0 * outflow[k]
+        active = loss > 0
+        ratio = big_h[inner[k]] / (loss if active else 1.0)
+        times[k] = ratio if active else np.inf
+    return times
+
+
+@jit
 def sph2d_well_balanced_kernel(h, qx, qy, z, dh, dqx, dqy, args):
     """``sph2d.WellBalanced2D.rhs``; returns the emptying time and the largest speed of ``max_dt``."""
     bands, g, code, tie_factor, wet_side, C, workspace = args
@@ -476,11 +522,7 @@ def sph2d_well_balanced_kernel(h, qx, qy, z, dh, dqx, dqy, args):
     f_mass, mom_x, mom_y, x_pair, h_pair = pairs[0], pairs[1], pairs[2], pairs[3], pairs[4]
     _wb_bands(code, g, tie, wet_side, bands, big_h, c, u, v, fraction, f_mass, mom_x, mom_y, x_pair, h_pair)
     _wb_scalar_sums(bands, f_mass, x_pair, mom_x, mom_y, sums[0:4], scratch)
-    emptying = np.inf
-    for k in range(inner.size):
-        loss = 2.0 * sums[3, k]
-        active = loss > 0
-        emptying = min(emptying, big_h[inner[k]] / (loss if active else 1.0) if active else np.inf)
+    emptying = _smallest(_emptying_times(inner, big_h, sums[3], scratch[0]), np.inf)
     _wb_vector_sums(bands, x_pair, h_pair, sums[4:12], scratch)
     for k in range(inner.size):
         x_i, h_i = fraction[inner[k]], big_h[inner[k]]
@@ -495,7 +537,7 @@ def sph2d_well_balanced_kernel(h, qx, qy, z, dh, dqx, dqy, args):
         dh[k] = -2.0 * sums[0, k]
         dqx[k] = -2.0 * sums[1, k] + source_x
         dqy[k] = -2.0 * sums[2, k] + source_y
-    return emptying, _largest_speed(inner, u, v, c)
+    return emptying, _largest_speed(inner, u, v, c, scratch[0])
 
 
 @jit
@@ -580,4 +622,4 @@ def sph2d_renormalised_kernel(h, qx, qy, z, dh, dqx, dqy, args):
         dh[k] = -2.0 * t0[i]
         dqx[k] = -2.0 * t1[i] - g * h_i * bed_x
         dqy[k] = -2.0 * t2[i] - g * h_i * bed_y
-    return np.inf, _largest_speed(inner, u, v, c)
+    return np.inf, _largest_speed(inner, u, v, c, scratch[0])
