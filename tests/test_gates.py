@@ -40,7 +40,9 @@ def test_committed_results_pass_every_rule_and_the_cli_says_so(tmp_path):
     assert done.returncode == 0, done.stdout + done.stderr
     assert "no-run-fails" in done.stdout and "**FAIL**" not in done.stdout
     text = junit.read_text()
-    assert 'failures="0"' in text and text.count("<testcase") == len(gates.load_rules())
+    # a testcase per rule and one for the code verdict, which the committed results pass
+    assert 'failures="0"' in text and text.count("<testcase") == len(gates.load_rules()) + 1
+    assert 'name="results-from-installed-code"' in text
 
 
 def _altered(ds, tmp_path, change):
@@ -190,7 +192,8 @@ def test_except_leaves_out_exactly_the_runs_it_names_and_says_how_many(committed
                           (dict(solver="sph-naive", case="bump-sf", n=400), False),
                           (dict(solver="sph-wb", case="dam-break-dry", n=400), False)):
         path = _altered(committed, tmp_path, lambda ds: _set(ds, "status", where, "diverged"))
-        (verdict,) = gates.gate_dataset(results.read_matrix_dataset(path), rule)
+        code, verdict = gates.gate_dataset(results.read_matrix_dataset(path), rule)
+        assert code.passed  # an altered copy keeps the committed results' code
         assert verdict.passed == passes, (where, verdict)
         runs = committed.sizes["n"] * committed.sizes["case"] * committed.sizes["solver"]
         left_out = 2 * committed.sizes["n"]  # sph-naive's two dam breaks at every n
@@ -302,6 +305,8 @@ def test_a_broken_source_term_turns_exactly_the_right_rules_red(tmp_path, capsys
         "thacker-fv-depth-error",
         "thacker-consistent-schemes-converge",
         "thacker-fv-shorelines-followed",
+        # and the results are of the planted class, not of the hydrostatic-upwind installed now
+        "results-from-installed-code",
     }
     capsys.readouterr()
 

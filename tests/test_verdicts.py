@@ -493,7 +493,8 @@ def test_junit_is_valid_xml_for_any_rule_name(tmp_path):
     done = swbench("gate", str(COMMITTED), "--rules", str(rules), "--junit", str(junit))
     assert done.returncode == 1
     suite = ET.parse(junit).getroot()
-    case = suite.find("testcase")
+    code, case = suite.findall("testcase")  # the code verdict first, then the rule
+    assert code.get("name") == "results-from-installed-code" and code.find("failure") is None
     assert case.get("name") == 'bell\\x07 <&> "quoted"' and suite.get("failures") == "1"
     assert case.find("failure").text == "form\\x0cfeed"
 
