@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from swbench.solvers.compiled import (HLL, _desingularised_velocity, _hll, _largest, _rusanov, _smallest, _upwind,
+from swbench.solvers.compiled import (HLL, _desingularised_velocities, _hll, _largest, _rusanov, _smallest, _upwind,
                                       _velocity, jit)
 
 
@@ -425,22 +425,48 @@ def _add_wb_scalars(t0, t1, t2, t3, weight, sign, f_mass, x_pair, mom_x, mom_y):
 
 
 @jit
+def _finish_block(inner, k, start, stop, rows, acc, out):
+    """``out[r, j] = acc[r, p] + acc[rows + r, p]`` (``p = inner[j] - start``: the a and b sides
+    of a block's accumulators, rows ``0:rows`` and ``rows:2 rows``) for the interior points
+    ``inner[j]`` of the block ``[start, stop)``, ``j`` from ``k``; returns the next ``j``."""
+    end = k
+    while end < inner.size and inner[end] < stop:
+        end += 1
+    for r in range(rows):
+        a, b, total = acc[r], acc[rows + r], out[r]
+        for j in range(k, end):
+            p = inner[j] - start
+            total[j] = a[p] + b[p]
+    return end
+
+
+@jit
 def _wb_scalar_sums(bands, f_mass, x_pair, mom_x, mom_y, out, acc):
     """``scalar_sum`` of ``X_ij G^H_ij`` and ``X_ij`` times the momentum fluxes (``out[0:3]``) and
     the outflow ``sum_j w_j max(0, G^H_ij) |grad W_ij|`` of ``WellBalanced2D._emptying_time``
-    (``out[3]``), in one pass (``acc``: the a side's four rows, then the b side's)."""
+    (``out[3]``), in one pass, block by block of points (the segments' blocks): ``acc`` holds a
+    block's accumulators (the a side's four rows, then the b side's), zeroed at its first row
+    and added into ``out`` after its last, so they stay in cache (the same additions in the
+    same order as over whole rows)."""
     offsets, weight_a, weight_b, normal, inner, segments = bands
-    for r in range(8):
-        acc[r, :] = 0.0
+    k, block = 0, -1
     for s in range(segments.shape[0]):
         m, side, at, slot, count = segments[s, 0], segments[s, 1], segments[s, 2], segments[s, 3], segments[s, 4]
+        start, stop = segments[s, 5], segments[s, 6]
+        if start != block:
+            if block >= 0:
+                k = _finish_block(inner, k, block, start, 4, acc, out)
+            block = start
+            for r in range(8):
+                acc[r, :stop - start] = 0.0
         weight = weight_a[m] if side == 0 else weight_b[m]
-        r, stop, end = 4 * side, at + count, slot + count
-        _add_wb_scalars(acc[r, at:stop], acc[r + 1, at:stop], acc[r + 2, at:stop], acc[r + 3, at:stop],
+        r, first, end = 4 * side, at - start, slot + count
+        last = first + count
+        _add_wb_scalars(acc[r, first:last], acc[r + 1, first:last], acc[r + 2, first:last], acc[r + 3, first:last],
                         weight[slot:end], 1.0 if side == 0 else -1.0, f_mass[m, slot:end], x_pair[m, slot:end],
                         mom_x[m, slot:end], mom_y[m, slot:end])
-    for r in range(4):
-        _finish(inner, acc[r], acc[4 + r], out[r])
+    if block >= 0:
+        _finish_block(inner, k, block, segments[segments.shape[0] - 1, 6], 4, acc, out)
 
 
 @jit
@@ -473,16 +499,22 @@ def _wb_vector_sums(bands, x_pair, h_pair, out, acc):
     ``H_ij`` as the sum reads them: ``out`` rows 0-1 ``A``, 2-3 ``B`` (``x_bar``), 4-5 of ``X H^2
     (1 - X)``, 6-7 of ``H (1 - X)`` (``acc``: the a side's eight rows, then the b side's)."""
     offsets, weight_a, weight_b, normal, inner, segments = bands
-    for r in range(16):
-        acc[r, :] = 0.0
+    k, block = 0, -1
     for s in range(segments.shape[0]):
         m, side, at, slot, count = segments[s, 0], segments[s, 1], segments[s, 2], segments[s, 3], segments[s, 4]
+        start, stop = segments[s, 5], segments[s, 6]
+        if start != block:  # block by block, as _wb_scalar_sums
+            if block >= 0:
+                k = _finish_block(inner, k, block, start, 8, acc, out)
+            block = start
+            for r in range(16):
+                acc[r, :stop - start] = 0.0
         weight = weight_a[m] if side == 0 else weight_b[m]
         end = slot + count
-        _add_wb_vectors(acc[8 * side:8 * side + 8], at, at + count, weight[slot:end], x_pair[m, slot:end],
-                        h_pair[m, slot:end], normal[0, m, slot:end], normal[1, m, slot:end])
-    for r in range(8):
-        _finish(inner, acc[r], acc[8 + r], out[r])
+        _add_wb_vectors(acc[8 * side:8 * side + 8], at - start, at - start + count, weight[slot:end],
+                        x_pair[m, slot:end], h_pair[m, slot:end], normal[0, m, slot:end], normal[1, m, slot:end])
+    if block >= 0:
+        _finish_block(inner, k, block, segments[segments.shape[0] - 1, 6], 8, acc, out)
 
 
 @jit
@@ -505,7 +537,9 @@ def sph2d_well_balanced_kernel(h, qx, qy, z, dh, dqx, dqy, args):
     inner = bands[4]
     points, pairs, sums, scratch = workspace
     u, v, c, big_h, fraction = points[0], points[1], points[2], points[3], points[4]
-    largest = -np.inf
+    # the point pass without a reduction, so that it vectorises (its maximum apart), and the
+    # velocities as in 1D: q / h, the damped value only where some point is shallow
+    scale = scratch[0, :h.size]
     for k in range(h.size):
         h_k = h[k]
         total = h_k + z[k]
@@ -514,11 +548,11 @@ def sph2d_well_balanced_kernel(h, qx, qy, z, dh, dqx, dqy, args):
         celerity = math.sqrt(g * total)
         big_h[k] = total
         fraction[k] = ratio if positive else 0.0
-        u[k] = _desingularised_velocity(h_k, qx[k])
-        v[k] = _desingularised_velocity(h_k, qy[k])
         c[k] = celerity
-        largest = max(largest, total * celerity)
-    tie = tie_factor * largest
+        scale[k] = total * celerity
+    _desingularised_velocities(h, qx, u)
+    _desingularised_velocities(h, qy, v)
+    tie = tie_factor * _largest(scale, -np.inf)
     f_mass, mom_x, mom_y, x_pair, h_pair = pairs[0], pairs[1], pairs[2], pairs[3], pairs[4]
     _wb_bands(code, g, tie, wet_side, bands, big_h, c, u, v, fraction, f_mass, mom_x, mom_y, x_pair, h_pair)
     _wb_scalar_sums(bands, f_mass, x_pair, mom_x, mom_y, sums[0:4], scratch)

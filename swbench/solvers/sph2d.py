@@ -156,22 +156,24 @@ SUM_BLOCK = 1024
 
 def _segments(offsets, n_points, block=SUM_BLOCK):
     """The banded sums' order (``swbench.solvers.compiled2d``), rows ``(band, side, first point,
-    first slot, count)``: block by block of points, the a side's bands ascending (pair ``(k, k +
-    d)`` adds to point ``k`` from slot ``k``) then the b side's descending (to point ``k + d``),
-    which for every point is the order of its pairs in the list (bincount's)."""
+    first slot, count, block start, block stop)``: block by block of points, the a side's bands
+    ascending (pair ``(k, k + d)`` adds to point ``k`` from slot ``k``) then the b side's
+    descending (to point ``k + d``), which for every point is the order of its pairs in the list
+    (bincount's); every row's points lie in its block, and every block has rows (the b side of
+    the smallest offset reaches each), which the compiled sums' per-block finish relies on."""
     rows = []
     for start in range(0, n_points, block):
         stop = min(start + block, n_points)
         for m, d in enumerate(offsets):
             end = min(stop, n_points - d)
             if end > start:
-                rows.append((m, 0, start, start, end - start))
+                rows.append((m, 0, start, start, end - start, start, stop))
         for m in range(len(offsets) - 1, -1, -1):
             d = int(offsets[m])
             first = max(start, d)
             if stop > first:
-                rows.append((m, 1, first, first - d, stop - first))
-    return np.array(rows, dtype=np.int64).reshape(-1, 5)
+                rows.append((m, 1, first, first - d, stop - first, start, stop))
+    return np.array(rows, dtype=np.int64).reshape(-1, 7)
 
 
 class _Operator2D:
