@@ -1,8 +1,10 @@
 """The command line: ``swbench list | run | report | gate``. The only module that prints.
 
-Exit codes: 0 success, 1 a run failed (diverged, timeout, error: an ``unconverged`` run is
-reported, and left to the gate) or a gate's rule failed, 2 bad input (one line on stderr, no
-traceback unless ``--debug``). For ``gate`` exit 1 means only "a verdict failed" (an accuracy rule,
+Exit codes: 0 success, 1 a run failed (diverged, timeout, error: an ``unconverged`` or
+``incomplete`` run is reported, and left to the gate) or a gate's rule failed, 2 bad input (one
+line on stderr, no traceback unless ``--debug``). ``run --matrix --gate`` exits with the gate's
+verdict: a failed run fails it unless a status rule judges it (``except`` names it), see
+``_run_matrix``. For ``gate`` exit 1 means only "a verdict failed" (an accuracy rule,
 or ``results-from-installed-code``: results of other code than the installed): anything else, a
 bug of ours included, is 2, so that CI can tell a broken file from a worse scheme.
 
@@ -28,7 +30,12 @@ RUNNER_FLAGS = {"cfl": "--cfl", "integrator": "--integrator", "t_end": "--t-end"
                 "max_wall": "--max-wall", "steady_tol": "--steady-tol", "stall_window": "--stall-window"}
 SINGLE_RUN_FLAGS = {"case": "--case", "solver": "--solver", "n": "--n", "param": "--param"}
 MATRIX_FLAGS = {"jobs": "--jobs", "executor": "--executor", "scheduler": "--scheduler", "fresh": "--fresh",
-                "quiet": "--quiet", "gate": "--gate", "force": "--force", "no_figures": "--no-figures"}
+                "quiet": "--quiet", "gate": "--gate", "force": "--force", "no_figures": "--no-figures",
+                "baseline": "--baseline", "junit": "--junit"}
+#: the matrix flags that are the gate's: only with --gate
+GATE_FLAGS = {"baseline": "--baseline", "junit": "--junit"}
+#: off a terminal (a CI log), a progress line at each tenth of the runs
+PROGRESS_LINES = 10
 
 
 class _Parser(argparse.ArgumentParser):
@@ -66,6 +73,10 @@ def _flag_error(args):
                                  "cases and resolutions)")
         if args.out and str(args.out).endswith(".nc"):
             raise InputError(f"--out {args.out!r}: with --matrix, --out names a folder, not a .nc file")
+        if args.gate is None:
+            for name, flag in GATE_FLAGS.items():
+                if given(name):
+                    raise InputError(f"{flag} is the gate's: it needs --gate")
     else:
         for name, flag in MATRIX_FLAGS.items():
             if given(name):
@@ -73,9 +84,10 @@ def _flag_error(args):
 
 
 def _flag_error_study(args):
-    """A study (a list of --n) is a matrix: the matrix flags apply, --gate excepted."""
-    if getattr(args, "gate", None) is not None:
-        raise InputError("--gate is for a matrix (--matrix), not a study; gate its results.nc with swbench gate")
+    """A study (a list of --n) is a matrix: the matrix flags apply, the gate's excepted."""
+    for name, flag in {"gate": "--gate", **GATE_FLAGS}.items():
+        if getattr(args, name, None) is not None:
+            raise InputError(f"{flag} is for a matrix (--matrix), not a study; gate its results.nc with swbench gate")
 
 
 def _settings(args):
@@ -140,7 +152,10 @@ def _parser(names=True):
     run.add_argument("--force", action="store_true",
                      help="replace a results file although it holds solvers that cannot run here")
     run.add_argument("--gate", nargs="?", const="", metavar="RULES.toml",
-                     help="gate the matrix results (default rules: swbench/reference/gates.toml)")
+                     help="gate the matrix results (default rules: swbench/reference/gates.toml); the exit "
+                          "code is then the gate's (a failed run is judged by the rules' status rules)")
+    run.add_argument("--baseline", help="with --gate: baseline results file for regression rules")
+    run.add_argument("--junit", help="with --gate: write the verdicts as JUnit XML here")
 
     report = sub.add_parser("report", help="tables and figures from a matrix's results file, or a "
                             "single run's figure from its file", **for_sub)
@@ -219,7 +234,7 @@ def _cmd_run(args, out, err):
         return _cmd_run_one(args, out)
     from swbench import matrix
 
-    return matrix.run_from_cli(args, out, err, _runner_values(args))[0]
+    return _run_matrix(args, out, err, matrix.load_spec(args.matrix))[0]
 
 
 def _resolution_list(text):
@@ -247,13 +262,175 @@ def _cmd_study(args, out, err, resolutions):
         raise InputError(f"--out {args.out!r}: with a list of --n, --out names a folder, not a .nc file")
     spec = matrix.study_spec(args.case, args.solver, solver_params, resolutions)
     label = spec.solvers[0].label
-    code, out_dir = matrix.run_from_cli(args, out, err, _runner_values(args), spec=spec,
-                                        default_out=Path("reports") / f"{label}-{args.case}")
+    code, out_dir = _run_matrix(args, out, err, spec, default_out=Path("reports") / f"{label}-{args.case}")
     ds = results.read_matrix_dataset(out_dir / "results.nc")
     for norm in ("L1", "Linf"):
         out.write(f"\n{label} on {args.case}: {norm} errors and observed orders\n\n")
         out.write(tables.markdown(tables.convergence_frame(ds, args.case, label, norm)) + "\n")
     return code
+
+
+# --- swbench run --matrix ------------------------------------------------------------------
+def _progress_printer(err, enabled):
+    """``show(k, total, label)`` for ``matrix.execute``: tqdm's bar with counts, rate and ETA on a
+    terminal; elsewhere one line per tenth of the runs, formatted by tqdm, so a CI log shows
+    progress as it goes instead of nothing until the end."""
+    if not enabled:
+        return None
+    import time
+
+    from tqdm import tqdm
+
+    if hasattr(err, "isatty") and err.isatty():
+        bar = None
+
+        def show(k, total, label):
+            nonlocal bar
+            if bar is None:
+                bar = tqdm(total=total, file=err, unit="run", dynamic_ncols=True)
+            bar.set_postfix_str(label[:50], refresh=False)
+            bar.update(k - bar.n)
+            if k == total:
+                bar.close()
+
+        return show
+    started = time.perf_counter()
+    reported = set()
+
+    def show_lines(k, total, label):
+        tenth = PROGRESS_LINES * k // total if total else PROGRESS_LINES
+        if tenth in reported:
+            return
+        reported.add(tenth)
+        meter = tqdm.format_meter(k, total, time.perf_counter() - started, unit="run", ncols=0)
+        err.write(f"swbench: {meter} {label}\n")
+        err.flush()
+
+    return show_lines
+
+
+def _solvers_it_would_lose(out_dir, spec):
+    """Labels of the spec's skipped (unavailable) solvers that the results file already in
+    ``out_dir`` holds: writing there would replace their results with none."""
+    if not spec.skipped or not (out_dir / "results.nc").is_file():
+        return []
+    from swbench import results
+
+    try:
+        held = set(results.read_dataset(out_dir / "results.nc").solver.values.astype(str))
+    except (InputError, AttributeError):  # not a matrix file: nothing of a skipped solver to lose
+        return []
+    return [label for label, _ in spec.skipped if label in held]
+
+
+def _jobs(text):
+    from swbench import params
+
+    return (os.cpu_count() or 1) if text is None else params.positive_int(text, "--jobs")
+
+
+def _prepare_out_dir(out_dir):
+    from swbench import outdir
+
+    if out_dir.exists() and not out_dir.is_dir():
+        raise InputError(f"--out {str(out_dir)!r} exists and is not a folder")
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        probe = out_dir / f"{outdir.temporary_prefix('probe')}write-test.tmp"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as exc:
+        raise InputError(f"cannot write to output folder {str(out_dir)!r}: {exc.strerror or exc}") from None
+
+
+def status_counts(records):
+    """``{status: count}`` in the order of ``runner.STATUSES`` (then any other)."""
+    from swbench import runner
+
+    counts = {}
+    for r in records:
+        counts[r["status"]] = counts.get(r["status"], 0) + 1
+    order = list(runner.STATUSES) + sorted(set(counts) - set(runner.STATUSES))
+    return {k: counts[k] for k in order if k in counts}
+
+
+def summary_line(records, computed):
+    from swbench import runner
+
+    counts = status_counts(records)
+    failed = sum(v for k, v in counts.items() if k not in (runner.OK, runner.UNCONVERGED, runner.INCOMPLETE))
+    stalled = sum(r["stop_reason"] == "stalled" for r in records)
+    incomplete = counts.get(runner.INCOMPLETE, 0)
+    return (f"{len(records)} runs ({computed} computed, {len(records) - computed} from cache): "
+            f"{counts.get(runner.OK, 0)} ok, {counts.get(runner.UNCONVERGED, 0)} unconverged"
+            f"{f' ({stalled} stalled)' if stalled else ''}"
+            f"{f', {incomplete} incomplete' if incomplete else ''}, {failed} failed")
+
+
+def _run_matrix(args, out, err, spec, default_out=None):
+    """``swbench run --matrix`` (or a study's ``spec``): run, write results, tables and figures,
+    optionally gate; returns the exit code and the output folder.
+
+    Every input is checked before the first run: the spec, the runner flags, the gate's rules,
+    baseline and JUnit path, the output folder (writable, not locked by another matrix). Without
+    ``--gate`` a failed run exits 1; with it the gate decides: 1 when a verdict failed or a failed
+    run is one no status rule of the rules judges (``gates.unjudged``), else 0, so that a rules
+    file's ``except`` (a run known to diverge) is the one way a failed run passes."""
+    from swbench import cases, gates, matrix, outdir, report, results, runner
+
+    spec = matrix.with_overrides(spec, _runner_values(args))
+    jobs = _jobs(args.jobs)
+    rules = gates.load_rules(args.gate or None) if args.gate is not None else None
+    baseline = results.read_matrix_dataset(args.baseline, "--baseline") if getattr(args, "baseline", None) else None
+    if getattr(args, "junit", None):
+        results.check_writable(args.junit, "--junit")
+    out_dir = Path(args.out) if args.out else (default_out or matrix.default_out_dir(args.matrix))
+    lost = _solvers_it_would_lose(out_dir, spec)
+    if lost and not args.force:
+        elsewhere = out_dir.with_name(f"{out_dir.name}-partial")
+        err.write(f"swbench: note: {out_dir / 'results.nc'} holds {', '.join(lost)}, which cannot run here; "
+                  f"writing to {elsewhere} instead (--force replaces it)\n")
+        out_dir = elsewhere
+    _prepare_out_dir(out_dir)
+    with outdir.FolderLock(out_dir):
+        for label, why in spec.skipped:
+            err.write(f"swbench: note: skipping solver {label}: unavailable ({why})\n")
+        for label, case in matrix.dimension_skips(spec):
+            err.write(f"swbench: note: skipping {label} on {case}: the solver does not run "
+                      f"{cases.get_case(case).dim}D cases\n")
+        outdir.remove_stale_temporaries(out_dir)
+        show = _progress_printer(err, not args.quiet)
+        records, profiles, computed = matrix.execute(spec, out_dir, jobs, args.executor or "local", args.scheduler,
+                                                     args.fresh, show)
+        dataset = results.matrix_dataset(records, spec)
+        profile_set = results.profiles_dataset(records, profiles)
+        written = report.write_all(dataset, profile_set, out_dir, jobs, figures=not getattr(args, "no_figures", False))
+        removed = outdir.replace_outputs(out_dir, written)
+    failed = [r for r in records if r["status"] in runner.FAILED]
+    out.write(f"{summary_line(records, computed)}; results in {out_dir}\n")
+    for r in failed:
+        out.write(f"  failed: {r['label']} on {r['case']} n={r['n']}: {r['status']} {r['message']}\n")
+    for status in (runner.UNCONVERGED, runner.INCOMPLETE):
+        for r in (r for r in records if r["status"] == status):
+            out.write(f"  {status}: {r['label']} on {r['case']} n={r['n']}: {r['message']}\n")
+    for path in written:
+        out.write(f"  written {path}\n")
+    for path in removed:
+        out.write(f"  removed {path} (an earlier matrix's output)\n")
+    if rules is None:
+        return (EXIT_FAILED if failed else EXIT_OK), out_dir
+    cells = results.Cells(dataset)
+    verdicts = gates.gate_dataset(cells, rules, baseline, strict=bool(args.gate))
+    out.write(gates.verdict_table(verdicts))
+    if getattr(args, "junit", None):
+        gates.write_junit(verdicts, args.junit)
+    failed_rules = [v.rule.name for v in verdicts if v.failed]
+    unjudged = gates.unjudged(cells, rules, [(r["label"], r["case"], r["n"]) for r in failed])
+    for label, case, n in unjudged:
+        err.write(f"swbench: failed run {label} on {case} n={n} is judged by no status rule of the gate\n")
+    if failed_rules:
+        err.write(f"swbench: gate failed: {', '.join(failed_rules)}\n")
+    return (EXIT_FAILED if failed_rules or unjudged else EXIT_OK), out_dir
 
 
 def _cmd_report(args, out):

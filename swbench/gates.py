@@ -538,6 +538,14 @@ def _verdict(ds, rule, baseline):
     return _check_growth(ds, rule, picked, baseline)
 
 
+def unjudged(ds, rules, runs):
+    """The ``(solver, case, n)`` of ``runs`` that no status rule of ``rules`` selects: a failed
+    run the gate's verdicts say nothing of (an ``except`` table names its run, which judges it)."""
+    picks = [_select(ds, rule) for rule in rules if rule.kind == "status"]
+    return [run for run in runs
+            if not any(run[0] in p[0] and run[1] in p[1] and int(run[2]) in p[2] for p in picks)]
+
+
 def gate_file(results_path, rules_path=None, baseline_path=None, check_code=True):
     rules = load_rules(rules_path)
     ds = results.read_matrix_dataset(results_path)

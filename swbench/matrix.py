@@ -29,7 +29,6 @@ import os
 import re
 import signal
 import sys
-import time
 import tomllib
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
@@ -38,7 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
-from swbench import cache, cases, metrics, outdir, params, registry, runner, stepping
+from swbench import cache, cases, metrics, params, registry, runner, stepping
 from swbench.errors import InputError, SpecError
 
 SHIPPED = ("paper", "quick", "peers", "particles", "2d", "quick-2d")
@@ -414,7 +413,7 @@ def execute(spec, out_dir, jobs=1, executor="local", scheduler=None, fresh=False
     return [rec for rec, _ in ordered], [prof for _, prof in ordered], len(todo)
 
 
-# --- command line -------------------------------------------------------------------------
+# --- what the command line names: the default folder, a study's matrix ------------------
 def default_out_dir(name_or_path):
     """reports/ for the paper matrix, reports/<name> for any other, so none overwrites it; an
     InputError when the name is not a valid folder label (``..toml`` must not mean reports/)."""
@@ -428,96 +427,6 @@ def default_out_dir(name_or_path):
     return Path("reports") / stem
 
 
-#: off a terminal (a CI log), a progress line at each tenth of the runs
-PROGRESS_LINES = 10
-
-
-def _progress_printer(err, enabled):
-    """``show(k, total, label)`` for ``execute``: tqdm's bar with counts, rate and ETA on a
-    terminal; elsewhere one line per tenth of the runs, formatted by tqdm, so a CI log shows
-    progress as it goes instead of nothing until the end."""
-    if not enabled:
-        return None
-    from tqdm import tqdm
-
-    if hasattr(err, "isatty") and err.isatty():
-        bar = None
-
-        def show(k, total, label):
-            nonlocal bar
-            if bar is None:
-                bar = tqdm(total=total, file=err, unit="run", dynamic_ncols=True)
-            bar.set_postfix_str(label[:50], refresh=False)
-            bar.update(k - bar.n)
-            if k == total:
-                bar.close()
-
-        return show
-    started = time.perf_counter()
-    reported = set()
-
-    def show_lines(k, total, label):
-        tenth = PROGRESS_LINES * k // total if total else PROGRESS_LINES
-        if tenth in reported:
-            return
-        reported.add(tenth)
-        meter = tqdm.format_meter(k, total, time.perf_counter() - started, unit="run", ncols=0)
-        err.write(f"swbench: {meter} {label}\n")
-        err.flush()
-
-    return show_lines
-
-
-def _solvers_it_would_lose(out_dir, spec):
-    """Labels of the spec's skipped (unavailable) solvers that the results file already in
-    ``out_dir`` holds: writing there would replace their results with none."""
-    if not spec.skipped or not (out_dir / "results.nc").is_file():
-        return []
-    from swbench import results
-
-    try:
-        held = set(results.read_dataset(out_dir / "results.nc").solver.values.astype(str))
-    except (InputError, AttributeError):  # not a matrix file: nothing of a skipped solver to lose
-        return []
-    return [label for label, _ in spec.skipped if label in held]
-
-
-def _jobs(text):
-    return (os.cpu_count() or 1) if text is None else params.positive_int(text, "--jobs")
-
-
-def _prepare_out_dir(out_dir):
-    if out_dir.exists() and not out_dir.is_dir():
-        raise InputError(f"--out {str(out_dir)!r} exists and is not a folder")
-    try:
-        out_dir.mkdir(parents=True, exist_ok=True)
-        probe = out_dir / f"{outdir.temporary_prefix('probe')}write-test.tmp"
-        probe.write_text("")
-        probe.unlink()
-    except OSError as exc:
-        raise InputError(f"cannot write to output folder {str(out_dir)!r}: {exc.strerror or exc}") from None
-
-
-def status_counts(records):
-    """``{status: count}`` in the order of ``runner.STATUSES`` (then any other)."""
-    counts = {}
-    for r in records:
-        counts[r["status"]] = counts.get(r["status"], 0) + 1
-    order = list(runner.STATUSES) + sorted(set(counts) - set(runner.STATUSES))
-    return {k: counts[k] for k in order if k in counts}
-
-
-def summary_line(records, computed):
-    counts = status_counts(records)
-    failed = sum(v for k, v in counts.items() if k not in (runner.OK, runner.UNCONVERGED, runner.INCOMPLETE))
-    stalled = sum(r["stop_reason"] == "stalled" for r in records)
-    incomplete = counts.get(runner.INCOMPLETE, 0)
-    return (f"{len(records)} runs ({computed} computed, {len(records) - computed} from cache): "
-            f"{counts.get(runner.OK, 0)} ok, {counts.get(runner.UNCONVERGED, 0)} unconverged"
-            f"{f' ({stalled} stalled)' if stalled else ''}"
-            f"{f', {incomplete} incomplete' if incomplete else ''}, {failed} failed")
-
-
 def study_spec(case, solver, solver_params, resolutions):
     """The matrix of a convergence study (``swbench run --case C --solver S --n 100,200,...``):
     one solver, one case, the resolutions; its TOML text is what ``results.nc`` records."""
@@ -526,61 +435,6 @@ def study_spec(case, solver, solver_params, resolutions):
             f"[matrix]\ncases = [{json.dumps(case)}]\nresolutions = [{', '.join(map(str, resolutions))}]\n"
             f"[[matrix.solver]]\nname = {json.dumps(solver)}\nparams = {{ {values} }}\n")
     return parse_spec(text, "--n")
-
-
-def run_from_cli(args, out, err, overrides=None, spec=None, default_out=None):
-    """``swbench run --matrix`` (or a study's ``spec``): run, write results, tables and figures,
-    optionally gate; returns the exit code and the output folder.
-
-    Every input is checked before the first run: the spec, the runner ``overrides``, the gate's
-    rules, the output folder (writable, not locked by another matrix)."""
-    from swbench import gates, report, results
-
-    spec = with_overrides(spec if spec is not None else load_spec(args.matrix), overrides or {})
-    jobs = _jobs(args.jobs)
-    rules = gates.load_rules(args.gate or None) if args.gate is not None else None
-    out_dir = Path(args.out) if args.out else (default_out or default_out_dir(args.matrix))
-    lost = _solvers_it_would_lose(out_dir, spec)
-    if lost and not args.force:
-        elsewhere = out_dir.with_name(f"{out_dir.name}-partial")
-        err.write(f"swbench: note: {out_dir / 'results.nc'} holds {', '.join(lost)}, which cannot run here; "
-                  f"writing to {elsewhere} instead (--force replaces it)\n")
-        out_dir = elsewhere
-    _prepare_out_dir(out_dir)
-    with outdir.FolderLock(out_dir):
-        for label, why in spec.skipped:
-            err.write(f"swbench: note: skipping solver {label}: unavailable ({why})\n")
-        for label, case in dimension_skips(spec):
-            err.write(f"swbench: note: skipping {label} on {case}: the solver does not run "
-                      f"{cases.get_case(case).dim}D cases\n")
-        outdir.remove_stale_temporaries(out_dir)
-        show = _progress_printer(err, not args.quiet)
-        records, profiles, computed = execute(spec, out_dir, jobs, args.executor or "local", args.scheduler,
-                                              args.fresh, show)
-        dataset = results.matrix_dataset(records, spec)
-        profile_set = results.profiles_dataset(records, profiles)
-        written = report.write_all(dataset, profile_set, out_dir, jobs, figures=not getattr(args, "no_figures", False))
-        removed = outdir.replace_outputs(out_dir, written)
-    failed = [r for r in records if r["status"] in runner.FAILED]
-    out.write(f"{summary_line(records, computed)}; results in {out_dir}\n")
-    for r in failed:
-        out.write(f"  failed: {r['label']} on {r['case']} n={r['n']}: {r['status']} {r['message']}\n")
-    for status in (runner.UNCONVERGED, runner.INCOMPLETE):
-        for r in (r for r in records if r["status"] == status):
-            out.write(f"  {status}: {r['label']} on {r['case']} n={r['n']}: {r['message']}\n")
-    for path in written:
-        out.write(f"  written {path}\n")
-    for path in removed:
-        out.write(f"  removed {path} (an earlier matrix's output)\n")
-    code = 1 if failed else 0
-    if rules is not None:
-        verdicts = gates.gate_dataset(dataset, rules, None, strict=bool(args.gate))
-        out.write(gates.verdict_table(verdicts))
-        failed_rules = [v for v in verdicts if v.failed]
-        if failed_rules:
-            err.write(f"swbench: gate failed: {', '.join(v.rule.name for v in failed_rules)}\n")
-            code = 1
-    return code, out_dir
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -135,7 +135,7 @@ max_steps = 50
 
 
 def test_a_matrix_off_a_terminal_prints_progress_lines_with_counts_and_eta(tmp_path):
-    from swbench.matrix import PROGRESS_LINES
+    from swbench.cli import PROGRESS_LINES
 
     spec = tmp_path / "small.toml"
     spec.write_text(SMALL_MATRIX)

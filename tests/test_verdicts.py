@@ -182,6 +182,59 @@ def test_a_failed_run_is_not_cached(tmp_path, capsys):
     assert "(1 computed, 0 from cache)" in capsys.readouterr().out
 
 
+# --- run --gate: the gate's verdict is the exit code ------------------------------------------
+GATED = {
+    # a status rule that fails on the failed run
+    "strict": '[[rule]]\nname = "no-run-fails"\nsolver = "*"\nstatus = ["ok", "unconverged"]\nwhy = "w"\n',
+    # the same rule naming the run known to fail: the one way a failed run passes the gate
+    "excepted": '[[rule]]\nname = "no-run-fails"\nsolver = "*"\nstatus = ["ok", "unconverged"]\n'
+                'except = [{ solver = "slow" }]\nwhy = "w"\n',
+    # no status rule selects the failed run: the rules pass, the run is judged by none
+    "silent": '[[rule]]\nname = "fast-ends"\nsolver = "fast"\nstatus = ["ok", "unconverged"]\nwhy = "w"\n',
+}
+
+
+@pytest.mark.parametrize("rules, code, named", [("strict", 1, "gate failed: no-run-fails"), ("excepted", 0, None),
+                                                 ("silent", 1, "slow on bump-sf n=40 is judged by no status rule")])
+def test_run_gate_exits_with_the_gates_verdict_and_never_passes_an_unjudged_failure(rules, code, named, tmp_path, capsys):
+    spec = spec_file(tmp_path / "m.toml", ["bump-sf"], [40], [
+        ("hydrostatic-upwind", 'label = "slow"\nparams = { backend = "numpy" }\nrun = { max_wall = 1e-3 }\n'),
+        ("hydrostatic-upwind", 'label = "fast"\nrun = { max_steps = 3 }\n')])
+    (tmp_path / "rules.toml").write_text(GATED[rules])
+    got = cli.main(["run", "--matrix", str(spec), "--out", str(tmp_path / "o"), "--quiet", "--no-figures",
+                    "--gate", str(tmp_path / "rules.toml")])
+    captured = capsys.readouterr()
+    assert got == code, captured.out + captured.err
+    assert "failed: slow on bump-sf n=40: timeout" in captured.out  # listed whatever the gate says
+    if named:
+        assert named in captured.err
+    else:
+        assert captured.err == ""
+    # without --gate a failed run exits 1
+    assert cli.main(["run", "--matrix", str(spec), "--out", str(tmp_path / "o"), "--quiet", "--no-figures"]) == 1
+
+
+def test_run_gate_judges_as_gate_does_on_the_file_it_wrote(tmp_path, capsys):
+    """One process for the matrix and its gate (CI's quick gate): the verdicts, the JUnit file and
+    the baseline's growth rule are those of ``swbench gate`` on the results file written."""
+    spec = spec_file(tmp_path / "m.toml", ["dam-break-wet", "lake-at-rest"], [40, 80], [("hydrostatic-upwind", "")])
+    rules = tmp_path / "rules.toml"
+    rules.write_text('[[rule]]\nname = "no-run-fails"\nsolver = "*"\nstatus = "ok"\nwhy = "w"\n'
+                     '[[rule]]\nname = "no-growth"\nsolver = "*"\ncase = "dam-break-wet"\nvariable = "h"\n'
+                     'norm = "L1"\nmax_growth = 0.0\nwhy = "w"\n')
+    assert cli.main(["run", "--matrix", str(spec), "--out", str(tmp_path / "base"), "--quiet", "--no-figures"]) == 0
+    capsys.readouterr()
+    baseline = str(tmp_path / "base" / "results.nc")
+    assert cli.main(["run", "--matrix", str(spec), "--out", str(tmp_path / "o"), "--quiet", "--no-figures",
+                     "--gate", str(rules), "--baseline", baseline, "--junit", str(tmp_path / "run.xml")]) == 0
+    in_run = capsys.readouterr().out
+    assert cli.main(["gate", str(tmp_path / "o" / "results.nc"), "--rules", str(rules), "--baseline", baseline,
+                     "--junit", str(tmp_path / "gate.xml")]) == 0
+    table = capsys.readouterr().out
+    assert "no-growth" in table and "skipped" not in table and in_run.endswith(table)
+    assert (tmp_path / "run.xml").read_text() == (tmp_path / "gate.xml").read_text()
+
+
 # --- statuses that do not flatter -------------------------------------------------------------
 def test_a_cfl_beyond_the_stability_bound_is_refused():
     one_line_exit_2(swbench("run", "--case", "bump-tf", "--solver", "hydrostatic-upwind", "--n", "100", "--cfl", "1e5"),
@@ -454,6 +507,10 @@ BAD = [
     (["run", "--case", "bump-tf", "--solver", "sph-wb", "--n", "1"], "ghost layers"),
     (["run", "--case", "bump-tf", "--solver", "sph-wb", "--n", "10", "--out", "{tmp}/folder"], "folder"),
     (["run", "--matrix", "{tmp}/good.toml", "--out", "{tmp}/o", "--gate", "{tmp}/missing.toml"], "missing.toml"),
+    (["run", "--matrix", "{tmp}/good.toml", "--out", "{tmp}/o", "--gate", "--baseline", "{tmp}/single.nc"], "--baseline"),
+    (["run", "--matrix", "{tmp}/good.toml", "--out", "{tmp}/o", "--gate", "--junit", "{tmp}/folder"], "folder"),
+    (["run", "--matrix", "{tmp}/good.toml", "--out", "{tmp}/o", "--baseline", "{tmp}/single.nc"], "needs --gate"),
+    (["run", "--matrix", "{tmp}/good.toml", "--out", "{tmp}/o", "--junit", "{tmp}/j.xml"], "needs --gate"),
     (["gate", "{tmp}/single.nc"], "single run"),
     (["gate", "{tmp}/foreign.nc"], "not a swbench matrix results file"),
     (["report", "{tmp}/single.nc"], "single run"),

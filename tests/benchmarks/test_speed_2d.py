@@ -9,7 +9,6 @@ Throughput: cell-updates/s = n^2 / median; SPH pair evaluations/s = pairs / medi
 (``extra_info``: n, points, pairs).
 """
 
-import numpy as np
 import pytest
 
 from swbench import cases, registry, runner
