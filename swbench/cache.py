@@ -105,11 +105,30 @@ def harness_fingerprint():
     return source_digest(sources)
 
 
+def _top_level_names(dist):
+    """The top-level packages and modules of an installed distribution, as
+    ``importlib.metadata.packages_distributions`` reads them: its ``top_level.txt``, else the
+    first part of every file it installed."""
+    declared = (dist.read_text("top_level.txt") or "").split()
+    if declared:
+        return set(declared)
+    return {f.parts[0] if len(f.parts) > 1 else inspect.getmodulename(str(f)) for f in dist.files or []}
+
+
 @functools.lru_cache(maxsize=None)
-def _distribution(top):
+def _distribution(top, entry_point_dist=None):
     """(name, version) of the distribution that provides the top-level package ``top``, once
-    per process: ``packages_distributions`` reads every installed distribution's file list
-    (measured 0.19 s a call, 24 s of the paper matrix's 256 run keys before this cache)."""
+    per process: the distribution of the solver's entry point when it provides ``top`` (one
+    distribution's metadata read), else the first by name of those ``packages_distributions``
+    finds, which reads every installed distribution's file list (0.19-0.5 s a call, measured:
+    half a second of the quick matrix's 4.3 s before entry points were asked first)."""
+    if entry_point_dist is not None:
+        try:
+            dist = importlib.metadata.distribution(entry_point_dist)
+        except importlib.metadata.PackageNotFoundError:
+            dist = None
+        if dist is not None and top in _top_level_names(dist):
+            return dist.metadata["Name"], dist.version
     names = importlib.metadata.packages_distributions().get(top, [])
     if not names:
         return None, None
@@ -147,7 +166,9 @@ def plugin_fingerprint(cls):
         digest = hashlib.sha256(text.encode()).hexdigest()
     else:
         digest = _package_digest(path)
-    dist, version = _distribution(top)
+    from swbench import registry
+
+    dist, version = _distribution(top, registry.entry_point_distribution(cls))
     return {"module": cls.__module__, "class": cls.__qualname__, "distribution": dist, "version": version,
             "source": digest}
 

@@ -44,6 +44,8 @@ _REQUIRED = ("name", "family", "well_balanced", "Params", "bind")
 _registered = {}
 #: entry points that failed to load: name -> reason (listed by ``swbench list``)
 unavailable = {}
+#: solver class -> the name of the distribution whose entry point named it
+_entry_point_distributions = {}
 
 
 def _check_plugin(cls, origin):
@@ -66,7 +68,15 @@ def _discovered():
             warnings.warn(f"solver {cls.name!r} registered twice; keeping {found[cls.name].__module__}", stacklevel=2)
             continue
         found[cls.name] = cls
+        if ep.dist is not None:
+            _entry_point_distributions[cls] = ep.dist.name
     return found
+
+
+def entry_point_distribution(cls):
+    """The distribution whose entry point named the solver class ``cls``, or None (a class
+    registered in-process, or one no entry point has loaded)."""
+    return _entry_point_distributions.get(cls)
 
 
 def register(cls):

@@ -154,6 +154,29 @@ def test_the_gate_reads_an_installed_solver_s_code_as_the_run_recorded_it_withou
     assert cache.entry_point_fingerprint("no_such_package_here.solver", "Solver", None) is None
 
 
+def test_a_solver_s_distribution_from_its_entry_point_is_the_one_every_distribution_s_files_give():
+    # the run keys ask the entry point's distribution first (packages_distributions reads every
+    # installed distribution's files: half a second of the quick matrix); the answer must be the
+    # full scan's for every installed solver, and a class no entry point named takes the scan
+    from importlib.metadata import entry_points, packages_distributions, version
+
+    from swbench import cache, registry
+
+    scanned = packages_distributions()
+    for ep in entry_points(group=registry.GROUP):
+        if ep.name in registry.unavailable:
+            continue
+        cls = registry.get_solver_class(ep.name)
+        top = cls.__module__.split(".")[0]
+        assert registry.entry_point_distribution(cls) == ep.dist.name
+        name = sorted(scanned[top])[0]
+        assert cache._distribution(top, ep.dist.name) == (name, version(name)), ep.name
+        assert cache.plugin_fingerprint(cls)["distribution"] == name
+    # an entry point's distribution that does not hold the package: the scan's answer
+    assert cache._distribution("numpy", "swbench") == ("numpy", version("numpy"))
+    assert registry.entry_point_distribution(type("NamedByNoEntryPoint", (), {})) is None
+
+
 def test_a_swapped_or_foreign_cache_entry_is_recomputed(tmp_path):
     spec = spec_file(tmp_path / "two.toml", ["dam-break-wet", "dam-break-dry"], [40], [("hydrostatic-upwind", "")])
     out = tmp_path / "out"
