@@ -18,7 +18,9 @@ A solver plugin is a class (named by an entry point of the group ``swbench.solve
 - optionally ``layout(x_min, x_max, n) -> (x, w)``, its own interior points and volumes (or
   None for the default uniform cell centres);
   a class attribute ``integrator`` (``"euler"`` or ``"ssp-rk2"``) the runner uses unless told
-  otherwise; an operator method ``compiled() -> (kernel, args)`` with a numba kernel
+  otherwise; an operator method ``rates_and_max_dt(h, q, z, out=None) -> ((dh, dq), max_dt)``,
+  both from one evaluation, the rates written into ``out`` when given (the runner's loop passes
+  buffers it owns), which the loop then calls instead of ``rhs`` and ``max_dt``; an operator method ``compiled() -> (kernel, args)`` with a numba kernel
   ``kernel(h, q, z, dh, dq, args) -> max_dt`` for the compiled time loop (the loop calls it as
   a first-class function of C-contiguous float64 arrays and ``args``, a tuple numba can type,
   so it must compile for that signature); or, for a solver

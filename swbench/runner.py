@@ -306,7 +306,15 @@ class _PointOps:
 
 class _CompiledPointOps(_PointOps):
     """The same on a 2D point set through ``swbench.stepping2d`` (one pass each, the numpy forms'
-    arithmetic): the numpy forms' scatters through the interior index array cost 3/4 of a run."""
+    arithmetic): the numpy forms' scatters through the interior index array cost 3/4 of a run.
+
+    The states it returns are a ring of ``RING`` preallocated ``(h, q)`` pairs, each call taking
+    the next: a state is overwritten ``RING`` productions later, and the loop holds at most three
+    at once (an SSP-RK2 step reads the step's state while it makes the stage, the second stage and
+    their average), so what it reads is never what is being written. Rates buffers the same way:
+    ``rates_out(stage)``, one pair per stage of a step."""
+
+    RING = 4
 
     def __init__(self, grid):
         from swbench import stepping2d
@@ -314,13 +322,32 @@ class _CompiledPointOps(_PointOps):
         super().__init__(grid)
         self.ops = stepping2d
         self.inner = np.asarray(grid.interior, dtype=np.int64)
+        self._ring, self._turn, self._rates = None, 0, {}
+
+    def _next_state(self, h, q):
+        if self._ring is None:
+            self._ring = [(np.empty_like(h), np.empty_like(q)) for _ in range(self.RING)]
+        state = self._ring[self._turn]
+        self._turn = (self._turn + 1) % self.RING
+        return state
+
+    def rates_out(self, stage):
+        """The ``(dh, dq)`` buffers the operator writes a step's stage ``stage`` (0 or 1) into."""
+        if stage not in self._rates:
+            self._rates[stage] = (np.empty(self.inner.size), np.empty((2, self.inner.size)))
+        return self._rates[stage]
 
     def updated(self, h, q, dh, dq, dt):
-        h_new, qx, qy = self.ops.updated(h, q[0], q[1], dh, dq[0], dq[1], dt, self.inner)
-        return h_new, np.stack([qx, qy])
+        h_new, q_new = self._next_state(h, q)
+        self.ops.updated(h, np.ascontiguousarray(q), dh, dq, dt, self.inner, h_new, q_new)
+        return h_new, q_new
 
     def average(self, h, q, h2, q2):
-        return self.ops.average(h, h2), np.stack([self.ops.average(q[0], q2[0]), self.ops.average(q[1], q2[1])])
+        h_new, q_new = self._next_state(h, q)
+        self.ops.average(h, h2, h_new)
+        # both rows in one pass over the flat views (C-contiguous)
+        self.ops.average(np.ascontiguousarray(q).reshape(-1), np.ascontiguousarray(q2).reshape(-1), q_new.reshape(-1))
+        return h_new, q_new
 
     def smallest_depth(self, h):
         return self.ops.smallest_depth(h, self.inner)
@@ -340,11 +367,17 @@ def _numpy_loop(loop, op, h, q, z, grid):
     fill = _ghost_filler(case, grid)
     ops = _CompiledPointOps(grid) if grid.dim == 2 and stepping.AVAILABLE else _PointOps(grid)
 
-    # an operator may give its rates and its bound from one evaluation (the 2D compiled kernels)
+    # an operator may give its rates and its bound from one evaluation (the 2D compiled kernels),
+    # written into the loop's buffers where the ops have them (one pair per stage of a step)
     fused = getattr(op, "rates_and_max_dt", None)
+    rates_out = getattr(ops, "rates_out", None)
+
+    def evaluate(h, q, stage):
+        """``((dh, dq), max_dt)`` of the fused operator for the step's stage ``stage``."""
+        return fused(h, q, z) if rates_out is None else fused(h, q, z, out=rates_out(stage))
 
     def advance(h, q, dt, rates=None):
-        dh, dq = rates if rates is not None else (fused(h, q, z)[0] if fused is not None else op.rhs(h, q, z))
+        dh, dq = rates if rates is not None else (evaluate(h, q, 1)[0] if fused is not None else op.rhs(h, q, z))
         h_new, q_new = ops.updated(h, q, dh, dq, dt)
         return h_new, q_new, dq
 
@@ -353,7 +386,7 @@ def _numpy_loop(loop, op, h, q, z, grid):
         loop.record_shorelines(grid, h[inner])
     while loop.t < loop.t_end and not loop.should_stop():
         fill(h, q, z)
-        rates, bound = fused(h, q, z) if fused is not None else (None, op.max_dt(h, q, z))
+        rates, bound = evaluate(h, q, 0) if fused is not None else (None, op.max_dt(h, q, z))
         dt = settings.cfl * bound
         if not np.isfinite(dt) or dt <= 0:
             loop.diverged("non-finite", f"time step {dt!r}")

@@ -7,6 +7,11 @@ and scatter through it several times a step: measured, 3/4 of a 2D run's wall ti
 cells beside the compiled FV kernel. Each function here does the numpy form's arithmetic, point by
 point in the same order (an update ``h + dt * dh``, an average ``0.5 * (h + h2)``, exact max and
 min), so the loop's results and verdicts are those of the numpy forms.
+
+The update and the average write into arrays the caller owns (``runner._CompiledPointOps``'s
+ring of states): new arrays every step cost more than the update itself, their fresh pages
+faulted in at every step (measured at 256 x 256: the FV step 3.2 -> 1.95 ms with the allocator
+kept from returning memory; the ring does it without touching the allocator).
 """
 
 from __future__ import annotations
@@ -19,24 +24,23 @@ from swbench.solvers.compiled import jit
 
 
 @jit
-def updated(h, qx, qy, dh, dqx, dqy, dt, inner):
-    """``(h, q)`` with ``dt`` times the interior rates added (new arrays; the ghosts copied)."""
-    h_new, qx_new, qy_new = h.copy(), qx.copy(), qy.copy()
+def updated(h, q, dh, dq, dt, inner, h_new, q_new):
+    """``h_new, q_new = (h, q)`` with ``dt`` times the interior rates added, the ghosts copied
+    (``q`` and ``dq`` with rows ``(qx, qy)``; the outputs the caller's, distinct from the inputs)."""
+    h_new[:] = h
+    q_new[:] = q
     for k in range(inner.size):
         p = inner[k]
         h_new[p] = h[p] + dt * dh[k]
-        qx_new[p] = qx[p] + dt * dqx[k]
-        qy_new[p] = qy[p] + dt * dqy[k]
-    return h_new, qx_new, qy_new
+        q_new[0, p] = q[0, p] + dt * dq[0, k]
+        q_new[1, p] = q[1, p] + dt * dq[1, k]
 
 
 @jit
-def average(a, b):
-    """``0.5 * (a + b)``, the SSP-RK2 stage average."""
-    out = np.empty_like(a)
+def average(a, b, out):
+    """``out = 0.5 * (a + b)``, the SSP-RK2 stage average (flat arrays)."""
     for k in range(a.size):
         out[k] = 0.5 * (a[k] + b[k])
-    return out
 
 
 @jit

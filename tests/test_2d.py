@@ -545,3 +545,34 @@ def test_the_largest_speed_survives_an_estimate_that_orders_two_points_the_other
     assert np.sqrt(u[0] ** 2 + v[0] ** 2) > np.sqrt(u[1] ** 2 + v[1] ** 2) and np.hypot(u[1], v[1]) > np.hypot(u[0], v[0])
     inner = np.arange(2, dtype=np.int64)
     assert compiled2d._largest_speed(inner, u, v, c, np.empty(2)) == _numpy_largest_speed(inner, u, v, c)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.floats(1e-6, 1.0), st.sampled_from(["plain", "dry", "nan"]))
+def test_the_compiled_2d_step_operations_are_the_numpy_forms_bit_for_bit(seed, dt, kind):
+    # the runner's 2D loop updates, averages and checks through swbench.stepping2d; the numpy
+    # forms (runner._PointOps) are the reference, and every verdict hangs on these numbers
+    grid = _grid(n=7)
+    rng = np.random.default_rng(seed)
+    size, inner = grid.x.size, grid.interior.size
+    h, h2 = rng.uniform(0.0, 2.0, size), rng.uniform(0.0, 2.0, size)
+    q, q2 = rng.normal(size=(2, size)), rng.normal(size=(2, size))
+    dh, dq = rng.normal(size=inner), rng.normal(size=(2, inner))
+    if kind == "dry":
+        h[rng.integers(0, size, 5)] = 0.0
+        dh[rng.integers(0, inner, 5)] = -1e3
+    elif kind == "nan":
+        q[1, grid.interior[rng.integers(0, inner)]] = np.nan
+    compiled, reference = runner._CompiledPointOps(grid), runner._PointOps(grid)
+
+    def same(a, b):
+        assert np.array_equal(np.asarray(a), np.asarray(b), equal_nan=True)
+
+    for got, want in zip(compiled.updated(h, q, dh, dq, dt), reference.updated(h, q, dh, dq, dt)):
+        same(got, want)
+    for got, want in zip(compiled.average(h, q, h2, q2), reference.average(h, q, h2, q2)):
+        same(got, want)
+    same(compiled.smallest_depth(h), reference.smallest_depth(h))
+    for got, want in zip(compiled.summary(h, q), reference.summary(h, q)):
+        same(got, want)
+    same(compiled.largest_rate(dq), reference.largest_rate(dq))

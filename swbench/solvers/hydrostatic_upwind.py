@@ -155,10 +155,11 @@ class HydrostaticUpwind2DOperator:
                           compiled2d.fv2d_workspace(grid.n))
             self.rates_and_max_dt = self._compiled_rates_and_max_dt
 
-    def _compiled_rates_and_max_dt(self, h, q, z):
-        """``(rhs(h, q, z), max_dt(h, q, z))`` from one compiled evaluation of the faces."""
+    def _compiled_rates_and_max_dt(self, h, q, z, out=None):
+        """``(rhs(h, q, z), max_dt(h, q, z))`` from one compiled evaluation of the faces; ``out``:
+        the caller's ``(dh, dq)`` to write the rates into (the runner's loop: no allocation a step)."""
         size = self.n * self.n
-        dh, dq = np.empty(size), np.empty((2, size))
+        dh, dq = (np.empty(size), np.empty((2, size))) if out is None else out
         dt = self._kernel(h, q[0], q[1], z, dh, dq[0], dq[1], self._args)
         return (dh, dq), float(dt)
 

@@ -195,7 +195,7 @@ class _Operator2D:
         """The kernel's arguments between the flux code and the workspace."""
         return ()
 
-    def _compiled_rhs(self, h, q, z, with_bound=False):
+    def _compiled_rhs(self, h, q, z, with_bound=False, out=None):
         if self._args is None:  # built at the first call, once the subclass's static data exist
             from swbench.solvers import compiled, compiled2d
 
@@ -205,14 +205,15 @@ class _Operator2D:
             workspace = compiled2d.sph2d_workspace(geo.n_all, bands[0].size, geo.inner.size)
             self._args = (bands, float(self.g), compiled.FLUX_CODES[self.params.flux], *self._static(bands), workspace)
         size = self.geometry.inner.size
-        dh, dq = np.empty(size), np.empty((2, size))
+        dh, dq = (np.empty(size), np.empty((2, size))) if out is None else out
         bound = self._kernel(h, q[0], q[1], z, dh, dq[0], dq[1], self._args)
         return ((dh, dq), bound) if with_bound else (dh, dq)
 
-    def _compiled_rates_and_max_dt(self, h, q, z):
+    def _compiled_rates_and_max_dt(self, h, q, z, out=None):
         """The rates and ``max_dt`` from one compiled evaluation: the kernel returns the emptying
-        time (``inf`` but for sph-wb) and the largest wave speed of the interior particles."""
-        rates, (emptying, speed) = self._compiled_rhs(h, q, z, with_bound=True)
+        time (``inf`` but for sph-wb) and the largest wave speed of the interior particles. ``out``:
+        the caller's ``(dh, dq)`` to write the rates into (the runner's loop: no allocation a step)."""
+        rates, (emptying, speed) = self._compiled_rhs(h, q, z, with_bound=True, out=out)
         return rates, min(self._dt_for_speed(float(speed)), float(emptying))
 
     @property

@@ -50,14 +50,16 @@ def test_2d_operator(benchmark, name):
 
 @pytest.mark.parametrize("name", SOLVERS_2D)
 def test_2d_runner_step(benchmark, name):
-    """A forward-Euler step as the runner's loop takes it on a 2D point set."""
+    """A forward-Euler step as the runner's loop takes it on a 2D point set (its buffers: the
+    ring of states and the rates' pair)."""
     case, grid, op, h, q, z = _bound_2d(name, _n(benchmark))
     ops = runner._CompiledPointOps(grid)
     fused = getattr(op, "rates_and_max_dt", None)
 
     def step():
         fill_wall_ghosts_2d(h, q, z, grid)
-        (dh, dq), bound = fused(h, q, z) if fused is not None else (op.rhs(h, q, z), op.max_dt(h, q, z))
+        (dh, dq), bound = fused(h, q, z, out=ops.rates_out(0)) if fused is not None \
+            else (op.rhs(h, q, z), op.max_dt(h, q, z))
         h_new, q_new = ops.updated(h, q, dh, dq, 0.5 * bound)
         return ops.summary(h_new, q_new), ops.largest_rate(dq)
 
