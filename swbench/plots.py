@@ -1,7 +1,11 @@
 """Figures from the results and profiles Datasets (matplotlib, Agg backend).
 
 Each function draws one figure onto a new matplotlib Figure and returns it; saving is the
-report's job. Failed runs are drawn dashed and marked in the legend.
+report's job. Failed runs are drawn dashed and marked in the legend. The figures of errors
+against resolution or work draw a run's error only where it is the error of the case's end (or
+steady) state, its status ``ok`` or ``unconverged``: an ``incomplete`` or failed run's error is of
+an earlier time (a line through it reads as convergence), so each panel names the runs it leaves
+out below its legend (``_judged_error``).
 """
 
 from __future__ import annotations
@@ -34,6 +38,36 @@ def _label(results, solver, case, n):
 
 def _style(results, solver, case, n):
     return "--" if str(results.status.sel(solver=solver, case=case, n=n).values) != "ok" else "-"
+
+
+#: the statuses whose errors are of the state the case asks for (``unconverged``: the state reached
+#: at the end time, not the steady one, which the tables and the legend say)
+_JUDGED = ("ok", "unconverged")
+
+
+def _judged_error(results, solver, case, variable, norm):
+    """The errors of ``solver`` on ``case`` at every n, NaN where the run's status is not in
+    ``_JUDGED`` (skipped runs have none), and the left-out runs as one text (``""``: none), e.g.
+    ``"sph-wb n = 100, 200 incomplete"``."""
+    error = results.error.sel(solver=solver, case=case, variable=variable, norm=norm).values.copy()
+    statuses = [str(s) for s in results.status.sel(solver=solver, case=case).values]
+    by_status = {}
+    for n, s in zip(results.n.values, statuses):
+        if s not in _JUDGED and s != "skipped":
+            by_status.setdefault(s, []).append(str(int(n)))
+    error[[s not in _JUDGED for s in statuses]] = np.nan
+    return error, "; ".join(f"{solver} n = {', '.join(ns)} {s}" for s, ns in by_status.items())
+
+
+def _footnote_left_out(fig, left_out):
+    """Names below the legend the runs whose errors the figure does not draw (``_judged_error``):
+    ``left_out`` maps a case to its texts. Returns the legend rows it takes (``_one_legend``)."""
+    lines = [f"{case}: " + "; ".join(t for t in texts if t) for case, texts in left_out.items() if any(texts)]
+    if not lines:
+        return 0
+    fig.text(0.01, 0.005, "\n".join(["not drawn (errors not of the end state):", *lines]), fontsize=5,
+             va="bottom", ha="left", color="0.25")
+    return 1 + len(lines)
 
 
 def bump_profiles(results, profiles):
@@ -133,11 +167,13 @@ def _n_axis(ax, n):
     ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
 
 
-def _one_legend(fig, axes, extra=0):
+def _one_legend(fig, axes, footnote_rows=0):
+    """One legend below the panels (above a footnote of ``footnote_rows`` lines, if any)."""
     handles, labels = axes[0].get_legend_handles_labels()
+    below = 0.022 * footnote_rows
     fig.legend(handles, labels, loc="lower center", ncol=min(4, len(labels)), frameon=False,
-               bbox_to_anchor=(0.5, 0.0))
-    fig.tight_layout(rect=(0, 0.06 + 0.035 * ((len(labels) - 1) // 4 + extra), 1, 1))
+               bbox_to_anchor=(0.5, below))
+    fig.tight_layout(rect=(0, below + 0.06 + 0.035 * ((len(labels) - 1) // 4), 1, 1))
 
 
 def convergence(results, variable="h", norm="L1"):
@@ -150,11 +186,15 @@ def convergence(results, variable="h", norm="L1"):
         return None
     fig, axes = _grid(len(cases))
     n = results.n.values.astype(float)
+    left_out = {}
     for ax, case in zip(axes, cases):
+        drawn = []
         for index, solver in enumerate(results.solver.values):
-            e = results.error.sel(solver=solver, case=case, variable=variable, norm=norm).values
+            e, missing = _judged_error(results, solver, case, variable, norm)
             ax.loglog(n, e, label=str(solver), **_solver_style(index))
-        finite = results.error.sel(case=case, variable=variable, norm=norm).values
+            left_out.setdefault(case, []).append(missing)
+            drawn.append(e)
+        finite = np.array(drawn)
         top = np.nanmax(finite) if np.any(np.isfinite(finite)) else 1.0
         for order, style in ((1, "k:"), (2, "k--")):
             ax.loglog(n, top * (n[0] / n) ** order, style, lw=0.8, label=f"order {order}")
@@ -162,7 +202,7 @@ def convergence(results, variable="h", norm="L1"):
         ax.set_xlabel("n")
         ax.set_ylabel(f"{norm} error of {variable}")
         _n_axis(ax, n)
-    _one_legend(fig, axes)
+    _one_legend(fig, axes, _footnote_left_out(fig, left_out))
     return fig
 
 
@@ -194,10 +234,12 @@ def work_precision(results, variable="h", norm="L1"):
     if not cases:
         return None
     fig, axes = plt.subplots(2, len(cases), figsize=(7.0, 4.6), squeeze=False)
+    left_out = {}
     for column, case in enumerate(cases):
         for index, solver in enumerate(results.solver.values):
             sel = results.sel(solver=solver, case=case)
-            error = sel.error.sel(variable=variable, norm=norm).values
+            error, missing = _judged_error(results, solver, case, variable, norm)
+            left_out.setdefault(case, []).append(missing)
             if "stages" in results:
                 work = (sel.cell_steps * sel.stages).where(sel.stages > 0).values
             else:  # a results file from before the cost model: steps x points
@@ -212,7 +254,7 @@ def work_precision(results, variable="h", norm="L1"):
         axes[1, column].xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         for row in range(2):
             axes[row, column].set_ylabel(f"{norm} error of {variable}")
-    _one_legend(fig, axes[0])
+    _one_legend(fig, axes[0], _footnote_left_out(fig, left_out))
     return fig
 
 

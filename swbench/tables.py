@@ -183,7 +183,7 @@ def summary_markdown(ds):
 
 
 CONVERGENCE_CASES = ("bump-sf", "bump-tf", "bump-tfs", "dam-break-wet", "dam-break-dry", "thacker", "dam-break-wet-2d",
-                     "dam-break-wet-2d-rotated", "thacker-2d")
+                     "dam-break-wet-2d-rotated", "thacker-2d", "thacker-planar-2d")
 
 
 def convergence_frame(ds, case, solver, norm="L1", cells=None):

@@ -78,6 +78,36 @@ def test_the_convergence_figure_has_one_legend_and_a_marker_per_solver(quick):
         plots.close(fig)
 
 
+@pytest.mark.parametrize("status", ["incomplete", "diverged"])
+def test_figures_of_error_draw_no_run_whose_error_is_not_of_its_end_state(quick, status):
+    # an incomplete or failed run's error is of an earlier time: a line through it read as
+    # convergence (the 2d report's sph-wb on Thacker at n = 200, stopped at t = 1.56 of 2.24 s,
+    # was drawn at 1.4e-3, below every scheme that ran to the end)
+    from swbench import plots
+
+    ds = results.read_dataset(quick / "results.nc").load()
+    solver, case, n = str(ds.solver.values[0]), "dam-break-wet", int(ds.n.values[-1])
+    assert str(ds.status.sel(solver=solver, case=case, n=n).values) == "ok"
+    ds["status"].loc[{"solver": solver, "case": case, "n": n}] = status
+    error = ds.error.sel(solver=solver, case=case, n=n, variable="h", norm="L1").item()
+    assert np.isfinite(error)
+    for figure, panels in ((plots.convergence, None), (plots.work_precision, 2)):
+        with plots.style():
+            fig = figure(ds)
+        try:
+            axes = [ax for ax in fig.axes if ax.get_title() == case]
+            assert axes
+            for ax in axes:
+                line = next(line for line in ax.get_lines() if line.get_label() == solver)
+                assert np.isnan(line.get_ydata()[-1]), figure.__name__
+                # the others are drawn: the figure still shows the solver where it may
+                assert np.isfinite(line.get_ydata()[0])
+            notes = " ".join(t.get_text() for t in fig.texts)
+            assert f"{case}: {solver} n = {n} {status}" in notes, notes
+        finally:
+            plots.close(fig)
+
+
 def matrix_figures():
     from swbench import plots
 
