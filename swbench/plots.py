@@ -32,7 +32,11 @@ def _profile(profiles, solver, case, n):
 
 
 def _label(results, solver, case, n):
+    """The solver's legend entry, its status beside it where not ok (an incomplete run's with the
+    time it reached: its profile is of that time, not of the case's end)."""
     status = str(results.status.sel(solver=solver, case=case, n=n).values)
+    if status == "incomplete" and "t_final" in results:
+        return f"{solver} (incomplete at t = {float(results.t_final.sel(solver=solver, case=case, n=n)):.3g} s)"
     return str(solver) if status == "ok" else f"{solver} ({status})"
 
 
