@@ -576,3 +576,21 @@ def test_the_compiled_2d_step_operations_are_the_numpy_forms_bit_for_bit(seed, d
     for got, want in zip(compiled.summary(h, q), reference.summary(h, q)):
         same(got, want)
     same(compiled.largest_rate(dq), reference.largest_rate(dq))
+
+
+@pytest.mark.parametrize("integrator", ["euler", "ssp-rk2"])
+@pytest.mark.parametrize("name", ["hydrostatic-upwind", "sph-wb"])
+def test_the_2d_loop_s_buffers_give_the_numpy_loop_s_run_bit_for_bit(name, integrator, monkeypatch):
+    # the compiled ops hand out a ring of four states and a rates pair per stage; an SSP-RK2 step
+    # holds three states and the first stage's rates (its residual) while it makes the rest, so a
+    # buffer handed out too soon would change the run: the numpy ops allocate every array anew
+    from swbench import stepping
+
+    case, solver = cases.get_case("thacker-2d"), registry.make_solver(name)
+    settings = runner.RunSettings(max_steps=40, integrator=integrator)
+    compiled = runner.run(case, solver, 16, settings)
+    monkeypatch.setattr(stepping, "AVAILABLE", False)
+    reference = runner.run(case, solver, 16, settings)
+    assert compiled.steps == reference.steps == 40 and compiled.status == reference.status
+    assert np.array_equal(compiled.h, reference.h) and np.array_equal(compiled.q, reference.q)
+    assert compiled.steady_residual == reference.steady_residual

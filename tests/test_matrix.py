@@ -91,7 +91,7 @@ def test_figures_of_error_draw_no_run_whose_error_is_not_of_its_end_state(quick,
     ds["status"].loc[{"solver": solver, "case": case, "n": n}] = status
     error = ds.error.sel(solver=solver, case=case, n=n, variable="h", norm="L1").item()
     assert np.isfinite(error)
-    for figure, panels in ((plots.convergence, None), (plots.work_precision, 2)):
+    for figure in (plots.convergence, plots.work_precision):
         with plots.style():
             fig = figure(ds)
         try:
