@@ -93,7 +93,7 @@ def bump_profiles(results, profiles):
         ax.set_ylabel("free surface h + Z (m)")
         ax.legend(fontsize=7, loc="best")
     axes[-1, 0].set_xlabel("x (m)")
-    fig.tight_layout()
+    _layout(fig)
     return fig
 
 
@@ -115,7 +115,7 @@ def lake_at_rest_velocity(results, profiles):
         ax.set_xlabel("x (m)")
         ax.set_ylabel("|u| (m/s), floor 1e-18")
         ax.legend(fontsize=7)
-    fig.tight_layout()
+    _layout(fig)
     return fig
 
 
@@ -136,7 +136,7 @@ def dam_break(results, profiles):
         ax.set_xlabel("x (m)")
         ax.set_ylabel("h (m)")
         ax.legend(fontsize=7)
-    fig.tight_layout()
+    _layout(fig)
     return fig
 
 
@@ -144,11 +144,24 @@ def dam_break(results, profiles):
 PAPER_STYLE = {
     "font.size": 8, "axes.titlesize": 8, "axes.labelsize": 8, "legend.fontsize": 7, "xtick.labelsize": 7,
     "ytick.labelsize": 7, "lines.linewidth": 1.0, "lines.markersize": 3.5, "axes.grid": True, "grid.alpha": 0.3,
-    "savefig.bbox": "tight", "pdf.fonttype": 42,
+    "pdf.fonttype": 42,
 }
 #: one marker and line style per solver, so that equal results stay visible on top of each other
 MARKERS = ("o", "s", "^", "v", "D", "x", "+", "*", "<", ">")
 LINES = ("-", "--", "-.", ":")
+
+
+def _layout(fig, rect=(0, 0, 1, 1)):
+    """``fig.tight_layout`` after thinning the minor ticks of its log axes to 2 and 5 of each
+    decade. Each tick is an artist with its own label, laid out at every draw, and a figure is
+    drawn three times (the layout, PNG, PDF): the eight minor ticks of every decade were half
+    of the work-precision figure's cost (measured: 2.9 -> 1.4 s with none). With 2 and 5 a
+    span under a decade still gets a labelled tick (matplotlib labels minor ticks there)."""
+    for ax in fig.axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            if axis.get_scale() == "log":
+                axis.set_minor_locator(matplotlib.ticker.LogLocator(subs=(2.0, 5.0)))
+    fig.tight_layout(rect=rect)
 
 
 def _solver_style(index):
@@ -177,7 +190,7 @@ def _one_legend(fig, axes, footnote_rows=0):
     below = 0.022 * footnote_rows
     fig.legend(handles, labels, loc="lower center", ncol=min(4, len(labels)), frameon=False,
                bbox_to_anchor=(0.5, below))
-    fig.tight_layout(rect=(0, below + 0.06 + 0.035 * ((len(labels) - 1) // 4), 1, 1))
+    _layout(fig, rect=(0, below + 0.06 + 0.035 * ((len(labels) - 1) // 4), 1, 1))
 
 
 def convergence(results, variable="h", norm="L1"):
@@ -292,7 +305,7 @@ def particle_dam_break(results, profiles):
         ax.set_xlabel("x (m)")
         ax.set_ylabel("h (m)")
         ax.legend(fontsize=8)
-    fig.tight_layout()
+    _layout(fig)
     return fig
 
 
@@ -336,7 +349,7 @@ def thacker_lake(results, profiles):
     trajectory.set_xlabel("t (s)")
     trajectory.set_ylabel("shoreline x (m)")
     trajectory.legend(fontsize=6, loc="center right", bbox_to_anchor=(1.0, 0.5))
-    fig.tight_layout()
+    _layout(fig)
     return fig
 
 
@@ -571,7 +584,7 @@ def single_run(ds):
     attrs = ds.attrs
     fig.suptitle(f"{attrs.get('solver')} on {attrs.get('case')}, n = {attrs.get('n')}: {attrs.get('status')} "
                  f"at t = {float(attrs.get('t_final', float('nan'))):.4g} s", fontsize=10)
-    fig.tight_layout()
+    _layout(fig)
     return fig
 
 
@@ -595,7 +608,7 @@ def _single_run_2d(ds):
     attrs = ds.attrs
     fig.suptitle(f"{attrs.get('solver')} on {attrs.get('case')}, n = {n} per side: {attrs.get('status')} "
                  f"at t = {float(attrs.get('t_final', float('nan'))):.4g} s", fontsize=10)
-    fig.tight_layout()
+    _layout(fig)
     return fig
 
 
