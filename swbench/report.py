@@ -57,23 +57,29 @@ def _write_figure_in_worker(name):
     return _write_figure(name, _FIGURE_DATA["ds"], _FIGURE_DATA["profiles"], _FIGURE_DATA["folder"])
 
 
-def write_figures(ds, profiles, out_dir, jobs=1):
+def write_figures(ds, profiles, out_dir, jobs=1, meanwhile=None):
     """Every figure, in ``jobs`` processes: matplotlib renders on one core, and the figures of
-    the paper matrix took 9 s one after another (measured), as long as its runs."""
+    the paper matrix took 9 s one after another (measured), as long as its runs. ``meanwhile``
+    (a callable returning a list of paths) runs in this process while the workers draw: the
+    netCDF files and tables of a matrix, 1 s of the paper matrix that otherwise waited for them
+    or they for it. Returns its paths, then the figures'."""
     from swbench import plots
 
     folder = Path(out_dir) / "figures"
     names = list(plots.FIGURES)
     if jobs <= 1:
-        return [path for name in names for path in _write_figure(name, ds, profiles, folder)]
+        before = meanwhile() if meanwhile is not None else []
+        return before + [path for name in names for path in _write_figure(name, ds, profiles, folder)]
     from concurrent.futures import ProcessPoolExecutor
 
     # the costliest first (measured: the grids of axes), so that the workers end together
     order = sorted(names, key=lambda name: -_FIGURE_COST.get(name, 1))
     with ProcessPoolExecutor(max_workers=min(jobs, len(names)), initializer=_keep_figure_data,
                              initargs=(ds, profiles, folder)) as pool:
-        paths = dict(zip(order, pool.map(_write_figure_in_worker, order)))
-    return [path for name in names for path in paths[name]]
+        drawn = [pool.submit(_write_figure_in_worker, name) for name in order]
+        before = meanwhile() if meanwhile is not None else []
+        paths = dict(zip(order, (future.result() for future in drawn)))
+    return before + [path for name in names for path in paths[name]]
 
 
 def write_csv(ds, out_dir):
@@ -85,9 +91,12 @@ def write_csv(ds, out_dir):
 def write_all(ds, profiles, out_dir, jobs=1, figures=True):
     """The results and profiles files, the tables and (``figures``) the figures."""
     out_dir = Path(out_dir)
-    written = [results.write_netcdf(ds, out_dir / RESULTS), results.write_netcdf(profiles, out_dir / PROFILES)]
-    written += write_tables(ds, out_dir)
-    return written + (write_figures(ds, profiles, out_dir, jobs) if figures else [])
+
+    def files_and_tables():
+        written = [results.write_netcdf(ds, out_dir / RESULTS), results.write_netcdf(profiles, out_dir / PROFILES)]
+        return written + write_tables(ds, out_dir)
+
+    return write_figures(ds, profiles, out_dir, jobs, meanwhile=files_and_tables) if figures else files_and_tables()
 
 
 def report_single_run(run_path, out_dir=None, csv=False):
@@ -126,10 +135,11 @@ def report_from_file(results_path, out_dir=None, csv=False, jobs=1):
         return report_single_run(results_path, out_dir, csv)
     ds = results.read_matrix_dataset(results_path)
     out_dir = Path(out_dir) if out_dir else results_path.parent
-    written = write_tables(ds, out_dir)
-    if csv:
-        written.append(write_csv(ds, out_dir))
+
+    def tables_written():
+        return write_tables(ds, out_dir) + ([write_csv(ds, out_dir)] if csv else [])
+
     profiles_path = results_path.parent / PROFILES
     if profiles_path.is_file():
-        written += write_figures(ds, results.read_dataset(profiles_path), out_dir, jobs)
-    return written
+        return write_figures(ds, results.read_dataset(profiles_path), out_dir, jobs, meanwhile=tables_written)
+    return tables_written()

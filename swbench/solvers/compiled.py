@@ -517,11 +517,10 @@ def _free_surface_value(tie, wet_side, f1, f2, wave_i, x_i, wave_j, x_j):
 
 
 @jit
-def _one_band_sum(total, weight_a, value_a, weight_b, value_b, sign):
-    """``total = (0 + w_a v_a) + (0 + w_b (sign v_b))``, each row a 1-D argument of its own
-    (so that the loop vectorises without a check of every row against every other)."""
-    for i in range(total.size):
-        total[i] = (0.0 + weight_a[i] * value_a[i]) + (0.0 + weight_b[i] * (sign * value_b[i]))
+def _one_band_value(weight_a, value_a, weight_b, value_b, sign):
+    """A point's pair sum when it is the a of one pair and the b of one (one band): the two
+    bincounts ``(0 + w_a v_a) + (0 + w_b (sign v_b))``, as ``_pair_sums`` adds them."""
+    return (0.0 + weight_a * value_a) + (0.0 + weight_b * (sign * value_b))
 
 
 @jit
@@ -534,103 +533,161 @@ def _pair_sums(n_sums, odd, bands, start, to_a, to_b, values, acc, sums):
     Banded pairs: every interior point is the a of one pair and the b of one pair in each band
     (``sph_kernel``'s caller checks it), and pair order is band order, so each bincount is
     ``((0 + x_band1) + x_band2) + ...``: one accumulation per band over contiguous views, which
-    vectorises. Other pairs: a scatter in pair order."""
+    vectorises. Two bands or more: one band (one pair per side, the default h = dx) is summed in
+    the rates' own pass (``_sph_rates_one_band``)."""
     n_inner = sums.shape[1]
-    total_a, total_b = acc[0], acc[1]
     for m in range(n_sums):
         sign = -1.0 if m == odd else 1.0  # an exact negation
-        if bands.shape[0] == 1:  # one pair per side (the default h = dx): both sides in one pass
-            d, begin, first = bands[0, 0], bands[0, 1], bands[0, 3]
-            at_a, at_b = begin + start - first, begin + start - d - first
-            _one_band_sum(sums[m], to_a[at_a:at_a + n_inner], values[m, at_a:at_a + n_inner],
-                          to_b[at_b:at_b + n_inner], values[m, at_b:at_b + n_inner], sign)
-        else:
-            total_a, total_b, total = acc[0, :n_inner], acc[1, :n_inner], sums[m]
-            n_bands = bands.shape[0]
-            for band in range(n_bands):
-                d, begin, first = bands[band, 0], bands[band, 1], bands[band, 3]
-                at = begin + start - first  # the pair whose a is the first interior point
-                weight, value = to_a[at:at + n_inner], values[m, at:at + n_inner]
-                if band == 0:
-                    for i in range(n_inner):
-                        total_a[i] = 0.0 + weight[i] * value[i]
-                else:
-                    for i in range(n_inner):
-                        total_a[i] += weight[i] * value[i]
-            for band in range(n_bands):
-                d, begin, first = bands[band, 0], bands[band, 1], bands[band, 3]
-                at = begin + start - d - first  # the pair whose b is the first interior point
-                weight, value = to_b[at:at + n_inner], values[m, at:at + n_inner]
-                # the last band's pass adds the two bincounts
-                if band == 0:
-                    for i in range(n_inner):
-                        total_b[i] = 0.0 + weight[i] * (sign * value[i])
-                elif band < n_bands - 1:
-                    for i in range(n_inner):
-                        total_b[i] += weight[i] * (sign * value[i])
-                else:
-                    for i in range(n_inner):
-                        total[i] = total_a[i] + (total_b[i] + weight[i] * (sign * value[i]))
+        total_a, total_b, total = acc[0, :n_inner], acc[1, :n_inner], sums[m]
+        n_bands = bands.shape[0]
+        for band in range(n_bands):
+            d, begin, first = bands[band, 0], bands[band, 1], bands[band, 3]
+            at = begin + start - first  # the pair whose a is the first interior point
+            weight, value = to_a[at:at + n_inner], values[m, at:at + n_inner]
+            if band == 0:
+                for i in range(n_inner):
+                    total_a[i] = 0.0 + weight[i] * value[i]
+            else:
+                for i in range(n_inner):
+                    total_a[i] += weight[i] * value[i]
+        for band in range(n_bands):
+            d, begin, first = bands[band, 0], bands[band, 1], bands[band, 3]
+            at = begin + start - d - first  # the pair whose b is the first interior point
+            weight, value = to_b[at:at + n_inner], values[m, at:at + n_inner]
+            # the last band's pass adds the two bincounts
+            if band == 0:
+                for i in range(n_inner):
+                    total_b[i] = 0.0 + weight[i] * (sign * value[i])
+            elif band < n_bands - 1:
+                for i in range(n_inner):
+                    total_b[i] += weight[i] * (sign * value[i])
+            else:
+                for i in range(n_inner):
+                    total[i] = total_a[i] + (total_b[i] + weight[i] * (sign * value[i]))
 
 
-# The rates at the interior points from their pair sums. Each takes the interior points' values
-# (views from ``start``: indices are loop counters) and the sums' rows as 1-D arguments.
+# The rates at a point from its pair sums, one function per variant on scalars, and the passes
+# that call them: from the sums' rows (two bands or more), or from the pair values themselves
+# with one band, each sum formed where it is read (``_one_band_value``): six (three) rows of
+# sums written and read again cost sph-wb 11 % at n = 800 and 5-9 % at 10^4 (measured, the
+# kernel alone). The same operations in the same order either way, so the rates are the same
+# numbers; ``scale`` multiplies each rate once it is formed (``x * 1.0`` is exact).
 @jit
-def _naive_rates(h, g, s0, s1, s2, dh, dq):
-    for i in range(dh.size):
-        dh[i] = -2.0 * s0[i]
-        dq[i] = -2.0 * s1[i] - g * h[i] * s2[i]
+def _naive_rate(h_i, g, s0, s1, s2):
+    return -2.0 * s0, -2.0 * s1 - g * h_i * s2
 
 
 @jit
-def _difference_rates(h, u, g, c_sum, s0, s1, s2, dh, dq):
-    for i in range(dh.size):
-        f1 = h[i] * u[i]  # the physical flux F_i, as swbench.solvers.fluxes.physical_flux
-        f2 = f1 * u[i] + 0.5 * g * h[i] * h[i]
-        dh[i] = -2.0 * (s0[i] - f1 * c_sum[i])
-        dq[i] = -2.0 * (s1[i] - f2 * c_sum[i]) - g * h[i] * s2[i]
+def _difference_rate(h_i, u_i, g, c, s0, s1, s2):
+    f1 = h_i * u_i  # the physical flux F_i, as swbench.solvers.fluxes.physical_flux
+    f2 = f1 * u_i + 0.5 * g * h_i * h_i
+    return -2.0 * (s0 - f1 * c), -2.0 * (s1 - f2 * c) - g * h_i * s2
 
 
 @jit
-def _well_balanced_rates(big_h, fraction, g, c_sum, s0, s1, s2, s3, s4, s5, dh, dq):
-    """The seed's sph-wb from its six sums (mass, momentum, A, B, P1, P2), Xbar_i = A / 2 (B + (1 - X_i) C_i)."""
-    for i in range(dh.size):
-        x_i, h_i, c = fraction[i], big_h[i], c_sum[i]
-        denominator = 2.0 * (s3[i] + (1.0 - x_i) * c)
-        nonzero = denominator != 0
-        ratio = s2[i] / (denominator if nonzero else 1.0)
-        x_bar = ratio if nonzero else x_i
-        source = g * s4[i] - 2.0 * g * x_bar * h_i * s5[i] + 2.0 * g * h_i * h_i * x_bar * (1.0 - x_i) * c
-        dh[i] = -2.0 * s0[i]
-        dq[i] = -2.0 * s1[i] + source
+def _well_balanced_rate(h_i, x_i, g, c, s0, s1, s2, s3, s4, s5):
+    """The seed's sph-wb from its six sums (mass, momentum, A, B, P1, P2), Xbar_i = A / 2 (B + (1 - X_i) C_i);
+    ``h_i`` is H_i."""
+    denominator = 2.0 * (s3 + (1.0 - x_i) * c)
+    nonzero = denominator != 0
+    ratio = s2 / (denominator if nonzero else 1.0)
+    x_bar = ratio if nonzero else x_i
+    source = g * s4 - 2.0 * g * x_bar * h_i * s5 + 2.0 * g * h_i * h_i * x_bar * (1.0 - x_i) * c
+    return -2.0 * s0, -2.0 * s1 + source
 
 
 @jit
-def _well_balanced_difference_rates(big_h, fraction, u, g, c_sum, s0, s1, s2, s3, s4, s5, dh, dq):
-    """sph-wb with every sum in difference form, Xbar_i = A' / 2 B' (``swbench.solvers.sph``)."""
+def _well_balanced_difference_rate(h_i, x_i, u_i, g, c, s0, s1, s2, s3, s4, s5):
+    """sph-wb with every sum in difference form, Xbar_i = A' / 2 B' (``swbench.solvers.sph``); ``h_i`` is H_i."""
+    f1 = h_i * u_i  # the physical flux of V_i = (H_i, H_i u_i), as swbench.solvers.fluxes.physical_flux
+    f2 = f1 * u_i + 0.5 * g * h_i * h_i
+    mass_d = s0 - x_i * f1 * c
+    mom_d = s1 - x_i * f2 * c
+    a_d = s2 - x_i * x_i * c
+    b_d = s3 + (1.0 - x_i) * c
+    p1_d = s4 - x_i * h_i * h_i * (1.0 - x_i) * c
+    p2_d = s5 - h_i * (1.0 - x_i) * c
+    nonzero = b_d != 0
+    ratio = a_d / (2.0 * (b_d if nonzero else 1.0))
+    x_bar = ratio if nonzero else x_i
+    source = g * p1_d - 2.0 * g * x_bar * h_i * p2_d
+    return -2.0 * mass_d, -2.0 * mom_d + source
+
+
+# Each pass takes the interior points' values (views from the block's first interior point:
+# indices are loop counters) and every row as a 1-D argument of its own.
+@jit
+def _naive_rates(h, g, scale, s0, s1, s2, dh, dq):
     for i in range(dh.size):
-        x_i, h_i, c = fraction[i], big_h[i], c_sum[i]
-        f1 = h_i * u[i]  # the physical flux of V_i = (H_i, H_i u_i), as swbench.solvers.fluxes.physical_flux
-        f2 = f1 * u[i] + 0.5 * g * h_i * h_i
-        mass_d = s0[i] - x_i * f1 * c
-        mom_d = s1[i] - x_i * f2 * c
-        a_d = s2[i] - x_i * x_i * c
-        b_d = s3[i] + (1.0 - x_i) * c
-        p1_d = s4[i] - x_i * h_i * h_i * (1.0 - x_i) * c
-        p2_d = s5[i] - h_i * (1.0 - x_i) * c
-        nonzero = b_d != 0
-        ratio = a_d / (2.0 * (b_d if nonzero else 1.0))
-        x_bar = ratio if nonzero else x_i
-        source = g * p1_d - 2.0 * g * x_bar * h_i * p2_d
-        dh[i] = -2.0 * mass_d
-        dq[i] = -2.0 * mom_d + source
+        rate_h, rate_q = _naive_rate(h[i], g, s0[i], s1[i], s2[i])
+        dh[i], dq[i] = rate_h * scale[i], rate_q * scale[i]
 
 
 @jit
-def _scaled(dh, dq, scale):
+def _difference_rates(h, u, g, c_sum, scale, s0, s1, s2, dh, dq):
     for i in range(dh.size):
-        dh[i] = dh[i] * scale[i]
-        dq[i] = dq[i] * scale[i]
+        rate_h, rate_q = _difference_rate(h[i], u[i], g, c_sum[i], s0[i], s1[i], s2[i])
+        dh[i], dq[i] = rate_h * scale[i], rate_q * scale[i]
+
+
+@jit
+def _well_balanced_rates(big_h, fraction, g, c_sum, scale, s0, s1, s2, s3, s4, s5, dh, dq):
+    for i in range(dh.size):
+        rate_h, rate_q = _well_balanced_rate(big_h[i], fraction[i], g, c_sum[i], s0[i], s1[i], s2[i], s3[i], s4[i],
+                                             s5[i])
+        dh[i], dq[i] = rate_h * scale[i], rate_q * scale[i]
+
+
+@jit
+def _well_balanced_difference_rates(big_h, fraction, u, g, c_sum, scale, s0, s1, s2, s3, s4, s5, dh, dq):
+    for i in range(dh.size):
+        rate_h, rate_q = _well_balanced_difference_rate(big_h[i], fraction[i], u[i], g, c_sum[i], s0[i], s1[i], s2[i],
+                                                        s3[i], s4[i], s5[i])
+        dh[i], dq[i] = rate_h * scale[i], rate_q * scale[i]
+
+
+# One band: ``ta``, ``tb`` the weights of the pairs whose a (b) is the point, ``aK``, ``bK`` their
+# K-th pair values; the naive variants' third value (the bed difference) is odd: b sees it negated.
+@jit
+def _naive_rates_one_band(h, g, scale, ta, tb, a0, b0, a1, b1, a2, b2, dh, dq):
+    for i in range(dh.size):
+        rate_h, rate_q = _naive_rate(h[i], g, _one_band_value(ta[i], a0[i], tb[i], b0[i], 1.0),
+                                     _one_band_value(ta[i], a1[i], tb[i], b1[i], 1.0),
+                                     _one_band_value(ta[i], a2[i], tb[i], b2[i], -1.0))
+        dh[i], dq[i] = rate_h * scale[i], rate_q * scale[i]
+
+
+@jit
+def _difference_rates_one_band(h, u, g, c_sum, scale, ta, tb, a0, b0, a1, b1, a2, b2, dh, dq):
+    for i in range(dh.size):
+        rate_h, rate_q = _difference_rate(h[i], u[i], g, c_sum[i], _one_band_value(ta[i], a0[i], tb[i], b0[i], 1.0),
+                                          _one_band_value(ta[i], a1[i], tb[i], b1[i], 1.0),
+                                          _one_band_value(ta[i], a2[i], tb[i], b2[i], -1.0))
+        dh[i], dq[i] = rate_h * scale[i], rate_q * scale[i]
+
+
+@jit
+def _well_balanced_rates_one_band(big_h, fraction, g, c_sum, scale, ta, tb, a0, b0, a1, b1, a2, b2, a3, b3, a4, b4,
+                                  a5, b5, dh, dq):
+    for i in range(dh.size):
+        rate_h, rate_q = _well_balanced_rate(
+            big_h[i], fraction[i], g, c_sum[i], _one_band_value(ta[i], a0[i], tb[i], b0[i], 1.0),
+            _one_band_value(ta[i], a1[i], tb[i], b1[i], 1.0), _one_band_value(ta[i], a2[i], tb[i], b2[i], 1.0),
+            _one_band_value(ta[i], a3[i], tb[i], b3[i], 1.0), _one_band_value(ta[i], a4[i], tb[i], b4[i], 1.0),
+            _one_band_value(ta[i], a5[i], tb[i], b5[i], 1.0))
+        dh[i], dq[i] = rate_h * scale[i], rate_q * scale[i]
+
+
+@jit
+def _well_balanced_difference_rates_one_band(big_h, fraction, u, g, c_sum, scale, ta, tb, a0, b0, a1, b1, a2, b2, a3,
+                                             b3, a4, b4, a5, b5, dh, dq):
+    for i in range(dh.size):
+        rate_h, rate_q = _well_balanced_difference_rate(
+            big_h[i], fraction[i], u[i], g, c_sum[i], _one_band_value(ta[i], a0[i], tb[i], b0[i], 1.0),
+            _one_band_value(ta[i], a1[i], tb[i], b1[i], 1.0), _one_band_value(ta[i], a2[i], tb[i], b2[i], 1.0),
+            _one_band_value(ta[i], a3[i], tb[i], b3[i], 1.0), _one_band_value(ta[i], a4[i], tb[i], b4[i], 1.0),
+            _one_band_value(ta[i], a5[i], tb[i], b5[i], 1.0))
+        dh[i], dq[i] = rate_h * scale[i], rate_q * scale[i]
 
 
 @jit
@@ -638,16 +695,38 @@ def _sph_rates(variant, h, g, c_sum, scale, start, points, sums, dh, dq):
     """The rates at the interior points from the pair sums, scaled by ``1 / B_i`` (or 1)."""
     inner = slice(start, start + dh.size)
     if variant == NAIVE:
-        _naive_rates(h[inner], g, sums[0], sums[1], sums[2], dh, dq)
+        _naive_rates(h[inner], g, scale, sums[0], sums[1], sums[2], dh, dq)
     elif variant == DIFFERENCE:
-        _difference_rates(h[inner], points[_U, inner], g, c_sum, sums[0], sums[1], sums[2], dh, dq)
+        _difference_rates(h[inner], points[_U, inner], g, c_sum, scale, sums[0], sums[1], sums[2], dh, dq)
     elif variant == WELL_BALANCED:
-        _well_balanced_rates(points[_BIG_H, inner], points[_FRACTION, inner], g, c_sum, sums[0], sums[1], sums[2],
-                             sums[3], sums[4], sums[5], dh, dq)
+        _well_balanced_rates(points[_BIG_H, inner], points[_FRACTION, inner], g, c_sum, scale, sums[0], sums[1],
+                             sums[2], sums[3], sums[4], sums[5], dh, dq)
     else:
         _well_balanced_difference_rates(points[_BIG_H, inner], points[_FRACTION, inner], points[_U, inner], g, c_sum,
-                                        sums[0], sums[1], sums[2], sums[3], sums[4], sums[5], dh, dq)
-    _scaled(dh, dq, scale)
+                                        scale, sums[0], sums[1], sums[2], sums[3], sums[4], sums[5], dh, dq)
+
+
+@jit
+def _sph_rates_one_band(variant, h, g, c_sum, scale, start, points, bands, to_a, to_b, v, dh, dq):
+    """``_sph_rates`` with one band, the sums formed from the pair values ``v`` in the same pass."""
+    inner = slice(start, start + dh.size)
+    d, begin, first = bands[0, 0], bands[0, 1], bands[0, 3]
+    at_a, at_b = begin + start - first, begin + start - d - first  # the pairs whose a (b) is the first point
+    a, b = slice(at_a, at_a + dh.size), slice(at_b, at_b + dh.size)
+    ta, tb = to_a[a], to_b[b]
+    if variant == NAIVE:
+        _naive_rates_one_band(h[inner], g, scale, ta, tb, v[0, a], v[0, b], v[1, a], v[1, b], v[2, a], v[2, b], dh, dq)
+    elif variant == DIFFERENCE:
+        _difference_rates_one_band(h[inner], points[_U, inner], g, c_sum, scale, ta, tb, v[0, a], v[0, b], v[1, a],
+                                   v[1, b], v[2, a], v[2, b], dh, dq)
+    elif variant == WELL_BALANCED:
+        _well_balanced_rates_one_band(points[_BIG_H, inner], points[_FRACTION, inner], g, c_sum, scale, ta, tb,
+                                      v[0, a], v[0, b], v[1, a], v[1, b], v[2, a], v[2, b], v[3, a], v[3, b], v[4, a],
+                                      v[4, b], v[5, a], v[5, b], dh, dq)
+    else:
+        _well_balanced_difference_rates_one_band(points[_BIG_H, inner], points[_FRACTION, inner], points[_U, inner], g,
+                                                 c_sum, scale, ta, tb, v[0, a], v[0, b], v[1, a], v[1, b], v[2, a],
+                                                 v[2, b], v[3, a], v[3, b], v[4, a], v[4, b], v[5, a], v[5, b], dh, dq)
 
 
 # The SPH kernels work block by block of _BLOCK interior points after the point pass: the
@@ -672,8 +751,12 @@ def _sph_free_surface_kernel(variant, flux_code, h, q, z, dh, dq, args):
         block_sums = sums if e - s == sums.shape[1] else last_sums
         _block_bands(bands, start + s, start + e, block)
         _free_surface_bands(flux_code, g, tie, wet_side, block, points, contributions)
-        _pair_sums(6, -1, bands, start + s, to_a, to_b, contributions, acc, block_sums)
-        _sph_rates(variant, h, g, c_sum[s:e], scale[s:e], start + s, points, block_sums, dh[s:e], dq[s:e])
+        if bands.shape[0] == 1:
+            _sph_rates_one_band(variant, h, g, c_sum[s:e], scale[s:e], start + s, points, bands, to_a, to_b,
+                                contributions, dh[s:e], dq[s:e])
+        else:
+            _pair_sums(6, -1, bands, start + s, to_a, to_b, contributions, acc, block_sums)
+            _sph_rates(variant, h, g, c_sum[s:e], scale[s:e], start + s, points, block_sums, dh[s:e], dq[s:e])
     return 1.0 / (speed * rate) if speed > 0 else np.inf
 
 
@@ -691,8 +774,12 @@ def _sph_naive_kernel(variant, flux_code, h, q, z, dh, dq, args):
         _block_bands(bands, start + s, start + e, block)
         _pair_fluxes(flux_code, g, block, points, wave, contributions[0], contributions[1])
         _bed_differences(block, z, contributions[2])
-        _pair_sums(3, 2, bands, start + s, to_a, to_b, contributions, acc, block_sums)
-        _sph_rates(variant, h, g, c_sum[s:e], scale[s:e], start + s, points, block_sums, dh[s:e], dq[s:e])
+        if bands.shape[0] == 1:
+            _sph_rates_one_band(variant, h, g, c_sum[s:e], scale[s:e], start + s, points, bands, to_a, to_b,
+                                contributions, dh[s:e], dq[s:e])
+        else:
+            _pair_sums(3, 2, bands, start + s, to_a, to_b, contributions, acc, block_sums)
+            _sph_rates(variant, h, g, c_sum[s:e], scale[s:e], start + s, points, block_sums, dh[s:e], dq[s:e])
     return 1.0 / (speed * rate) if speed > 0 else np.inf
 
 
