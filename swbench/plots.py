@@ -10,6 +10,8 @@ out below its legend (``_judged_error``).
 
 from __future__ import annotations
 
+import textwrap
+
 import matplotlib
 import matplotlib.ticker
 
@@ -65,13 +67,23 @@ def _judged_error(results, solver, case, variable, norm):
 
 def _footnote_left_out(fig, left_out):
     """Names below the legend the runs whose errors the figure does not draw (``_judged_error``):
-    ``left_out`` maps a case to its texts. Returns the legend rows it takes (``_one_legend``)."""
+    ``left_out`` maps a case to its texts. Returns the footnote (a Text, for ``_one_legend``), or
+    None when every run is drawn. A line wider than the figure is wrapped (measured)."""
     lines = [f"{case}: " + "; ".join(t for t in texts if t) for case, texts in left_out.items() if any(texts)]
     if not lines:
-        return 0
-    fig.text(0.01, 0.005, "\n".join(["not drawn (errors not of the end state):", *lines]), fontsize=5,
-             va="bottom", ha="left", color="0.25")
-    return 1 + len(lines)
+        return None
+    footnote = fig.text(0.01, 0.005, "", fontsize=5, va="bottom", ha="left", color="0.25")
+    # the text starts at 1 % of the width; 90 % of it leaves room for the text's hinting, which
+    # makes it wider at the PNG's 200 dpi than measured at the figure's 100 (seen: ~3 %)
+    renderer, width = fig.canvas.get_renderer(), 0.9 * fig.get_figwidth() * fig.dpi
+    wrapped = []
+    for line in ["not drawn (errors not of the end state):", *lines]:
+        footnote.set_text(line)
+        measured = footnote.get_window_extent(renderer).width
+        characters = len(line) if measured <= width else max(20, int(len(line) * width / measured))
+        wrapped.append(textwrap.fill(line, characters, break_on_hyphens=False, subsequent_indent="  "))
+    footnote.set_text("\n".join(wrapped))
+    return footnote
 
 
 def bump_profiles(results, profiles):
@@ -144,7 +156,9 @@ def dam_break(results, profiles):
 PAPER_STYLE = {
     "font.size": 8, "axes.titlesize": 8, "axes.labelsize": 8, "legend.fontsize": 7, "xtick.labelsize": 7,
     "ytick.labelsize": 7, "lines.linewidth": 1.0, "lines.markersize": 3.5, "axes.grid": True, "grid.alpha": 0.3,
-    "pdf.fonttype": 42,
+    # a tight box costs a draw a file (~10 % of the figures' time, measured) and keeps any text
+    # that a layout measured at 100 dpi leaves at the edge from being cut at the PNG's 200
+    "savefig.bbox": "tight", "pdf.fonttype": 42,
 }
 #: one marker and line style per solver, so that equal results stay visible on top of each other
 MARKERS = ("o", "s", "^", "v", "D", "x", "+", "*", "<", ">")
@@ -154,9 +168,10 @@ LINES = ("-", "--", "-.", ":")
 def _layout(fig, rect=(0, 0, 1, 1)):
     """``fig.tight_layout`` after thinning the minor ticks of its log axes to 2 and 5 of each
     decade. Each tick is an artist with its own label, laid out at every draw, and a figure is
-    drawn three times (the layout, PNG, PDF): the eight minor ticks of every decade were half
-    of the work-precision figure's cost (measured: 2.9 -> 1.4 s with none). With 2 and 5 a
-    span under a decade still gets a labelled tick (matplotlib labels minor ticks there)."""
+    drawn five times (the layout, and the tight box and the drawing of each of PNG and PDF): the
+    eight minor ticks of every decade were half of the work-precision figure's cost (measured:
+    2.9 s, 1.4 s with none, 1.95 s with 2 and 5). With 2 and 5 a span under a decade still gets
+    a labelled tick (matplotlib labels minor ticks there)."""
     for ax in fig.axes:
         for axis in (ax.xaxis, ax.yaxis):
             if axis.get_scale() == "log":
@@ -171,7 +186,7 @@ def _solver_style(index):
 
 def _grid(count, columns=3, width=7.0, height=2.1):
     rows = -(-count // columns)
-    fig, axes = plt.subplots(rows, columns, figsize=(width, height * rows + 0.6), squeeze=False)
+    fig, axes = plt.subplots(rows, columns, figsize=(width, height * rows), squeeze=False)
     for ax in axes.ravel()[count:]:
         ax.set_visible(False)
     return fig, axes.ravel()[:count]
@@ -184,13 +199,26 @@ def _n_axis(ax, n):
     ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
 
 
-def _one_legend(fig, axes, footnote_rows=0):
-    """One legend below the panels (above a footnote of ``footnote_rows`` lines, if any)."""
+def _one_legend(fig, axes, footnote=None):
+    """One legend below the panels (above ``footnote``, if any) in as many columns, up to four, as
+    fit the figure's width; the figure grows by the height the two take, so the panels keep
+    theirs. Both are measured with the renderer: neither overlaps the panels' labels nor runs off
+    the figure, whatever the number and length of the labels (a particle study has 26)."""
     handles, labels = axes[0].get_legend_handles_labels()
-    below = 0.022 * footnote_rows
-    fig.legend(handles, labels, loc="lower center", ncol=min(4, len(labels)), frameon=False,
-               bbox_to_anchor=(0.5, below))
-    _layout(fig, rect=(0, below + 0.06 + 0.035 * ((len(labels) - 1) // 4), 1, 1))
+    renderer = fig.canvas.get_renderer()
+    width = fig.get_figwidth() * fig.dpi
+    for columns in range(min(4, len(labels)), 0, -1):
+        legend = fig.legend(handles, labels, loc="lower center", ncol=columns, frameon=False)
+        box = legend.get_window_extent(renderer)
+        if box.width <= 0.98 * width or columns == 1:
+            break
+        legend.remove()
+    gap = 0.05 * fig.dpi  # pixels
+    footnote_height = footnote.get_window_extent(renderer).height + gap if footnote is not None else 0.0
+    fig.set_figheight(fig.get_figheight() + (footnote_height + box.height + gap) / fig.dpi)
+    height = fig.get_figheight() * fig.dpi
+    legend.set_bbox_to_anchor((0.5, footnote_height / height))
+    _layout(fig, rect=(0, (footnote_height + box.height + gap) / height, 1, 1))
 
 
 def convergence(results, variable="h", norm="L1"):
@@ -250,7 +278,7 @@ def work_precision(results, variable="h", norm="L1"):
     cases = [c for c in ("bump-sf", "bump-tf", "dam-break-wet", "thacker") if c in results.case.values]
     if not cases:
         return None
-    fig, axes = plt.subplots(2, len(cases), figsize=(7.0, 4.6), squeeze=False)
+    fig, axes = plt.subplots(2, len(cases), figsize=(7.0, 4.2), squeeze=False)
     left_out = {}
     for column, case in enumerate(cases):
         for index, solver in enumerate(results.solver.values):

@@ -108,6 +108,40 @@ def test_figures_of_error_draw_no_run_whose_error_is_not_of_its_end_state(quick,
             plots.close(fig)
 
 
+@pytest.mark.parametrize("figure", ["convergence", "work_precision"])
+def test_the_legend_and_its_footnote_fit_below_the_panels_whatever_their_length(quick, figure):
+    # a particle study's 26 labels in four columns ran off the figure's sides and over the
+    # panels' x labels (a row of the legend was reserved too few), and the footnote off its edge
+    import io
+
+    import xarray as xr
+
+    from swbench import plots
+
+    ds = results.read_dataset(quick / "results.nc").load()
+    copies = [ds.assign_coords(solver=[f"{s}-renormalised-conservative-j0.{k}" for s in ds.solver.values])
+              for k in range(4)]
+    many = xr.concat(copies, dim="solver", data_vars="minimal", coords="minimal", compat="override")
+    assert many.solver.size >= 24
+    for label in many.solver.values[::3]:  # a long footnote: every third run left out
+        many["status"].loc[{"solver": label, "case": "dam-break-wet"}] = "diverged"
+    with plots.style():
+        fig = getattr(plots, figure)(many)
+        try:
+            fig.savefig(io.BytesIO(), format="png", dpi=100, bbox_inches=None)  # the layout as drawn, no tight box
+            renderer = fig.canvas.get_renderer()
+            width = fig.get_figwidth() * fig.dpi
+            legend = fig.legends[0].get_window_extent(renderer)
+            footnote = max((t for t in fig.texts if t.get_text()), key=lambda t: len(t.get_text()))
+            note = footnote.get_window_extent(renderer)
+            panels = min(ax.get_tightbbox(renderer).y0 for ax in fig.axes if ax.get_visible())
+            assert 0 <= legend.x0 and legend.x1 <= width, (legend, width)
+            assert legend.y1 <= panels, (legend, panels)  # below every panel's x label
+            assert 0 <= note.x0 and note.x1 <= width and 0 <= note.y0 and note.y1 <= legend.y0, (note, legend)
+        finally:
+            plots.close(fig)
+
+
 def matrix_figures():
     from swbench import plots
 
