@@ -32,7 +32,8 @@ import numpy as np
 from swbench.solvers import fluxes
 
 try:
-    from numba import njit
+    from numba import njit, types
+    from numba.extending import overload
 
     AVAILABLE = True
 except ImportError:  # pragma: no cover - numba is a dependency; this keeps numpy-only installs working
@@ -55,6 +56,34 @@ JIT_OPTIONS = {"cache": True, "error_model": "numpy"}
 def jit(function):
     """``numba.njit`` with ``JIT_OPTIONS``."""
     return njit(**JIT_OPTIONS)(function)
+
+
+def literal_switch(name, choices):
+    """``switch(code, *args)``, calling ``choices[code](*args)``, for a ``code`` that the compiled
+    caller holds as a literal (a variant's closure cell, passed down; ``True``/``False`` index 1
+    and 0). numba types and compiles both sides of an ``if`` on a literal argument (its
+    dead-branch pruning resolves only comparisons with None), so every kernel compiled and
+    optimised each branch of every such ``if`` in it (the SPH rates' four variants, both fluxes):
+    here numba's typing sees the literal and compiles the chosen function alone into the caller
+    (``overload``). Called from Python it calls the choice; compiled, the code must be a literal
+    (numba's typing error names the switch otherwise)."""
+    def switch(code, *args):
+        return choices[int(code)](*args)
+
+    switch.__name__ = switch.__qualname__ = name
+    if AVAILABLE:
+        @overload(switch, prefer_literal=True)
+        def _typed(code, *args):
+            if isinstance(code, (types.IntegerLiteral, types.BooleanLiteral)):
+                chosen = choices[int(code.literal_value)]
+
+                def call_chosen(code, *args):
+                    return chosen(*args)
+
+                return call_chosen
+            return None
+
+    return switch
 
 
 BACKENDS = ("numba", "numpy") if AVAILABLE else ("numpy",)
@@ -230,12 +259,9 @@ def _rusanov(h_l, u_l, c_l, h_r, u_r, c_r, g):
     return f1, f2
 
 
-@jit
-def _flux(code, h_l, u_l, c_l, h_r, u_r, c_r, g):
-    """Flux between two states with their celerities ``c = sqrt(g h)`` computed once per point."""
-    if code == HLL:
-        return _hll(h_l, u_l, c_l, h_r, u_r, c_r, g)
-    return _rusanov(h_l, u_l, c_l, h_r, u_r, c_r, g)
+#: ``_flux(code, h_l, u_l, c_l, h_r, u_r, c_r, g)``: the flux ``code`` (HLL, RUSANOV) between two
+#: states with their celerities ``c = sqrt(g h)`` computed once per point
+_flux = literal_switch("_flux", (_hll, _rusanov))
 
 
 # A kernel per variant: ``kernel(h, q, z, dh, dq, args)`` is a closure over the variant's codes
@@ -690,43 +716,85 @@ def _well_balanced_difference_rates_one_band(big_h, fraction, u, g, c_sum, scale
         dh[i], dq[i] = rate_h * scale[i], rate_q * scale[i]
 
 
+# The rates of each variant from the sums' rows, and with one band from the pair values, each
+# behind one signature for ``literal_switch``: ``(h, g, c_sum, scale, start, points, sums, dh, dq)``
+# and ``(h, g, c_sum, scale, start, points, bands, to_a, to_b, v, dh, dq)``, the interior points'
+# values taken from ``start``, scaled by ``1 / B_i`` (or 1).
 @jit
-def _sph_rates(variant, h, g, c_sum, scale, start, points, sums, dh, dq):
-    """The rates at the interior points from the pair sums, scaled by ``1 / B_i`` (or 1)."""
-    inner = slice(start, start + dh.size)
-    if variant == NAIVE:
-        _naive_rates(h[inner], g, scale, sums[0], sums[1], sums[2], dh, dq)
-    elif variant == DIFFERENCE:
-        _difference_rates(h[inner], points[_U, inner], g, c_sum, scale, sums[0], sums[1], sums[2], dh, dq)
-    elif variant == WELL_BALANCED:
-        _well_balanced_rates(points[_BIG_H, inner], points[_FRACTION, inner], g, c_sum, scale, sums[0], sums[1],
-                             sums[2], sums[3], sums[4], sums[5], dh, dq)
-    else:
-        _well_balanced_difference_rates(points[_BIG_H, inner], points[_FRACTION, inner], points[_U, inner], g, c_sum,
-                                        scale, sums[0], sums[1], sums[2], sums[3], sums[4], sums[5], dh, dq)
+def _naive_rates_of_sums(h, g, c_sum, scale, start, points, sums, dh, dq):
+    _naive_rates(h[start:start + dh.size], g, scale, sums[0], sums[1], sums[2], dh, dq)
 
 
 @jit
-def _sph_rates_one_band(variant, h, g, c_sum, scale, start, points, bands, to_a, to_b, v, dh, dq):
-    """``_sph_rates`` with one band, the sums formed from the pair values ``v`` in the same pass."""
+def _difference_rates_of_sums(h, g, c_sum, scale, start, points, sums, dh, dq):
     inner = slice(start, start + dh.size)
+    _difference_rates(h[inner], points[_U, inner], g, c_sum, scale, sums[0], sums[1], sums[2], dh, dq)
+
+
+@jit
+def _well_balanced_rates_of_sums(h, g, c_sum, scale, start, points, sums, dh, dq):
+    inner = slice(start, start + dh.size)
+    _well_balanced_rates(points[_BIG_H, inner], points[_FRACTION, inner], g, c_sum, scale, sums[0], sums[1], sums[2],
+                         sums[3], sums[4], sums[5], dh, dq)
+
+
+@jit
+def _well_balanced_difference_rates_of_sums(h, g, c_sum, scale, start, points, sums, dh, dq):
+    inner = slice(start, start + dh.size)
+    _well_balanced_difference_rates(points[_BIG_H, inner], points[_FRACTION, inner], points[_U, inner], g, c_sum,
+                                    scale, sums[0], sums[1], sums[2], sums[3], sums[4], sums[5], dh, dq)
+
+
+@jit
+def _one_band_slots(bands, start, n_inner):
+    """The slots of the pairs whose a (b) is the interior points ``start .. start + n_inner - 1``."""
     d, begin, first = bands[0, 0], bands[0, 1], bands[0, 3]
-    at_a, at_b = begin + start - first, begin + start - d - first  # the pairs whose a (b) is the first point
-    a, b = slice(at_a, at_a + dh.size), slice(at_b, at_b + dh.size)
-    ta, tb = to_a[a], to_b[b]
-    if variant == NAIVE:
-        _naive_rates_one_band(h[inner], g, scale, ta, tb, v[0, a], v[0, b], v[1, a], v[1, b], v[2, a], v[2, b], dh, dq)
-    elif variant == DIFFERENCE:
-        _difference_rates_one_band(h[inner], points[_U, inner], g, c_sum, scale, ta, tb, v[0, a], v[0, b], v[1, a],
-                                   v[1, b], v[2, a], v[2, b], dh, dq)
-    elif variant == WELL_BALANCED:
-        _well_balanced_rates_one_band(points[_BIG_H, inner], points[_FRACTION, inner], g, c_sum, scale, ta, tb,
-                                      v[0, a], v[0, b], v[1, a], v[1, b], v[2, a], v[2, b], v[3, a], v[3, b], v[4, a],
-                                      v[4, b], v[5, a], v[5, b], dh, dq)
-    else:
-        _well_balanced_difference_rates_one_band(points[_BIG_H, inner], points[_FRACTION, inner], points[_U, inner], g,
-                                                 c_sum, scale, ta, tb, v[0, a], v[0, b], v[1, a], v[1, b], v[2, a],
-                                                 v[2, b], v[3, a], v[3, b], v[4, a], v[4, b], v[5, a], v[5, b], dh, dq)
+    at_a, at_b = begin + start - first, begin + start - d - first
+    return slice(at_a, at_a + n_inner), slice(at_b, at_b + n_inner)
+
+
+@jit
+def _naive_rates_of_band(h, g, c_sum, scale, start, points, bands, to_a, to_b, v, dh, dq):
+    a, b = _one_band_slots(bands, start, dh.size)
+    _naive_rates_one_band(h[start:start + dh.size], g, scale, to_a[a], to_b[b], v[0, a], v[0, b], v[1, a], v[1, b],
+                          v[2, a], v[2, b], dh, dq)
+
+
+@jit
+def _difference_rates_of_band(h, g, c_sum, scale, start, points, bands, to_a, to_b, v, dh, dq):
+    a, b = _one_band_slots(bands, start, dh.size)
+    inner = slice(start, start + dh.size)
+    _difference_rates_one_band(h[inner], points[_U, inner], g, c_sum, scale, to_a[a], to_b[b], v[0, a], v[0, b],
+                               v[1, a], v[1, b], v[2, a], v[2, b], dh, dq)
+
+
+@jit
+def _well_balanced_rates_of_band(h, g, c_sum, scale, start, points, bands, to_a, to_b, v, dh, dq):
+    a, b = _one_band_slots(bands, start, dh.size)
+    inner = slice(start, start + dh.size)
+    _well_balanced_rates_one_band(points[_BIG_H, inner], points[_FRACTION, inner], g, c_sum, scale, to_a[a], to_b[b],
+                                  v[0, a], v[0, b], v[1, a], v[1, b], v[2, a], v[2, b], v[3, a], v[3, b], v[4, a],
+                                  v[4, b], v[5, a], v[5, b], dh, dq)
+
+
+@jit
+def _well_balanced_difference_rates_of_band(h, g, c_sum, scale, start, points, bands, to_a, to_b, v, dh, dq):
+    a, b = _one_band_slots(bands, start, dh.size)
+    inner = slice(start, start + dh.size)
+    _well_balanced_difference_rates_one_band(points[_BIG_H, inner], points[_FRACTION, inner], points[_U, inner], g,
+                                             c_sum, scale, to_a[a], to_b[b], v[0, a], v[0, b], v[1, a], v[1, b],
+                                             v[2, a], v[2, b], v[3, a], v[3, b], v[4, a], v[4, b], v[5, a], v[5, b],
+                                             dh, dq)
+
+
+#: ``_sph_rates(variant, ...)``: the rates from the pair sums (``sums``)
+_sph_rates = literal_switch("_sph_rates", tuple(dict(sorted({
+    NAIVE: _naive_rates_of_sums, WELL_BALANCED: _well_balanced_rates_of_sums, DIFFERENCE: _difference_rates_of_sums,
+    WELL_BALANCED_DIFFERENCE: _well_balanced_difference_rates_of_sums}.items())).values()))
+#: ``_sph_rates_one_band(variant, ...)``: with one band, the sums formed from the pair values ``v`` in the same pass
+_sph_rates_one_band = literal_switch("_sph_rates_one_band", tuple(dict(sorted({
+    NAIVE: _naive_rates_of_band, WELL_BALANCED: _well_balanced_rates_of_band, DIFFERENCE: _difference_rates_of_band,
+    WELL_BALANCED_DIFFERENCE: _well_balanced_difference_rates_of_band}.items())).values()))
 
 
 # The SPH kernels work block by block of _BLOCK interior points after the point pass: the
@@ -802,27 +870,44 @@ LIMITER_CODES = {"minmod": MINMOD, "van-leer": VAN_LEER}
 
 
 @jit
-def _limit(code, a, b):
-    """``swbench.solvers.muscl_hydrostatic.minmod`` or ``van_leer`` as selects (the division guarded)."""
+def _minmod(a, b):
+    """``swbench.solvers.muscl_hydrostatic.minmod`` as selects."""
     product = a * b
     positive = product > 0
-    if code == MINMOD:
-        smaller = a if abs(a) < abs(b) else b
-        return smaller if positive else 0.0
+    smaller = a if abs(a) < abs(b) else b
+    return smaller if positive else 0.0
+
+
+@jit
+def _van_leer(a, b):
+    """``swbench.solvers.muscl_hydrostatic.van_leer`` as selects (the division guarded)."""
+    product = a * b
+    positive = product > 0
     mean = 2.0 * product / ((a + b) if positive else 1.0)
     return mean if positive else 0.0
 
 
+#: ``_limit(code, a, b)``: the limited slope of the limiter ``code`` (MINMOD, VAN_LEER)
+_limit = literal_switch("_limit", tuple(dict(sorted({MINMOD: _minmod, VAN_LEER: _van_leer}.items())).values()))
+
+
 @jit
-def _cell_sides(limiter, uniform, v_left, v, v_right, gap_left, gap_right):
-    """A cell's (right, left) face values from its limited slope, as
-    ``swbench.solvers.muscl_hydrostatic.reconstruct``: per unit length on a non-uniform mesh
-    (``gap_*``: the distances to the neighbours), the uniform mesh keeping its own arithmetic."""
-    if uniform:
-        slope = _limit(limiter, v - v_left, v_right - v)
-        return v + 0.5 * slope, v - 0.5 * slope
+def _cell_sides_non_uniform(limiter, v_left, v, v_right, gap_left, gap_right):
     slope = _limit(limiter, (v - v_left) / gap_left, (v_right - v) / gap_right)
     return v + 0.5 * slope * gap_right, v - 0.5 * slope * gap_left
+
+
+@jit
+def _cell_sides_uniform(limiter, v_left, v, v_right, gap_left, gap_right):
+    slope = _limit(limiter, v - v_left, v_right - v)
+    return v + 0.5 * slope, v - 0.5 * slope
+
+
+#: ``_cell_sides(uniform, limiter, v_left, v, v_right, gap_left, gap_right)``: a cell's (right, left)
+#: face values from its limited slope, as ``swbench.solvers.muscl_hydrostatic.reconstruct``: per
+#: unit length on a non-uniform mesh (``gap_*``: the distances to the neighbours), the uniform
+#: mesh keeping its own arithmetic
+_cell_sides = literal_switch("_cell_sides", (_cell_sides_non_uniform, _cell_sides_uniform))
 
 
 def muscl_workspace(n_points):
@@ -846,12 +931,12 @@ def _muscl_faces(code, limiter, uniform, g, h, z, u, spacing, f_mass, minus, plu
         p = f + 1
         gap0, gap1, gap2 = (1.0, 1.0, 1.0) if uniform else (spacing[p - 1], spacing[p], spacing[p + 1])
         e0, e1, e2, e3 = h[p - 1] + z[p - 1], h[p] + z[p], h[p + 1] + z[p + 1], h[p + 2] + z[p + 2]
-        hm = _cell_sides(limiter, uniform, h[p - 1], h[p], h[p + 1], gap0, gap1)[0]
-        hp = _cell_sides(limiter, uniform, h[p], h[p + 1], h[p + 2], gap1, gap2)[1]
-        eta_m = _cell_sides(limiter, uniform, e0, e1, e2, gap0, gap1)[0]
-        eta_p = _cell_sides(limiter, uniform, e1, e2, e3, gap1, gap2)[1]
-        um = _cell_sides(limiter, uniform, u[p - 1], u[p], u[p + 1], gap0, gap1)[0]
-        up = _cell_sides(limiter, uniform, u[p], u[p + 1], u[p + 2], gap1, gap2)[1]
+        hm = _cell_sides(uniform, limiter, h[p - 1], h[p], h[p + 1], gap0, gap1)[0]
+        hp = _cell_sides(uniform, limiter, h[p], h[p + 1], h[p + 2], gap1, gap2)[1]
+        eta_m = _cell_sides(uniform, limiter, e0, e1, e2, gap0, gap1)[0]
+        eta_p = _cell_sides(uniform, limiter, e1, e2, e3, gap1, gap2)[1]
+        um = _cell_sides(uniform, limiter, u[p - 1], u[p], u[p + 1], gap0, gap1)[0]
+        up = _cell_sides(uniform, limiter, u[p], u[p + 1], u[p + 2], gap1, gap2)[1]
         z_star = max(eta_m - hm, eta_p - hp)
         hm_star = max(0.0, eta_m - z_star)
         hp_star = max(0.0, eta_p - z_star)
@@ -870,8 +955,8 @@ def _muscl_rates(limiter, uniform, g, h, z, w, spacing, f_mass, minus, plus, dh,
     for i in range(dh.size):
         p = i + 2
         gap0, gap1 = (1.0, 1.0) if uniform else (spacing[p - 1], spacing[p])
-        h_right, h_left = _cell_sides(limiter, uniform, h[p - 1], h[p], h[p + 1], gap0, gap1)
-        eta_right, eta_left = _cell_sides(limiter, uniform, h[p - 1] + z[p - 1], h[p] + z[p], h[p + 1] + z[p + 1],
+        h_right, h_left = _cell_sides(uniform, limiter, h[p - 1], h[p], h[p + 1], gap0, gap1)
+        eta_right, eta_left = _cell_sides(uniform, limiter, h[p - 1] + z[p - 1], h[p] + z[p], h[p + 1] + z[p + 1],
                                           gap0, gap1)
         source = -g * 0.5 * (h_left + h_right) * ((eta_right - h_right) - (eta_left - h_left))
         dh[i] = -(f_mass[i + 1] - f_mass[i]) / w[i]
