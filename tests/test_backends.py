@@ -124,3 +124,49 @@ def test_the_kernels_blocks_are_bit_identical(name, params):
             values[backend] = (dh, dq, kernel(h, q, z, dh, dq, args))
     (dh0, dq0, dt0), (dh1, dq1, dt1) = values["numpy"], values["numba"]
     assert np.array_equal(dh0, dh1) and np.array_equal(dq0, dq1) and dt0 == dt1
+
+
+def test_a_literal_switch_compiles_the_chosen_function_alone(tmp_path):
+    # numba compiles both sides of an `if` on a literal argument; literal_switch's overload
+    # compiles the choice alone into its caller (a fresh process and cache: nothing compiled before)
+    script = """
+from numba import njit
+from swbench.solvers import compiled
+
+code = compiled.MINMOD  # a constant, as the kernels' codes (closure cells): numba types it as a literal
+
+
+def slope(a, b):
+    return compiled._limit(code, a, b)
+
+
+minmod_slope = njit(slope)
+
+assert minmod_slope(1.0, 3.0) == 1.0 and minmod_slope(-1.0, 3.0) == 0.0
+assert compiled._minmod.signatures and not compiled._van_leer.signatures, compiled._van_leer.signatures
+# called from Python it dispatches on the code
+assert compiled._limit(compiled.VAN_LEER, 1.0, 3.0) == compiled._van_leer.py_func(1.0, 3.0) == 1.5
+
+
+@njit
+def branches(code, a, b):
+    if code == compiled.MINMOD:
+        return compiled._minmod(a, b)
+    return compiled._van_leer(a, b)
+
+
+def slope_by_branches(a, b):
+    return branches(code, a, b)
+
+
+# the premise: the same choice as an `if` on the literal compiles the branch not taken too
+assert njit(slope_by_branches)(1.0, 3.0) == 1.0 and compiled._van_leer.signatures
+print("ok")
+"""
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env, timeout=300)
+    assert done.returncode == 0 and done.stdout.strip() == "ok", done.stdout + done.stderr
