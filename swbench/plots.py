@@ -10,6 +10,7 @@ out below its legend (``_judged_error``).
 
 from __future__ import annotations
 
+import re
 import textwrap
 
 import matplotlib
@@ -165,6 +166,40 @@ MARKERS = ("o", "s", "^", "v", "D", "x", "+", "*", "<", ">")
 LINES = ("-", "--", "-.", ":")
 
 
+_SUPERSCRIPTS = str.maketrans("-0123456789", "\u207b\u2070\u00b9\u00b2\u00b3\u2074\u2075\u2076\u2077\u2078\u2079")
+_POWER_LABEL = re.compile(r"^\$\\mathdefault\{(-?)(?:(\d+)\\times)?(\d+)\^\{(-?\d+)\}\}\$$")
+
+
+def plain_power_label(label):
+    """matplotlib's mathtext label of a power (``$\\mathdefault{10^{-3}}$``, with a factor
+    ``2\\times10^{-4}`` where a span is narrow) as plain text with Unicode superscripts
+    (``10⁻³``, ``2×10⁻⁴``); any other label unchanged."""
+    match = _POWER_LABEL.match(label)
+    if match is None:
+        return label
+    sign, factor, base, exponent = match.groups()
+    return f"{sign}{factor + chr(0xD7) if factor else ''}{base}{exponent.translate(_SUPERSCRIPTS)}"
+
+
+class _PlainPowers(matplotlib.ticker.Formatter):
+    """A log axis' own formatter, its labels as ``plain_power_label``: parsing the mathtext of
+    every tick label was a tenth of drawing the figures, and its fonts another subset to embed
+    in each PDF (measured: cProfile of the paper matrix's figures)."""
+
+    def __init__(self, inner):
+        self.inner = inner
+
+    def set_axis(self, axis):
+        super().set_axis(axis)
+        self.inner.set_axis(axis)
+
+    def set_locs(self, locs):
+        self.inner.set_locs(locs)
+
+    def __call__(self, x, pos=None):
+        return plain_power_label(self.inner(x, pos))
+
+
 def _layout(fig, rect=(0, 0, 1, 1)):
     """``fig.tight_layout`` after thinning the minor ticks of its log axes to 2 and 5 of each
     decade. Each tick is an artist with its own label, laid out at every draw, and a figure is
@@ -176,6 +211,10 @@ def _layout(fig, rect=(0, 0, 1, 1)):
         for axis in (ax.xaxis, ax.yaxis):
             if axis.get_scale() == "log":
                 axis.set_minor_locator(matplotlib.ticker.LogLocator(subs=(2.0, 5.0)))
+                for formatter, setter in ((axis.get_major_formatter(), axis.set_major_formatter),
+                                          (axis.get_minor_formatter(), axis.set_minor_formatter)):
+                    if isinstance(formatter, matplotlib.ticker.LogFormatter):
+                        setter(_PlainPowers(formatter))
     fig.tight_layout(rect=rect)
 
 

@@ -142,6 +142,17 @@ def test_the_legend_and_its_footnote_fit_below_the_panels_whatever_their_length(
             plots.close(fig)
 
 
+def test_log_tick_labels_are_plain_text_powers_where_matplotlib_writes_mathtext():
+    from swbench import plots
+
+    assert plots.plain_power_label(r"$\mathdefault{10^{-3}}$") == "10\u207b\u00b3"
+    assert plots.plain_power_label(r"$\mathdefault{2\times10^{-4}}$") == "2\u00d710\u207b\u2074"
+    assert plots.plain_power_label(r"$\mathdefault{10^{12}}$") == "10\u00b9\u00b2"
+    assert plots.plain_power_label(r"$\mathdefault{-10^{0}}$") == "-10\u2070"
+    for other in ("", "100", r"$\mathdefault{10^{0.30}}$", r"$x^2$"):  # anything else is left to mathtext
+        assert plots.plain_power_label(other) == other
+
+
 def matrix_figures():
     from swbench import plots
 
