@@ -77,7 +77,12 @@ def write_figures(ds, profiles, out_dir, jobs=1, meanwhile=None):
     with ProcessPoolExecutor(max_workers=min(jobs, len(names)), initializer=_keep_figure_data,
                              initargs=(ds, profiles, folder)) as pool:
         drawn = [pool.submit(_write_figure_in_worker, name) for name in order]
-        before = meanwhile() if meanwhile is not None else []
+        try:
+            before = meanwhile() if meanwhile is not None else []
+        except BaseException:
+            for future in drawn:  # the results were not written: draw no figure not yet begun
+                future.cancel()
+            raise
         paths = dict(zip(order, (future.result() for future in drawn)))
     return before + [path for name in names for path in paths[name]]
 

@@ -799,14 +799,14 @@ _sph_rates_one_band = literal_switch("_sph_rates_one_band", tuple(dict(sorted({
 
 # The SPH kernels work block by block of _BLOCK interior points after the point pass: the
 # pair values of the block's slots (those of a slot two blocks share are computed by both, the
-# same operations giving the same numbers), its sums, its rates. Measured on sph-wb at n = 10^5
-# (memory-bound: the six pair values and six sums of every slot written and read again): see
-# the README's table.
+# same operations giving the same numbers), its sums, its rates; with one band the sums are
+# formed in the rates' pass (``_sph_rates_one_band``). Measured on sph-wb at n = 10^5
+# (memory-bound: the six pair values of every slot written and read again): see the README's table.
 @jit
 def _sph_free_surface_kernel(variant, flux_code, h, q, z, dh, dq, args):
     """The well-balanced SPH operators (``swbench.solvers.sph``) in passes over arrays allocated
     once: point quantities, then block by block the pair values (fluxes and pair values in one
-    pass a band), the six pair sums, the rates. ``scale`` is ``1 / B_i`` when renormalised and 1
+    pass a band), the six pair sums and the rates (one pass with one band). ``scale`` is ``1 / B_i`` when renormalised and 1
     otherwise (``x * 1.0`` is exact); ``rate`` is the static ``max_i sum_j w_j |W'_ij| |scale_i|``."""
     to_a, to_b, c_sum, scale, rate, start, g, tie_factor, bands, wet_side, workspace = args
     points, contributions, sums, last_sums, acc, block = workspace
