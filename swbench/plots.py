@@ -183,8 +183,8 @@ def plain_power_label(label):
 
 class _PlainPowers(matplotlib.ticker.Formatter):
     """A log axis' own formatter, its labels as ``plain_power_label``: parsing the mathtext of
-    every tick label was a tenth of drawing the figures, and its fonts another subset to embed
-    in each PDF (measured: cProfile of the paper matrix's figures)."""
+    every tick label was a tenth of drawing the figures (the paper matrix's, one after another:
+    10.3 -> 9.3 s, measured twice interleaved)."""
 
     def __init__(self, inner):
         self.inner = inner
@@ -206,7 +206,8 @@ def _layout(fig, rect=(0, 0, 1, 1)):
     drawn five times (the layout, and the tight box and the drawing of each of PNG and PDF): the
     eight minor ticks of every decade were half of the work-precision figure's cost (measured:
     2.9 s, 1.4 s with none, 1.95 s with 2 and 5). With 2 and 5 a span under a decade still gets
-    a labelled tick (matplotlib labels minor ticks there)."""
+    a labelled tick (matplotlib labels minor ticks there). The log axes' labels are plain text
+    (``_PlainPowers``)."""
     for ax in fig.axes:
         for axis in (ax.xaxis, ax.yaxis):
             if axis.get_scale() == "log":
