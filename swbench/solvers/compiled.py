@@ -59,9 +59,9 @@ def jit(function):
 
 
 def literal_switch(name, choices):
-    """``switch(code, *args)``, calling ``choices[code](*args)``, for a ``code`` that the compiled
-    caller holds as a literal (a variant's closure cell, passed down; ``True``/``False`` index 1
-    and 0). numba types and compiles both sides of an ``if`` on a literal argument (its
+    """``switch(code, *args)``, calling ``choices[code](*args)`` (``choices``: a mapping of the
+    codes to functions of one signature), for a ``code`` that the compiled caller holds as a
+    literal (a variant's closure cell, passed down; ``True`` and ``False`` are the codes 1 and 0). numba types and compiles both sides of an ``if`` on a literal argument (its
     dead-branch pruning resolves only comparisons with None), so every kernel compiled and
     optimised each branch of every such ``if`` in it (the SPH rates' four variants, both fluxes):
     here numba's typing sees the literal and compiles the chosen function alone into the caller
@@ -261,7 +261,7 @@ def _rusanov(h_l, u_l, c_l, h_r, u_r, c_r, g):
 
 #: ``_flux(code, h_l, u_l, c_l, h_r, u_r, c_r, g)``: the flux ``code`` (HLL, RUSANOV) between two
 #: states with their celerities ``c = sqrt(g h)`` computed once per point
-_flux = literal_switch("_flux", (_hll, _rusanov))
+_flux = literal_switch("_flux", {HLL: _hll, RUSANOV: _rusanov})
 
 
 # A kernel per variant: ``kernel(h, q, z, dh, dq, args)`` is a closure over the variant's codes
@@ -788,13 +788,13 @@ def _well_balanced_difference_rates_of_band(h, g, c_sum, scale, start, points, b
 
 
 #: ``_sph_rates(variant, ...)``: the rates from the pair sums (``sums``)
-_sph_rates = literal_switch("_sph_rates", tuple(dict(sorted({
+_sph_rates = literal_switch("_sph_rates", {
     NAIVE: _naive_rates_of_sums, WELL_BALANCED: _well_balanced_rates_of_sums, DIFFERENCE: _difference_rates_of_sums,
-    WELL_BALANCED_DIFFERENCE: _well_balanced_difference_rates_of_sums}.items())).values()))
+    WELL_BALANCED_DIFFERENCE: _well_balanced_difference_rates_of_sums})
 #: ``_sph_rates_one_band(variant, ...)``: with one band, the sums formed from the pair values ``v`` in the same pass
-_sph_rates_one_band = literal_switch("_sph_rates_one_band", tuple(dict(sorted({
+_sph_rates_one_band = literal_switch("_sph_rates_one_band", {
     NAIVE: _naive_rates_of_band, WELL_BALANCED: _well_balanced_rates_of_band, DIFFERENCE: _difference_rates_of_band,
-    WELL_BALANCED_DIFFERENCE: _well_balanced_difference_rates_of_band}.items())).values()))
+    WELL_BALANCED_DIFFERENCE: _well_balanced_difference_rates_of_band})
 
 
 # The SPH kernels work block by block of _BLOCK interior points after the point pass: the
@@ -888,7 +888,7 @@ def _van_leer(a, b):
 
 
 #: ``_limit(code, a, b)``: the limited slope of the limiter ``code`` (MINMOD, VAN_LEER)
-_limit = literal_switch("_limit", tuple(dict(sorted({MINMOD: _minmod, VAN_LEER: _van_leer}.items())).values()))
+_limit = literal_switch("_limit", {MINMOD: _minmod, VAN_LEER: _van_leer})
 
 
 @jit
@@ -907,7 +907,7 @@ def _cell_sides_uniform(limiter, v_left, v, v_right, gap_left, gap_right):
 #: face values from its limited slope, as ``swbench.solvers.muscl_hydrostatic.reconstruct``: per
 #: unit length on a non-uniform mesh (``gap_*``: the distances to the neighbours), the uniform
 #: mesh keeping its own arithmetic
-_cell_sides = literal_switch("_cell_sides", (_cell_sides_non_uniform, _cell_sides_uniform))
+_cell_sides = literal_switch("_cell_sides", {False: _cell_sides_non_uniform, True: _cell_sides_uniform})
 
 
 def muscl_workspace(n_points):
