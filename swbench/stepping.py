@@ -139,6 +139,10 @@ def _advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right
     rows = 0
     status = RUNNING
     residual = np.nan
+    # the interiors' views made once: sliced where used, in the loop, they were a fifth of the
+    # loop's compile time (numba's compile events for its three types: 5.3-5.6 -> 4.2-4.6 s)
+    interior = slice(ng, ng + n)
+    h_in, q_in, h1_in, q1_in = h[interior], q[interior], h1[interior], q1[interior]
     while steps < max_steps and t < t_end:
         _fill(h, q, z, ng, left_code, left_value, right_code, right_value, g)
         dt = cfl * kernel(h, q, z, dh, dq, args)
@@ -146,13 +150,12 @@ def _advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right
             status = BAD_STEP
             break
         dt = min(dt, t_end - t)
-        interior = slice(ng, ng + n)
         if rk2:
             # the first stage h + dt dh; its ghost layers as h's, then filled from its interior
             _copy_ghosts(h, q, ng, h1, q1)
-            _euler_step(h[interior], dh, dt, h1[interior])
-            _euler_step(q[interior], dq, dt, q1[interior])
-            if _smallest(h1[interior], np.inf) < 0:
+            _euler_step(h_in, dh, dt, h1_in)
+            _euler_step(q_in, dq, dt, q1_in)
+            if _smallest(h1_in, np.inf) < 0:
                 # the state is left at the failed stage, as the numpy loop leaves it
                 _copy(h1, h)
                 _copy(q1, q)
@@ -163,12 +166,12 @@ def _advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right
             _fill(h1, q1, z, ng, left_code, left_value, right_code, right_value, g)
             kernel(h1, q1, z, dh2, dq2, args)
             # the ghost layers are left: the next step fills them from the interior
-            _stage_average(h[interior], h1[interior], dh2, dt)
-            _stage_average(q[interior], q1[interior], dq2, dt)
+            _stage_average(h_in, h1_in, dh2, dt)
+            _stage_average(q_in, q1_in, dq2, dt)
         else:
-            _euler_step(h[interior], dh, dt, h[interior])
-            _euler_step(q[interior], dq, dt, q[interior])
-        bad, lowest, highest, scale, largest = _check(h[interior], q[interior], dq)
+            _euler_step(h_in, dh, dt, h_in)
+            _euler_step(q_in, dq, dt, q_in)
+        bad, lowest, highest, scale, largest = _check(h_in, q_in, dq)
         steps += 1
         t = t + dt if t_end - t > dt else t_end
         if bad != 0.0:

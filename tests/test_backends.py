@@ -170,3 +170,30 @@ print("ok")
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env, timeout=300)
     assert done.returncode == 0 and done.stdout.strip() == "ok", done.stdout + done.stderr
+
+
+def test_a_kernel_body_compiles_into_its_variant_alone(tmp_path):
+    # compiled on its own, a body called by its variant's closure was optimised and code-generated
+    # twice with all it calls (compiled.jit_body); a fresh process and cache: nothing compiled before
+    script = """
+import numpy as np
+from swbench.solvers import compiled
+
+kernel = compiled.muscl_kernel(compiled.FLUX_CODES["hll"], compiled.MINMOD, True)
+n = 12
+args = (np.ones(n - 4), 1.0, 9.81, np.ones(0), compiled.muscl_workspace(n))
+dh, dq = np.full(n - 4, np.nan), np.full(n - 4, np.nan)
+dt = kernel(np.ones(n), np.zeros(n), np.zeros(n), dh, dq, args)
+assert np.all(dh == 0) and np.all(dq == 0) and dt > 0  # a lake at rest, evaluated
+assert kernel.signatures and not compiled._muscl_kernel.signatures, compiled._muscl_kernel.signatures
+# the premise: a function the body calls, compiled with jit, is compiled on its own
+assert compiled._muscl_faces.signatures
+print("ok")
+"""
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env, timeout=300)
+    assert done.returncode == 0 and done.stdout.strip() == "ok", done.stdout + done.stderr

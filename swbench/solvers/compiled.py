@@ -58,6 +58,20 @@ def jit(function):
     return njit(**JIT_OPTIONS)(function)
 
 
+def jit_body(function):
+    """``jit`` for a kernel's body, compiled into the variant's closure that calls it (numba's
+    ``inline="always"``, at its IR level) instead of on its own. numba compiles every function
+    a compiled function calls as a function of its own, then links its code into the caller's
+    module and optimises and generates machine code for the whole again: a body called by a
+    closure was optimised and code-generated twice with everything it calls. Measured (numba's
+    compile events summed, the paper matrix's six kernels and three time loops compiled in one
+    process with an empty cache, three interleaved pairs): 35.9-39.6 -> 29.4-31.8 s. Inlining
+    more does not pay: the scalar helpers, inlined at each of their call sites, cost numba's
+    typing more than they save (35 -> 41 s), and the passes a body calls once gain nothing
+    (31.0-32.3 -> 30.2-31.0 s)."""
+    return njit(inline="always", **JIT_OPTIONS)(function)
+
+
 def literal_switch(name, choices):
     """``switch(code, *args)``, calling ``choices[code](*args)`` (``choices``: a mapping of the
     codes to functions of one signature), for a ``code`` that the compiled caller holds as a
@@ -292,7 +306,7 @@ def hydrostatic_upwind_workspace(n_points):
     return np.empty((5, n_points)), np.empty((5, n_points - 1)), np.empty(n_points - 2)
 
 
-@jit
+@jit_body
 def _hydrostatic_upwind_kernel(flux_code, wet_side, h, q, z, dh, dq, args):
     """``swbench.solvers.hydrostatic_upwind`` in passes over arrays allocated once, each pass
     branch-free (selects), the max and min reductions in loops of their own: mixed in, they keep
@@ -802,7 +816,7 @@ _sph_rates_one_band = literal_switch("_sph_rates_one_band", {
 # same operations giving the same numbers), its sums, its rates; with one band the sums are
 # formed in the rates' pass (``_sph_rates_one_band``). Measured on sph-wb at n = 10^5
 # (memory-bound: the six pair values of every slot written and read again): see the README's table.
-@jit
+@jit_body
 def _sph_free_surface_kernel(variant, flux_code, h, q, z, dh, dq, args):
     """The well-balanced SPH operators (``swbench.solvers.sph``) in passes over arrays allocated
     once: point quantities, then block by block the pair values (fluxes and pair values in one
@@ -828,7 +842,7 @@ def _sph_free_surface_kernel(variant, flux_code, h, q, z, dh, dq, args):
     return 1.0 / (speed * rate) if speed > 0 else np.inf
 
 
-@jit
+@jit_body
 def _sph_naive_kernel(variant, flux_code, h, q, z, dh, dq, args):
     """The naive and renormalised SPH operators: as ``_sph_free_surface_kernel``, the pair
     values being the fluxes themselves and the bed difference."""
@@ -963,7 +977,7 @@ def _muscl_rates(limiter, uniform, g, h, z, w, spacing, f_mass, minus, plus, dh,
         dq[i] = (source - (minus[i + 1] - plus[i])) / w[i]
 
 
-@jit
+@jit_body
 def _muscl_kernel(flux_code, limiter, uniform, h, q, z, dh, dq, args):
     """``swbench.solvers.muscl_hydrostatic`` in three passes over arrays allocated once,
     branch-free, the reduction apart; ``w_min`` is the static ``min(w)``."""
