@@ -811,13 +811,35 @@ _sph_rates_one_band = literal_switch("_sph_rates_one_band", {
     WELL_BALANCED_DIFFERENCE: _well_balanced_difference_rates_of_band})
 
 
+@jit
+def _block_rates_one_band(variant, n_sums, odd, h, g, c_sum, scale, start, points, bands, to_a, to_b, values, acc,
+                          sums, dh, dq):
+    _sph_rates_one_band(variant, h, g, c_sum, scale, start, points, bands, to_a, to_b, values, dh, dq)
+
+
+@jit
+def _block_rates_of_sums(variant, n_sums, odd, h, g, c_sum, scale, start, points, bands, to_a, to_b, values, acc,
+                         sums, dh, dq):
+    _pair_sums(n_sums, odd, bands, start, to_a, to_b, values, acc, sums)
+    _sph_rates(variant, h, g, c_sum, scale, start, points, sums, dh, dq)
+
+
+#: ``_block_rates(one_band, variant, n_sums, odd, ...)``: a block's rates from its pair values, the
+#: sums formed in the rates' pass with one band (the default ``h = dx``), or summed band by band
+#: first (``_pair_sums``; wider kernels, jittered particles). A literal of the kernel's variant,
+#: chosen where the bands are known (``swbench.solvers.sph``), so that a one-band kernel does not
+#: compile the band-by-band sums: measured (numba's compile events summed, the paper matrix's
+#: kernels and loops in one process, empty cache, four interleaved pairs) 32.1-35.8 -> 27.6-32.1 s.
+_block_rates = literal_switch("_block_rates", {True: _block_rates_one_band, False: _block_rates_of_sums})
+
+
 # The SPH kernels work block by block of _BLOCK interior points after the point pass: the
 # pair values of the block's slots (those of a slot two blocks share are computed by both, the
 # same operations giving the same numbers), its sums, its rates; with one band the sums are
 # formed in the rates' pass (``_sph_rates_one_band``). Measured on sph-wb at n = 10^5
 # (memory-bound: the six pair values of every slot written and read again): see the README's table.
 @jit_body
-def _sph_free_surface_kernel(variant, flux_code, h, q, z, dh, dq, args):
+def _sph_free_surface_kernel(variant, flux_code, one_band, h, q, z, dh, dq, args):
     """The well-balanced SPH operators (``swbench.solvers.sph``) in passes over arrays allocated
     once: point quantities, then block by block the pair values (fluxes and pair values in one
     pass a band), the six pair sums and the rates (one pass with one band). ``scale`` is ``1 / B_i`` when renormalised and 1
@@ -833,17 +855,13 @@ def _sph_free_surface_kernel(variant, flux_code, h, q, z, dh, dq, args):
         block_sums = sums if e - s == sums.shape[1] else last_sums
         _block_bands(bands, start + s, start + e, block)
         _free_surface_bands(flux_code, g, tie, wet_side, block, points, contributions)
-        if bands.shape[0] == 1:
-            _sph_rates_one_band(variant, h, g, c_sum[s:e], scale[s:e], start + s, points, bands, to_a, to_b,
-                                contributions, dh[s:e], dq[s:e])
-        else:
-            _pair_sums(6, -1, bands, start + s, to_a, to_b, contributions, acc, block_sums)
-            _sph_rates(variant, h, g, c_sum[s:e], scale[s:e], start + s, points, block_sums, dh[s:e], dq[s:e])
+        _block_rates(one_band, variant, 6, -1, h, g, c_sum[s:e], scale[s:e], start + s, points, bands, to_a, to_b,
+                     contributions, acc, block_sums, dh[s:e], dq[s:e])
     return 1.0 / (speed * rate) if speed > 0 else np.inf
 
 
 @jit_body
-def _sph_naive_kernel(variant, flux_code, h, q, z, dh, dq, args):
+def _sph_naive_kernel(variant, flux_code, one_band, h, q, z, dh, dq, args):
     """The naive and renormalised SPH operators: as ``_sph_free_surface_kernel``, the pair
     values being the fluxes themselves and the bed difference."""
     to_a, to_b, c_sum, scale, rate, start, g, _, bands, _, workspace = args
@@ -856,26 +874,22 @@ def _sph_naive_kernel(variant, flux_code, h, q, z, dh, dq, args):
         _block_bands(bands, start + s, start + e, block)
         _pair_fluxes(flux_code, g, block, points, wave, contributions[0], contributions[1])
         _bed_differences(block, z, contributions[2])
-        if bands.shape[0] == 1:
-            _sph_rates_one_band(variant, h, g, c_sum[s:e], scale[s:e], start + s, points, bands, to_a, to_b,
-                                contributions, dh[s:e], dq[s:e])
-        else:
-            _pair_sums(3, 2, bands, start + s, to_a, to_b, contributions, acc, block_sums)
-            _sph_rates(variant, h, g, c_sum[s:e], scale[s:e], start + s, points, block_sums, dh[s:e], dq[s:e])
+        _block_rates(one_band, variant, 3, 2, h, g, c_sum[s:e], scale[s:e], start + s, points, bands, to_a, to_b,
+                     contributions, acc, block_sums, dh[s:e], dq[s:e])
     return 1.0 / (speed * rate) if speed > 0 else np.inf
 
 
-def sph_kernel(variant, flux_code):
-    """The SPH kernel of one variant and flux (``_variant``)."""
-    variant, flux_code = int(variant), int(flux_code)
+def sph_kernel(variant, flux_code, one_band):
+    """The SPH kernel of one variant and flux, for one band of pairs or more (``_variant``)."""
+    variant, flux_code, one_band = int(variant), int(flux_code), bool(one_band)
     if variant in (WELL_BALANCED, WELL_BALANCED_DIFFERENCE):
         def kernel(h, q, z, dh, dq, args):
-            return _sph_free_surface_kernel(variant, flux_code, h, q, z, dh, dq, args)
+            return _sph_free_surface_kernel(variant, flux_code, one_band, h, q, z, dh, dq, args)
     else:
         def kernel(h, q, z, dh, dq, args):
-            return _sph_naive_kernel(variant, flux_code, h, q, z, dh, dq, args)
+            return _sph_naive_kernel(variant, flux_code, one_band, h, q, z, dh, dq, args)
 
-    return _variant("sph_kernel", (variant, flux_code), kernel)
+    return _variant("sph_kernel", (variant, flux_code, one_band), kernel)
 
 
 # --- MUSCL with hydrostatic reconstruction (Audusse et al. 2004) ---------------------------

@@ -305,7 +305,8 @@ class _SPHOperator:
             float(_TIE), bands, getattr(self.params, "shoreline", "as-written") == "wet-side",
             compiled.sph_workspace(geo.n_all, geo.a.size, stop - start, bands.shape[0]),
         )
-        return compiled.sph_kernel(self.variant, compiled.FLUX_CODES[self.params.flux]), args
+        # one band (h = dx on uniform particles): the kernel that forms the sums in the rates' pass
+        return compiled.sph_kernel(self.variant, compiled.FLUX_CODES[self.params.flux], bands.shape[0] == 1), args
 
     def _stable_dt(self, speed):
         s = float(np.max(speed))
