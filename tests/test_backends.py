@@ -1,5 +1,9 @@
 """The numba backend repeats the numpy reference arithmetic: results are bit-identical."""
 
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 from conftest import run_case
@@ -163,13 +167,7 @@ def slope_by_branches(a, b):
 assert njit(slope_by_branches)(1.0, 3.0) == 1.0 and compiled._van_leer.signatures
 print("ok")
 """
-    import os
-    import subprocess
-    import sys
-
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
-    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env, timeout=300)
-    assert done.returncode == 0 and done.stdout.strip() == "ok", done.stdout + done.stderr
+    _run_with_a_fresh_numba_cache(script, tmp_path)
 
 
 def test_a_kernel_body_compiles_into_its_variant_alone(tmp_path):
@@ -190,10 +188,12 @@ assert kernel.signatures and not compiled._muscl_kernel.signatures, compiled._mu
 assert compiled._muscl_faces.signatures
 print("ok")
 """
-    import os
-    import subprocess
-    import sys
+    _run_with_a_fresh_numba_cache(script, tmp_path)
 
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+
+def _run_with_a_fresh_numba_cache(script, cache_dir):
+    """Run ``script`` in a new process whose numba cache is the empty ``cache_dir`` (so nothing
+    is compiled before it); the script prints ``ok`` when its assertions hold."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache_dir)}
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env, timeout=300)
     assert done.returncode == 0 and done.stdout.strip() == "ok", done.stdout + done.stderr
