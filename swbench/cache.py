@@ -94,15 +94,23 @@ def _versions():
     return {"python": platform.python_version(), "numpy": np.__version__, "numba": numba_version}
 
 
+_HERE = Path(__file__).parent
+
+
+def _harness_sources():
+    return [_HERE / f"{name}.py" for name in RUN_MODULES] + _package_sources(_HERE / "reference")
+
+
 def harness_fingerprint():
     """Hash of swbench's run modules and of the reference package."""
-    import swbench
-    from swbench import reference
+    return source_digest(_harness_sources())
 
-    here = Path(swbench.__file__).parent
-    sources = [here / f"{name}.py" for name in RUN_MODULES]
-    sources += _package_sources(Path(reference.__file__).parent)
-    return source_digest(sources)
+
+def compiled_code_fingerprint():
+    """Hash of every source file a compiled function of swbench can execute: the harness
+    fingerprint's files and the built-in solvers' package (``swbench.compiled_cache`` keys numba's
+    disk cache by it, so compiled code is of the source the run keys name)."""
+    return source_digest(_harness_sources() + _package_sources(_HERE / "solvers"))
 
 
 def _top_level_names(dist):

@@ -29,6 +29,7 @@ import math
 
 import numpy as np
 
+from swbench import compiled_cache
 from swbench.solvers import fluxes
 
 try:
@@ -50,7 +51,9 @@ except ImportError:  # pragma: no cover - numba is a dependency; this keeps nump
 #: ZeroDivisionError; the test for a zero divisor that Python's model puts before every division
 #: keeps a loop with a division from vectorising (measured: a loop of divisions 4.5x slower).
 #: Every division in the kernels has a guarded divisor (a select), so no result changes.
-JIT_OPTIONS = {"cache": True, "error_model": "numpy"}
+#: ``cache``: numba's disk cache, only where ``swbench.compiled_cache`` keys it by the source of
+#: every module a run executes (numba's own stamp is the defining file alone: stale code).
+JIT_OPTIONS = {"cache": compiled_cache.enabled(), "error_model": "numpy"}
 
 
 def jit(function):
