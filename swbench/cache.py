@@ -8,8 +8,9 @@ the run:
 - the source of swbench's own modules that take part in a run (``RUN_MODULES``) and of the
   ``reference`` package (exact solutions enter every error);
 - for the solver plugin: the distribution that provides its top-level package, with its version,
-  and the hash of that package's source (every ``.py`` under it), so an editable or in-tree
-  plugin changes its key on every edit;
+  and the hash of that package's source (every ``.py`` under it; under every folder of a
+  namespace package's ``__path__``), so an editable or in-tree plugin changes its key on every
+  edit;
 - the Python, numpy and numba versions (numba compiles the kernels).
 
 A plugin whose source cannot be read (a class defined in a notebook) has no fingerprint: its
@@ -153,8 +154,13 @@ def _solver_package(module_name):
     return top, BUILT_IN_SOLVERS if module_name.startswith(BUILT_IN_SOLVERS + ".") else top
 
 
-def _package_digest(path):
-    """``source_digest`` of a package (``path`` its ``__init__.py``: every ``.py`` under it) or module."""
+def _package_digest(path, search_locations=None):
+    """``source_digest`` of a package or module: every ``.py`` under each of a package's
+    ``search_locations`` (its ``__path__``: one folder for a regular package, one or more for a
+    namespace package, which has no ``__init__.py``), else of ``path``, a module's file (or a
+    regular package's ``__init__.py``: every ``.py`` beside and under it)."""
+    if search_locations:
+        return source_digest([f for folder in search_locations for f in _package_sources(folder)])
     path = Path(path)
     return source_digest(_package_sources(path.parent) if path.name == "__init__.py" else [path])
 
@@ -166,14 +172,15 @@ def plugin_fingerprint(cls):
     top, package = _solver_package(cls.__module__)
     module = sys.modules.get(package)
     path = getattr(module, "__file__", None)
-    if path is None or top == "__main__":
+    locations = list(getattr(module, "__path__", None) or [])
+    if (path is None and not locations) or top == "__main__":
         try:
             text = inspect.getsource(cls)
         except (OSError, TypeError):
             return None
         digest = hashlib.sha256(text.encode()).hexdigest()
     else:
-        digest = _package_digest(path)
+        digest = _package_digest(path, locations)
     from swbench import registry
 
     dist, version = _distribution(top, registry.entry_point_distribution(cls))
@@ -195,7 +202,8 @@ def entry_point_fingerprint(module_name, qualname, distribution):
         spec = importlib.util.find_spec(package)
     except (ImportError, ValueError):
         return None
-    if spec is None or not spec.has_location or not spec.origin:
+    locations = list(spec.submodule_search_locations or []) if spec is not None else []
+    if spec is None or (not locations and not (spec.has_location and spec.origin)):
         return None
     version = None
     if distribution:
@@ -204,7 +212,7 @@ def entry_point_fingerprint(module_name, qualname, distribution):
         except importlib.metadata.PackageNotFoundError:
             version = None
     return {"module": module_name, "class": qualname, "distribution": distribution, "version": version,
-            "source": _package_digest(spec.origin)}
+            "source": _package_digest(spec.origin, locations)}
 
 
 def run_key(run_spec, settings):

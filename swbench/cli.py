@@ -401,7 +401,7 @@ def _run_matrix(args, out, err, spec, default_out=None):
         outdir.remove_stale_temporaries(out_dir)
         show = _progress_printer(err, not args.quiet)
         records, profiles, computed = matrix.execute(spec, out_dir, jobs, args.executor or "local", args.scheduler,
-                                                     args.fresh, show)
+                                                     args.fresh, show, isolate=True)
         dataset = results.matrix_dataset(records, spec)
         profile_set = results.profiles_dataset(records, profiles)
         written = report.write_all(dataset, profile_set, out_dir, jobs, figures=not getattr(args, "no_figures", False))

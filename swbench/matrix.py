@@ -22,15 +22,12 @@ missing, and an edited solver is run again. ``overrides`` (the CLI's runner flag
 
 from __future__ import annotations
 
-import ctypes
 import dataclasses
 import json
 import os
 import re
-import signal
 import sys
 import tomllib
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from importlib.resources import files
 from pathlib import Path
@@ -39,6 +36,7 @@ import numpy as np
 
 from swbench import cache, cases, metrics, params, registry, runner, stepping
 from swbench.errors import InputError, SpecError
+from swbench.workers import WorkerPool
 
 SHIPPED = ("paper", "quick", "peers", "particles", "2d", "quick-2d")
 _LABEL = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._+-]*$")
@@ -236,7 +234,18 @@ def execute_run(run_spec):
     solver = registry.make_solver(run_spec.solver, run_spec.solver_params)
     case = cases.get_case(run_spec.case)
     settings = params.build(runner.RunSettings, run_spec.settings, "matrix.run")
-    result = runner.run(case, solver, run_spec.n, settings)
+    return _outcome(run_spec, case, runner.run(case, solver, run_spec.n, settings))
+
+
+def lost_run(run_spec, status, message):
+    """The (record, profile) of a run whose worker process was lost (``swbench.workers``):
+    ``status`` ``error`` (it died) or ``timeout`` (killed past its limit), no state to judge."""
+    solver = registry.make_solver(run_spec.solver, run_spec.solver_params)
+    case = cases.get_case(run_spec.case)
+    return _outcome(run_spec, case, runner.lost(case, solver, run_spec.n, status, message))
+
+
+def _outcome(run_spec, case, result):
     # the shoreline metrics of a run that ended with a state to judge (else NaN, which no rule passes)
     shorelines_judged = case.shorelines is not None and result.status in cache.REUSABLE
     record = {
@@ -271,20 +280,6 @@ def execute_run(run_spec):
 def _serial(todo, on_done):
     for run_spec in todo:
         on_done(run_spec, execute_run(run_spec))
-
-
-_PR_SET_PDEATHSIG = 1  # linux/prctl.h
-
-
-def _die_with_parent(parent):
-    """Pool initializer: the kernel kills this worker when the matrix process dies, even by
-    SIGKILL (``prctl(PR_SET_PDEATHSIG)``, Linux); elsewhere workers end when their queue closes."""
-    try:
-        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
-    except (OSError, AttributeError):  # pragma: no cover - not Linux
-        pass
-    if os.getppid() != parent:  # the parent died before the call took effect
-        os._exit(1)
 
 
 #: steps and points of a warm-up run (``warm_up``)
@@ -332,18 +327,30 @@ def _warm_ups(todo):
     return leading + following
 
 
+def _time_limit(run_spec):
+    """Seconds after which a run's worker is killed: past the run's own wall-clock limit, its
+    alarm (``runner``) and a margin; None without a limit."""
+    limit = run_spec.run_settings()["max_wall"]
+    return limit + runner.ALARM_GRACE + _KILL_MARGIN if limit else None
+
+
+#: seconds past a run's alarm before its worker is killed (the alarm ends a run stuck in Python)
+_KILL_MARGIN = 5.0
+
+
 def _pool(todo, on_done, jobs):
+    """Each run in a watched worker process (``swbench.workers``): a worker that dies or hangs
+    past the run's limit is that run's ``error`` or ``timeout`` and is replaced."""
     workers = min(jobs, len(todo))  # never more workers than runs
-    with ProcessPoolExecutor(max_workers=workers, initializer=_die_with_parent, initargs=(os.getpid(),)) as pool:
-        # Compile first, each solver's kernels in one worker while the others compile other
-        # solvers', then run: otherwise every worker compiles every kernel at its first run
-        # (numba's cache is per process until written), and a cold paper matrix took the whole
-        # compile time (~21 s) in each worker at once.
-        for future in [pool.submit(warm_up, r) for r in _warm_ups(todo)]:
-            future.result()
-        futures = {pool.submit(execute_run, r): r for r in todo}
-        for future in as_completed(futures):
-            on_done(futures[future], future.result())
+    with WorkerPool(workers) as pool:
+        if workers > 1:
+            # Compile first, each solver's kernels in one worker while the others compile other
+            # solvers', then run: otherwise every worker compiles every kernel at its first run
+            # (numba's cache is per process until written), and a cold paper matrix took the whole
+            # compile time (~21 s) in each worker at once.
+            pool.map([(warm_up, r) for r in _warm_ups(todo)], lambda i, v: None, lambda i, s, m: None, _time_limit)
+        pool.map([(execute_run, r) for r in todo], lambda i, outcome: on_done(todo[i], outcome),
+                 lambda i, status, message: on_done(todo[i], lost_run(todo[i], status, message)), _time_limit)
 
 
 def _dask(todo, on_done, jobs, scheduler):
@@ -368,8 +375,13 @@ def _dask(todo, on_done, jobs, scheduler):
             cluster.close()
 
 
-def execute(spec, out_dir, jobs=1, executor="local", scheduler=None, fresh=False, progress=None, store=True):
+def execute(spec, out_dir, jobs=1, executor="local", scheduler=None, fresh=False, progress=None, store=True,
+            isolate=False):
     """Run every entry of ``spec`` without a sound cache entry; returns (records, profiles, computed).
+
+    Runs go to watched worker processes (``swbench.workers``) when ``jobs > 1`` or ``isolate``
+    (the command line's matrices: a solver that exits or hangs its process ends its run alone);
+    else in this process, one after another.
 
     ``fresh`` reads no entry and rewrites every one; ``out_dir = None`` (or ``store = False``)
     neither reads nor writes any. Code changed inside the running process (monkeypatching) is
@@ -405,7 +417,7 @@ def execute(spec, out_dir, jobs=1, executor="local", scheduler=None, fresh=False
     if todo:
         if executor == "dask":
             _dask(todo, on_done, jobs, scheduler)
-        elif jobs > 1 and len(todo) > 1:
+        elif isolate or (jobs > 1 and len(todo) > 1):
             _pool(todo, on_done, jobs)
         else:
             _serial(todo, on_done)

@@ -5,9 +5,11 @@ Every file goes through ``results.write_atomic``: a reader never sees half a fil
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from swbench import results, tables
+from swbench.workers import die_with_parent
 
 RESULTS, PROFILES = "results.nc", "profiles.nc"
 
@@ -48,8 +50,10 @@ _FIGURE_DATA = {}
 _FIGURE_COST = {"work-precision.png": 3, "convergence.png": 2}
 
 
-def _keep_figure_data(ds, profiles, folder):
-    """Worker initializer: the datasets, sent once per worker."""
+def _keep_figure_data(parent, ds, profiles, folder):
+    """Worker initializer: die with the matrix process (even by SIGKILL: a figure worker must not
+    go on writing into a folder no lock holds), and the datasets, sent once per worker."""
+    die_with_parent(parent)
     _FIGURE_DATA.update(ds=ds, profiles=profiles, folder=folder)
 
 
@@ -75,7 +79,7 @@ def write_figures(ds, profiles, out_dir, jobs=1, meanwhile=None):
     # the costliest first (measured: the grids of axes), so that the workers end together
     order = sorted(names, key=lambda name: -_FIGURE_COST.get(name, 1))
     with ProcessPoolExecutor(max_workers=min(jobs, len(names)), initializer=_keep_figure_data,
-                             initargs=(ds, profiles, folder)) as pool:
+                             initargs=(os.getpid(), ds, profiles, folder)) as pool:
         drawn = [pool.submit(_write_figure_in_worker, name) for name in order]
         try:
             before = meanwhile() if meanwhile is not None else []

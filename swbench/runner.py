@@ -39,6 +39,9 @@ Verdicts (a verdict never flatters):
 
 from __future__ import annotations
 
+import contextlib
+import signal
+import threading
 import time
 from dataclasses import dataclass, field
 
@@ -261,9 +264,89 @@ class _Loop:
             note = f"last steady residual {residual:.3g} above steady_tol {self.settings.steady_tol:g}"
             self.message = f"{note}; {self.message}" if self.message else f"{note} ({self.reason} at t={self.t:.6g})"
 
+    def failed(self, exc):
+        """The solver raised (``SystemExit`` and swbench's own errors included): the run's ``error``."""
+        self.status, self.reason = ERROR, "exception"
+        self.message = (f"{type(exc).__name__}: {exc}".splitlines() or [type(exc).__name__])[0]
+
     def diverged(self, reason, message):
         self.status, self.reason = DIVERGED, reason
         self.message = f"{message} at step {self.steps}, t={self.t:.6g}"
+
+
+class _WallExceeded(BaseException):
+    """Raised by the wall-clock alarm in the run's thread (a ``BaseException``: a plugin's own
+    ``except Exception`` does not swallow it)."""
+
+
+#: the alarm ends a run this long after its wall-clock limit: the loop's own check stops a run
+#: between steps at the limit; the alarm ends one stuck inside the solver (a Python-level wait
+#: or loop: compiled or C code is interrupted when it returns to Python)
+ALARM_GRACE = 1.0
+
+
+@contextlib.contextmanager
+def _wall_alarm(max_wall):
+    """``_WallExceeded`` in this thread ``max_wall + ALARM_GRACE`` seconds from now (a real-time
+    interval timer); nothing without a limit, off the main thread (signals reach only it) or
+    where another timer is set. The matrix's worker pool kills a worker stuck beyond it."""
+    usable = (max_wall > 0 and hasattr(signal, "setitimer") and threading.current_thread() is threading.main_thread()
+              and signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0))
+    if not usable:
+        yield
+        return
+
+    def ring(signum, frame):
+        raise _WallExceeded
+
+    previous = signal.signal(signal.SIGALRM, ring)
+    signal.setitimer(signal.ITIMER_REAL, max_wall + ALARM_GRACE)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0.0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+class _CheckedOperator:
+    """A plugin's operator whose results the loop checks before using them: rates of the
+    interior's shape (``(m,)`` for ``dh``, ``(m,)`` or ``(2, m)`` in 2D for ``dq``) and a real
+    floating dtype, a real scalar ``max_dt``. numpy broadcasts a wrong shape silently (``np.zeros(1)``
+    as every point's rate ran a lake to "ok"); a violation raises, which makes the run's ``error``."""
+
+    def __init__(self, op, grid, dim):
+        self._op = op
+        m = np.asarray(grid.w)[grid.interior].size
+        self._shapes = ((m,), (m,) if dim == 1 else (2, m))
+        fused = getattr(op, "rates_and_max_dt", None)
+        if fused is not None:
+            self.rates_and_max_dt = lambda h, q, z, out=None: self._pair(
+                *(fused(h, q, z) if out is None else fused(h, q, z, out=out)), "rates_and_max_dt")
+
+    def _rates(self, rates, where):
+        if not isinstance(rates, (tuple, list)) or len(rates) != 2:
+            raise TypeError(f"{where} returned {type(rates).__name__}, not a pair (dh/dt, dq/dt)")
+        for name, rate, shape in zip(("dh/dt", "dq/dt"), rates, self._shapes):
+            if not isinstance(rate, np.ndarray) or rate.shape != shape or rate.dtype.kind != "f":
+                described = (f"shape {rate.shape}, dtype {rate.dtype}" if isinstance(rate, np.ndarray)
+                             else type(rate).__name__)
+                raise TypeError(f"{where} returned {name} of {described}; the interior needs shape {shape}, float")
+        return rates
+
+    def _bound(self, bound, where):
+        number = isinstance(bound, (int, float, np.integer, np.floating)) and not isinstance(bound, (bool, np.bool_))
+        if not (number or (isinstance(bound, np.ndarray) and bound.shape == () and bound.dtype.kind in "fi")):
+            raise TypeError(f"{where} returned {bound!r}, not a real number")
+        return bound
+
+    def _pair(self, rates, bound, where):
+        return self._rates(rates, where), self._bound(bound, where)
+
+    def rhs(self, h, q, z):
+        return self._rates(self._op.rhs(h, q, z), "rhs")
+
+    def max_dt(self, h, q, z):
+        return self._bound(self._op.max_dt(h, q, z), "max_dt")
 
 
 def _ghost_filler(case, grid):
@@ -539,6 +622,22 @@ def _state(values):
     return h, (q[0] if len(q) == 1 else np.stack(q))
 
 
+def lost(case, solver, n, status, message):
+    """The result of a run that left no state: its process died or was killed past its
+    wall-clock limit (``swbench.workers``). NaN state, time and mass; the exact solution at t = 0."""
+    grid = _discretise(case, solver, n)
+    inner = grid.interior
+    points = tuple(c[inner] for c in grid.coordinates)
+    z = np.asarray(case.topography(*grid.coordinates), dtype=float)[inner]
+    h_exact, q_exact = _state(case.exact(*points, 0.0))
+    return RunResult(
+        x=points[0] if grid.dim == 1 else np.stack(points), w=grid.w[inner], h=np.full_like(h_exact, np.nan),
+        q=np.full_like(q_exact, np.nan), z=z, h_exact=h_exact, q_exact=q_exact, t=float("nan"), steps=0,
+        status=status, stop_reason="wall" if status == TIMEOUT else "exception", message=message,
+        wall_time=float("nan"), mass_initial=float("nan"), mass_final=float("nan"), residual_history=np.empty((0, 3)),
+        shoreline_history=np.empty((0, 2 + grid.dim)))
+
+
 def run(case, solver, n, settings=RunSettings()):
     """Run ``solver`` on ``case`` with ``n`` points; never raises for a run that goes bad."""
     grid = _discretise(case, solver, n)
@@ -555,21 +654,31 @@ def run(case, solver, n, settings=RunSettings()):
     loop = _Loop(case, settings, started, integrator)
     op, stages = None, 0
     try:
+        # a solver refusing its parameters for this grid is bad input (InputError), not a run
         op = solver.bind(grid, g)
-        # the loops take any integrator but forward Euler as SSP-RK2: two evaluations a step
-        stages = int(getattr(op, "stages", 0) or 0) if hasattr(op, "advance") else (1 if integrator == "euler" else 2)
-        fused = _compiled_kernel(op, case)
-        if hasattr(op, "advance"):
-            h, q = _own_integrator_loop(loop, op, h, q, z, grid)
-        elif fused is not None:
-            h, q = _compiled_loop(loop, fused[0], fused[1], h, q, z, grid)
-        else:
-            h, q = _numpy_loop(loop, op, h, q, z, grid)
     except SwbenchError:
         raise
-    except Exception as exc:  # a plugin's failure is a result, not a crash
-        loop.status, loop.reason = ERROR, "exception"
-        loop.message = f"{type(exc).__name__}: {exc}".splitlines()[0]
+    except (Exception, SystemExit) as exc:  # noqa: BLE001 - a plugin's failure is a result, not a crash
+        loop.failed(exc)
+    if op is not None:
+        try:
+            with _wall_alarm(settings.max_wall):
+                # the loops take any integrator but forward Euler as SSP-RK2: two evaluations a step
+                stages = int(getattr(op, "stages", 0) or 0) if hasattr(op, "advance") else \
+                    (1 if integrator == "euler" else 2)
+                fused = _compiled_kernel(op, case)
+                if hasattr(op, "advance"):
+                    h, q = _own_integrator_loop(loop, op, h, q, z, grid)
+                elif fused is not None:
+                    h, q = _compiled_loop(loop, fused[0], fused[1], h, q, z, grid)
+                else:
+                    h, q = _numpy_loop(loop, _CheckedOperator(op, grid, case.dim), h, q, z, grid)
+        except _WallExceeded:
+            loop.status, loop.reason = TIMEOUT, "wall"
+            loop.message = (f"wall-clock limit {settings.max_wall:g} s passed inside the solver (ended from outside "
+                            f"{ALARM_GRACE:g} s later) at step {loop.steps}, t={loop.t:.6g}")
+        except (Exception, SystemExit) as exc:  # noqa: BLE001 - whatever the solver does in a run is the run's error
+            loop.failed(exc)
     loop.verdict()
     wall = time.perf_counter() - started
     points = tuple(c[inner] for c in grid.coordinates)

@@ -463,12 +463,12 @@ def test_sigkill_of_the_matrix_leaves_no_worker(tmp_path):
 def test_never_more_workers_than_runs(tmp_path, monkeypatch):
     seen = []
 
-    class Recording(matrix.ProcessPoolExecutor):
-        def __init__(self, max_workers=None, **kwargs):
-            seen.append(max_workers)
-            super().__init__(max_workers=max_workers, **kwargs)
+    class Recording(matrix.WorkerPool):
+        def __init__(self, jobs):
+            seen.append(jobs)
+            super().__init__(jobs)
 
-    monkeypatch.setattr(matrix, "ProcessPoolExecutor", Recording)
+    monkeypatch.setattr(matrix, "WorkerPool", Recording)
     spec = spec_file(tmp_path / "s.toml", ["dam-break-wet", "dam-break-dry"], [20], [("hydrostatic-upwind", "")])
     assert cli.main(["run", "--matrix", str(spec), "--out", str(tmp_path / "o"), "--jobs", "48", "--quiet"]) == 0
     assert seen == [2]
