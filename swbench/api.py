@@ -13,23 +13,47 @@ monkeypatch) can never poison one.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 
-from swbench import cases, matrix, registry, report, results, runner
+import numpy as np
+
+from swbench import cases, matrix, outdir, registry, report, results, runner
 from swbench import params as _params
+from swbench.errors import InputError
+
+
+def _mapping(value, what):
+    if value is not None and not isinstance(value, Mapping):
+        raise InputError(f"{what} must be a mapping of names to values, got {value!r}")
+    return dict(value or {})
 
 
 def _case(case, case_params):
+    if not isinstance(case, (str, cases.Case)):
+        raise InputError(f"case must be a case name (swbench list) or a swbench.cases.Case, got {case!r}")
     case = cases.get_case(case) if isinstance(case, str) else case
-    return cases.with_overrides(case, case_params or {})
+    return cases.with_overrides(case, _mapping(case_params, "case_params"))
 
 
 def _solver(solver, solver_params):
     if isinstance(solver, str):
-        return registry.make_solver(solver, solver_params or {})
+        return registry.make_solver(solver, _mapping(solver_params, "params"))
+    if not all(hasattr(solver, attr) for attr in ("name", "bind", "ghost_layers")):
+        raise InputError(f"solver must be a solver name (swbench list) or a solver instance, got {solver!r}")
     if solver_params:
-        raise TypeError("params= is for a solver given by name; a solver instance carries its own")
+        raise InputError("params= is for a solver given by name; a solver instance carries its own")
     return solver
+
+
+def _count(value, what):
+    """A positive integer given as an int (numpy's included) or a string of one; an InputError
+    naming the value otherwise (``2.7`` is not rounded, ``True`` is not 1)."""
+    if isinstance(value, str):
+        return _params.positive_int(value, what)
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or value <= 0:
+        raise InputError(f"{what} must be a positive integer, got {value!r}")
+    return int(value)
 
 
 def run(case, solver, n, *, params=None, case_params=None, out=None, **settings):
@@ -38,9 +62,9 @@ def run(case, solver, n, *, params=None, case_params=None, out=None, **settings)
 
     ``settings`` are the runner's (``cfl``, ``integrator``, ``t_end``, ``max_steps``, ...);
     ``out`` writes the Dataset to that netCDF file as well."""
+    n = _count(n, "n")
     the_case, the_solver = _case(case, case_params), _solver(solver, params)
-    n = _params.positive_int(n, "n") if isinstance(n, str) else int(n)
-    matrix.check_size(n, "n")
+    matrix.check_size(n, "n", the_case.dim)
     result = runner.run(the_case, the_solver, n, _params.build(runner.RunSettings, settings, "run"))
     ds = results.run_dataset(result, the_case, the_solver, n)
     if out is not None:
@@ -59,8 +83,13 @@ def run_matrix(spec="paper", *, out=None, jobs=1, fresh=False, **settings):
     else:
         the_spec = matrix.load_spec(str(spec))
     the_spec = matrix.with_overrides(the_spec, settings)
-    records, profiles, _ = matrix.execute(the_spec, Path(out) if out is not None else None, jobs, fresh=fresh)
-    ds = results.matrix_dataset(records, the_spec)
-    if out is not None:
-        report.write_all(ds, results.profiles_dataset(records, profiles), out)
+    jobs = _count(jobs, "jobs")
+    if out is None:
+        records, profiles, _ = matrix.execute(the_spec, None, jobs, fresh=fresh)
+        return results.matrix_dataset(records, the_spec)
+    # the command line's rules for an output folder: probed before any run, locked, a manifest
+    with outdir.writing(Path(out), report.OUTPUT_FILES, report.output_folders()) as folder:
+        records, profiles, _ = matrix.execute(the_spec, Path(out), jobs, fresh=fresh)
+        ds = results.matrix_dataset(records, the_spec)
+        folder.record(report.write_all(ds, results.profiles_dataset(records, profiles), out, jobs))
     return ds

@@ -203,9 +203,9 @@ def _cmd_run_one(args, out):
     n = params.positive_int(args.n, "--n")
     from swbench.matrix import check_size
 
-    check_size(n, "--n")
     solver_params, case_params = _key_values(args.param, "--param")
     case = cases.with_overrides(cases.get_case(args.case), case_params)
+    check_size(n, "--n", case.dim)
     solver = registry.make_solver(args.solver, solver_params)
     settings = _settings(args)
     if args.out:
@@ -310,37 +310,25 @@ def _progress_printer(err, enabled):
 
 
 def _solvers_it_would_lose(out_dir, spec):
-    """Labels of the spec's skipped (unavailable) solvers that the results file already in
-    ``out_dir`` holds: writing there would replace their results with none."""
-    if not spec.skipped or not (out_dir / "results.nc").is_file():
+    """Labels (in the results file) of the rows of the spec's skipped (unavailable) solvers that
+    the results file already in ``out_dir`` holds: writing there would replace their results with
+    none. Matched by registry name (``solver_name``), whatever label either gives them."""
+    if not spec.skipped_names or not (out_dir / "results.nc").is_file():
         return []
     from swbench import results
 
     try:
-        held = set(results.read_dataset(out_dir / "results.nc").solver.values.astype(str))
-    except (InputError, AttributeError):  # not a matrix file: nothing of a skipped solver to lose
+        ds = results.read_dataset(out_dir / "results.nc")
+        held = dict(zip(ds.solver.values.astype(str), ds.solver_name.values.astype(str)))
+    except (InputError, AttributeError, KeyError, ValueError):  # not a matrix file: nothing to lose
         return []
-    return [label for label, _ in spec.skipped if label in held]
+    return [label for label, name in held.items() if name in spec.skipped_names]
 
 
 def _jobs(text):
     from swbench import params
 
     return (os.cpu_count() or 1) if text is None else params.positive_int(text, "--jobs")
-
-
-def _prepare_out_dir(out_dir):
-    from swbench import outdir
-
-    if out_dir.exists() and not out_dir.is_dir():
-        raise InputError(f"--out {str(out_dir)!r} exists and is not a folder")
-    try:
-        out_dir.mkdir(parents=True, exist_ok=True)
-        probe = out_dir / f"{outdir.temporary_prefix('probe')}write-test.tmp"
-        probe.write_text("")
-        probe.unlink()
-    except OSError as exc:
-        raise InputError(f"cannot write to output folder {str(out_dir)!r}: {exc.strerror or exc}") from None
 
 
 def status_counts(records):
@@ -378,34 +366,42 @@ def _run_matrix(args, out, err, spec, default_out=None):
     file's ``except`` (a run known to diverge) is the one way a failed run passes."""
     from swbench import cases, gates, matrix, outdir, report, results, runner
 
+    if getattr(args, "scheduler", None) is not None and args.executor != "dask":
+        raise InputError(f"--scheduler {args.scheduler!r} is the Dask executor's: it needs --executor dask")
     spec = matrix.with_overrides(spec, _runner_values(args))
     jobs = _jobs(args.jobs)
     rules = gates.load_rules(args.gate or None) if args.gate is not None else None
+    if rules is not None and args.gate:  # a user's rules file: each rule must select runs of this matrix
+        gates.check_rules_select(results.matrix_dataset([], spec), rules)
     baseline = results.read_matrix_dataset(args.baseline, "--baseline") if getattr(args, "baseline", None) else None
     if getattr(args, "junit", None):
         results.check_writable(args.junit, "--junit")
     out_dir = Path(args.out) if args.out else (default_out or matrix.default_out_dir(args.matrix))
     lost = _solvers_it_would_lose(out_dir, spec)
     if lost and not args.force:
-        elsewhere = out_dir.with_name(f"{out_dir.name}-partial")
+        real = out_dir if out_dir.name else out_dir.resolve()  # "." has no name of its own
+        if not real.name:
+            raise InputError(f"--out {str(out_dir)!r}: its results.nc holds {', '.join(lost)}, which cannot run "
+                             "here, and the folder has no name to make a -partial folder beside it: choose "
+                             "another --out (or --force)")
+        elsewhere = real.with_name(f"{real.name}-partial")
         err.write(f"swbench: note: {out_dir / 'results.nc'} holds {', '.join(lost)}, which cannot run here; "
                   f"writing to {elsewhere} instead (--force replaces it)\n")
         out_dir = elsewhere
-    _prepare_out_dir(out_dir)
-    with outdir.FolderLock(out_dir):
+    figures = not getattr(args, "no_figures", False)
+    with outdir.writing(out_dir, report.OUTPUT_FILES, report.output_folders(figures)) as folder:
         for label, why in spec.skipped:
             err.write(f"swbench: note: skipping solver {label}: unavailable ({why})\n")
         for label, case in matrix.dimension_skips(spec):
             err.write(f"swbench: note: skipping {label} on {case}: the solver does not run "
                       f"{cases.get_case(case).dim}D cases\n")
-        outdir.remove_stale_temporaries(out_dir)
         show = _progress_printer(err, not args.quiet)
         records, profiles, computed = matrix.execute(spec, out_dir, jobs, args.executor or "local", args.scheduler,
                                                      args.fresh, show, isolate=True)
         dataset = results.matrix_dataset(records, spec)
         profile_set = results.profiles_dataset(records, profiles)
-        written = report.write_all(dataset, profile_set, out_dir, jobs, figures=not getattr(args, "no_figures", False))
-        removed = outdir.replace_outputs(out_dir, written)
+        written = folder.record(report.write_all(dataset, profile_set, out_dir, jobs, figures=figures))
+    removed = folder.removed
     failed = [r for r in records if r["status"] in runner.FAILED]
     out.write(f"{summary_line(records, computed)}; results in {out_dir}\n")
     for r in failed:

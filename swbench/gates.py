@@ -113,6 +113,8 @@ def _check_types(entry, k, source):
             bad(key, "a string")
     if "name" in entry and not entry["name"].strip():
         bad("name", "a non-empty string")
+    if "name" in entry and (any(not c.isprintable() for c in entry["name"]) or "|" in entry["name"]):
+        bad("name", "one line of printable characters without '|' (it is a row of the verdict table)")
     for key in ("solver", "case"):
         value = entry.get(key, "*")
         values = value if isinstance(value, list) else [value]
@@ -505,6 +507,20 @@ def code_verdict(ds, check=True):
     return Verdict(CODE_RULE, True, "recorded == installed", f"harness and {len(labels)} solvers")
 
 
+def check_rules_select(ds, rules):
+    """Before a matrix runs: ``NothingMatched`` for the first rule that selects no solver, case or
+    resolution of ``ds``, the matrix's results before any run (``results.matrix_dataset([], spec)``),
+    so that a user's rules file that misses the matrix is bad input found first, not after it ran."""
+    ds = ds if isinstance(ds, results.Cells) else results.Cells(ds)
+    for rule in rules:
+        if rule.kind in _SELECTING and not all(_select(ds, rule)[:3]):
+            raise NothingMatched(f"rule {rule.name!r} matches nothing in the matrix ({rule.selectors})")
+
+
+#: rule kinds whose selectors must pick at least one solver, case and resolution
+_SELECTING = ("max", "min", "status", "min_order", "max_growth")
+
+
 def gate_dataset(ds, rules, baseline=None, strict=True, check_code=True):
     """The code verdict, then one verdict per rule; ``strict``: a rule matching nothing is a
     SpecError, else it is listed as not applicable (for the shipped rules on another matrix)."""
@@ -525,7 +541,7 @@ def gate_dataset(ds, rules, baseline=None, strict=True, check_code=True):
 
 def _verdict(ds, rule, baseline):
     picked = _select(ds, rule)
-    if rule.kind in ("max", "min", "status", "min_order", "max_growth") and not all(picked[:3]):
+    if rule.kind in _SELECTING and not all(picked[:3]):
         _nothing(rule)
     if rule.kind in ("max", "min"):
         return _check_bound(ds, rule, picked)

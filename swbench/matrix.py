@@ -61,6 +61,7 @@ class MatrixSpec:
     text: str
     source: str
     skipped: tuple = ()  # (label, reason) of solvers whose plugin is unavailable here
+    skipped_names: tuple = ()  # their registry names
     overrides: dict = field(default_factory=dict)  # runner settings over every run (CLI flags)
 
 
@@ -116,16 +117,17 @@ def parse_spec(text, source="<matrix>"):
     _require(isinstance(resolutions, list) and resolutions
              and all(isinstance(n, int) and not isinstance(n, bool) and n > 0 for n in resolutions),
              source, f"matrix.resolutions must be a non-empty list of positive integers, got {resolutions!r}")
+    largest_dim = max(cases.get_case(name).dim for name in case_names)
     for n in resolutions:
         _require(resolutions.count(n) == 1, source, f"resolution {n} appears twice in matrix.resolutions")
         try:
-            check_size(n, "matrix.resolutions")
+            check_size(n, "matrix.resolutions", largest_dim)
         except InputError as exc:
             raise SpecError(f"{source}: {exc}") from None
     entries = top.get("solver")
     _require(isinstance(entries, list) and entries and all(isinstance(e, dict) for e in entries),
              source, "needs at least one [[matrix.solver]] table")
-    solvers, labels, skipped = [], set(), []
+    solvers, labels, skipped, skipped_names = [], set(), [], []
     registry.solvers()  # discover the plugins, so that unavailable ones are known
     for k, entry in enumerate(entries):
         for key in sorted(set(entry) - _SOLVER_KEYS):
@@ -141,6 +143,7 @@ def parse_spec(text, source="<matrix>"):
         _require(isinstance(solver_params, dict), source, f"params of solver {label!r} must be a table")
         if name in registry.unavailable and name not in registry.solvers():
             skipped.append((label, registry.unavailable[name]))
+            skipped_names.append(name)
             continue
         try:
             solver = registry.make_solver(name, solver_params)
@@ -163,8 +166,11 @@ def parse_spec(text, source="<matrix>"):
             raise SpecError(f"{source}: {exc}") from None
     _require(solvers, source, "every solver of the matrix is unavailable here: "
              + "; ".join(f"{label}: {why}" for label, why in skipped))
-    return MatrixSpec(tuple(case_names), tuple(sorted(set(resolutions))), tuple(solvers),
-                      dict(run_settings), text, source, tuple(skipped))
+    spec = MatrixSpec(tuple(case_names), tuple(sorted(set(resolutions))), tuple(solvers),
+                      dict(run_settings), text, source, tuple(skipped), tuple(skipped_names))
+    _require(expand(spec), source, "no solver of the matrix runs any of its cases: "
+             + "; ".join(f"{label} on {case} ({cases.get_case(case).dim}D)" for label, case in dimension_skips(spec)))
+    return spec
 
 
 #: a generous upper bound of the memory one point of a run takes (state, ghosts, SPH pair
@@ -180,11 +186,14 @@ def _physical_memory():
         return None
 
 
-def check_size(n, what):
-    """An InputError when a run of ``n`` points would need more memory than the machine has."""
+def check_size(n, what, dim=1):
+    """An InputError when a run of ``n`` points per side in ``dim`` dimensions (``n ** dim``
+    points) would need more memory than the machine has."""
     memory = _physical_memory()
-    if memory and n * BYTES_PER_POINT > memory:
-        raise InputError(f"{what}: n={n} needs about {n * BYTES_PER_POINT / 2**30:.3g} GiB, more than this "
+    points = n ** dim
+    if memory and points * BYTES_PER_POINT > memory:
+        shape = f"n={n}" if dim == 1 else f"n={n} ({n}^{dim} = {points:.3g} points)"
+        raise InputError(f"{what}: {shape} needs about {points * BYTES_PER_POINT / 2**30:.3g} GiB, more than this "
                          f"machine's {memory / 2**30:.3g} GiB")
 
 
@@ -353,6 +362,10 @@ def _pool(todo, on_done, jobs):
                  lambda i, status, message: on_done(todo[i], lost_run(todo[i], status, message)), _time_limit)
 
 
+#: seconds to reach a Dask scheduler before it counts as unreachable (bad input)
+_CONNECT_SECONDS = 10
+
+
 def _dask(todo, on_done, jobs, scheduler):
     try:
         from dask.distributed import Client, LocalCluster, as_completed as dask_completed
@@ -360,7 +373,11 @@ def _dask(todo, on_done, jobs, scheduler):
         raise InputError("--executor dask needs dask[distributed]: pip install 'swbench[dask]'") from None
     cluster = None
     if scheduler:
-        client = Client(scheduler)
+        try:
+            client = Client(scheduler, timeout=_CONNECT_SECONDS)
+        except (OSError, TimeoutError) as exc:
+            raise InputError(f"--scheduler {scheduler!r}: cannot reach the Dask scheduler in {_CONNECT_SECONDS} s "
+                             f"({type(exc).__name__})") from None
     else:
         cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True, dashboard_address=None)
         client = Client(cluster)

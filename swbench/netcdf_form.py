@@ -88,11 +88,24 @@ def encode(ds):
 
 
 def decode(ds):
-    """The in-memory form of a file ``encode`` wrote (flags back to strings); other files as they are."""
+    """The in-memory form of a file ``encode`` wrote (flags back to strings); other files as they
+    are. A flag whose value is not one of its ``flag_values`` (or a file whose ``flag_values``
+    and ``flag_meanings`` do not pair up) is a bad file: ``ValueError`` naming the variable and
+    the value (a negative code had indexed the meanings from their end)."""
     for name, meanings in FLAGS.items():
         if name in ds.variables and "flag_meanings" in ds[name].attrs and ds[name].dtype.kind in "iu":
             words = ds[name].attrs["flag_meanings"].split()
-            table = np.array([("" if w == "none" else w) for w in words], dtype=object)
+            codes = np.asarray(ds[name].attrs.get("flag_values", np.arange(len(words)))).ravel()
+            if codes.size != len(words):
+                raise ValueError(f"{name} has {codes.size} flag_values for {len(words)} flag_meanings")
+            lookup = {int(code): ("" if w == "none" else w) for code, w in zip(codes, words)}
+            values = ds[name].values
+            stray = [v for v in np.unique(values) if int(v) not in lookup]
+            if stray:
+                raise ValueError(f"{name} holds {int(stray[0])}, which is not one of its flag_values "
+                                 f"{sorted(lookup)}")
             attrs = {k: v for k, v in ds[name].attrs.items() if k not in ("flag_values", "flag_meanings")}
-            ds[name] = (ds[name].dims, table[ds[name].values.astype(int)].astype(str), attrs)
+            decoded = np.vectorize(lookup.__getitem__, otypes=[object])(values.astype(int)) if values.size else \
+                np.array(values, dtype=object)
+            ds[name] = (ds[name].dims, decoded.astype(str), attrs)
     return ds

@@ -3,22 +3,25 @@ manifest of what it wrote, so that it deletes only what it created and the folde
 one matrix.
 
 - ``lock(folder)`` takes an exclusive ``fcntl`` lock on ``folder/.swbench.lock`` (the file holds
-  the holder's pid); a second matrix into the same folder gets an ``InputError`` at once naming
+  the holder's pid; opened without following links, and only a regular file); a second matrix into the same folder gets an ``InputError`` at once naming
   that pid. The lock dies with its process, so a killed matrix leaves no stale lock.
 - Temporary files are named ``.swbench.<pid>.<target>.<random>.tmp`` (``temporary_prefix``);
   ``remove_stale_temporaries`` deletes only such files whose writer is no longer alive.
 - ``MANIFEST`` lists the outputs of the last matrix written here; ``replace_outputs`` removes the
   ones the new matrix did not write again (an old figure beside a new results file would show
-  two matrices as one).
+  two matrices as one): regular files whose real path is the entry inside the real folder, no
+  link followed out of it.
 """
 
 from __future__ import annotations
 
+import contextlib
 import errno
 import fcntl
 import json
 import os
 import re
+import stat
 from pathlib import Path
 
 from swbench.errors import InputError
@@ -57,6 +60,21 @@ def remove_stale_temporaries(folder):
     return removed
 
 
+def _open_lock_file(path):
+    """The lock file opened for reading and writing without following a link (``O_NOFOLLOW``): a
+    link planted in its place would have the pid written into its target. Anything but a regular
+    file, or a file that cannot be opened, is an ``InputError`` naming it."""
+    try:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC | getattr(os, "O_NONBLOCK", 0), 0o644)
+    except OSError as exc:
+        why = "is a symbolic link" if exc.errno == errno.ELOOP else (exc.strerror or str(exc)).lower()
+        raise InputError(f"output folder's lock {str(path)!r} {why}: remove it or choose another --out") from None
+    if not stat.S_ISREG(os.fstat(fd).st_mode):
+        os.close(fd)
+        raise InputError(f"output folder's lock {str(path)!r} is not a regular file: remove it or choose another --out")
+    return os.fdopen(fd, "r+")
+
+
 class FolderLock:
     """An exclusive lock on an output folder, held until ``release`` or the process ends."""
 
@@ -65,7 +83,7 @@ class FolderLock:
         self.handle = None
 
     def acquire(self):
-        handle = open(self.path, "a+")
+        handle = _open_lock_file(self.path)
         try:
             fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError as exc:
@@ -114,11 +132,96 @@ def replace_outputs(folder, written):
     now = sorted({str(Path(p).resolve().relative_to(folder)) for p in written})
     removed = []
     for name in _manifest(folder):
-        if name in now or Path(name).is_absolute() or ".." in Path(name).parts:
+        if name in now:
             continue
-        path = folder / name
-        if path.is_file():
+        path = _own_file(folder, name)
+        if path is not None:
             path.unlink()
             removed.append(path)
     write_text(folder / MANIFEST, json.dumps(now, indent=1) + "\n")
     return removed
+
+
+def _own_file(folder, name):
+    """The manifest entry ``name`` as a path to delete: only a regular file (not a link) whose
+    real path, every link on the way resolved, is inside the real ``folder`` and is the entry
+    itself (an entry ``lnk/v.txt`` with ``lnk`` a link to another folder is not the folder's);
+    else None."""
+    relative = Path(name)
+    if relative.is_absolute() or ".." in relative.parts or not relative.parts:
+        return None
+    path = folder / relative
+    try:
+        real = path.resolve(strict=True)
+        mode = os.lstat(path).st_mode
+    except (OSError, RuntimeError):
+        return None
+    if real != path or not real.is_relative_to(folder) or not stat.S_ISREG(mode):
+        return None
+    return path
+
+
+def _add_outputs(folder, written):
+    """Add ``written`` to the folder's manifest, removing nothing (a report drawn again from the
+    folder's results belongs with them)."""
+    from swbench.results import write_text
+
+    folder = Path(folder).resolve()
+    now = sorted(set(_manifest(folder)) | {str(Path(p).resolve().relative_to(folder)) for p in written})
+    write_text(folder / MANIFEST, json.dumps(now, indent=1) + "\n")
+    return []
+
+
+def probe(folder, files=(), folders=()):
+    """Check before any work that ``folder`` can take what will be written: it is (or can be
+    made) a writable folder; each name of ``files`` is absent or a regular file; each of
+    ``folders`` is absent or a writable folder. An ``InputError`` naming the path otherwise (the
+    runs' results were computed and then lost when a results file turned out to be a folder)."""
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise InputError(f"output folder {str(folder)!r} exists and is not a folder")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"cannot make output folder {str(folder)!r}: {exc.strerror or exc}") from None
+    for name in (LOCK, MANIFEST, *files):
+        path = folder / name
+        if os.path.lexists(path) and not stat.S_ISREG(os.lstat(path).st_mode):
+            raise InputError(f"{str(path)!r} is in the way: it is not a regular file (swbench writes a file there)")
+    for place in (folder, *(folder / name for name in folders)):
+        if os.path.lexists(place) and not place.is_dir():
+            raise InputError(f"{str(place)!r} is in the way: it is not a folder (swbench writes a folder there)")
+        if not place.is_dir():
+            continue
+        test = place / f"{temporary_prefix('probe')}write-test.tmp"
+        try:
+            test.write_text("")
+            test.unlink()
+        except OSError as exc:
+            raise InputError(f"cannot write to {str(place)!r}: {exc.strerror or exc}") from None
+
+
+class Writing:
+    """What one writer of a folder wrote (``writing``): ``record(paths)``, then ``removed``."""
+
+    def __init__(self):
+        self.paths, self.removed = [], []
+
+    def record(self, paths):
+        self.paths += list(paths)
+        return paths
+
+
+@contextlib.contextmanager
+def writing(folder, files=(), folders=(), replace=True):
+    """The one way into an output folder, for every writer (a matrix from the command line or
+    the API, a report drawn again): ``probe``, the lock, stale temporaries removed; on leaving
+    without an exception the manifest lists what was ``record``-ed and, with ``replace`` (a new
+    matrix), the earlier outputs not written again are removed, else (a report) are kept."""
+    folder = Path(folder)
+    probe(folder, files, folders)
+    with FolderLock(folder):
+        remove_stale_temporaries(folder)
+        done = Writing()
+        yield done
+        done.removed = replace_outputs(folder, done.paths) if replace else _add_outputs(folder, done.paths)

@@ -9,9 +9,19 @@ import os
 from pathlib import Path
 
 from swbench import results, tables
+from swbench.errors import InputError
 from swbench.workers import die_with_parent
 
 RESULTS, PROFILES = "results.nc", "profiles.nc"
+#: the files a matrix or a report may write in its folder (``swbench.outdir.probe`` checks them first)
+OUTPUT_FILES = (RESULTS, PROFILES, "summary.md", "convergence.md", "paper-table.md", "paper-table.tex", "particles.md",
+                "summary.csv")
+FIGURES_FOLDER = "figures"
+
+
+def output_folders(figures=True):
+    """The folders a matrix writes in its output folder: the run cache, and the figures'."""
+    return (".cache", FIGURES_FOLDER) if figures else (".cache",)
 
 
 def write_tables(ds, out_dir):
@@ -69,7 +79,7 @@ def write_figures(ds, profiles, out_dir, jobs=1, meanwhile=None):
     or they for it. Returns its paths, then the figures'."""
     from swbench import plots
 
-    folder = Path(out_dir) / "figures"
+    folder = Path(out_dir) / FIGURES_FOLDER
     names = list(plots.FIGURES)
     if jobs <= 1:
         before = meanwhile() if meanwhile is not None else []
@@ -136,6 +146,18 @@ def is_single_run(path):
         and "case" in ds.attrs
 
 
+def check_profiles_match(ds, profiles, path):
+    """An ``InputError`` unless ``profiles`` (read from ``path``) holds the runs of the results
+    ``ds``: the same solvers, cases and resolutions (a profiles.nc of another matrix beside a
+    results file failed with a KeyError after half the outputs were written)."""
+    for dim in ("solver", "case", "n"):
+        ours = sorted(map(str, ds[dim].values))
+        theirs = sorted(map(str, profiles[dim].values)) if dim in profiles.coords else None
+        if theirs != ours:
+            raise InputError(f"{str(path)!r} is not the profiles of the results beside it: its {dim} "
+                             f"{', '.join(theirs) if theirs is not None else '(none)'}, the results' {', '.join(ours)}")
+
+
 def report_from_file(results_path, out_dir=None, csv=False, jobs=1):
     """Tables and figures again from a results file (and the profiles beside it), no rerun; for
     a single run's file, its figure (``report_single_run``). ``csv``: the tables as CSV too."""
@@ -144,11 +166,17 @@ def report_from_file(results_path, out_dir=None, csv=False, jobs=1):
         return report_single_run(results_path, out_dir, csv)
     ds = results.read_matrix_dataset(results_path)
     out_dir = Path(out_dir) if out_dir else results_path.parent
+    profiles_path = results_path.parent / PROFILES
+    profiles = results.read_dataset(profiles_path) if profiles_path.is_file() else None
+    if profiles is not None:
+        check_profiles_match(ds, profiles, profiles_path)
+    from swbench import outdir
 
     def tables_written():
         return write_tables(ds, out_dir) + ([write_csv(ds, out_dir)] if csv else [])
 
-    profiles_path = results_path.parent / PROFILES
-    if profiles_path.is_file():
-        return write_figures(ds, results.read_dataset(profiles_path), out_dir, jobs, meanwhile=tables_written)
-    return tables_written()
+    # the figures join the folder's manifest: a later matrix removes them with the rest
+    with outdir.writing(out_dir, OUTPUT_FILES, (FIGURES_FOLDER,) if profiles is not None else (), replace=False) as folder:
+        if profiles is not None:
+            return folder.record(write_figures(ds, profiles, out_dir, jobs, meanwhile=tables_written))
+        return folder.record(tables_written())
