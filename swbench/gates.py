@@ -113,8 +113,8 @@ def _check_types(entry, k, source):
             bad(key, "a string")
     if "name" in entry and not entry["name"].strip():
         bad("name", "a non-empty string")
-    if "name" in entry and (any(not c.isprintable() for c in entry["name"]) or "|" in entry["name"]):
-        bad("name", "one line of printable characters without '|' (it is a row of the verdict table)")
+    if "name" in entry and (len(entry["name"].splitlines()) > 1 or entry["name"].endswith(("\n", "\r")) or "|" in entry["name"]):
+        bad("name", "one line without '|' (it is a row of the verdict table)")
     for key in ("solver", "case"):
         value = entry.get(key, "*")
         values = value if isinstance(value, list) else [value]

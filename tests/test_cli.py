@@ -153,9 +153,16 @@ def test_a_matrix_does_not_replace_results_of_solvers_it_cannot_run_without_forc
     base = "[matrix]\ncases = [\"bump-tf\"]\nresolutions = [50]\n[matrix.run]\nmax_steps = 5\n"
     with_peer = tmp_path / "with-peer.toml"
     with_peer.write_text(base + '[[matrix.solver]]\nname = "hydrostatic-upwind"\n'
-                         '[[matrix.solver]]\nname = "sph-naive"\nlabel = "peer"\n')
+                         '[[matrix.solver]]\nname = "absent-peer"\nlabel = "peer"\n')
     out = tmp_path / "out"
-    assert cli.main(["run", "--matrix", str(with_peer), "--out", str(out), "--jobs", "1", "--quiet"]) == 0
+    from swbench.solvers.sph import SPHNaive
+
+    # the peer, installed for the first matrix (a solver is matched by its registry name)
+    registry.register(type("AbsentPeer", (SPHNaive,), {"name": "absent-peer"}))
+    try:
+        assert cli.main(["run", "--matrix", str(with_peer), "--out", str(out), "--jobs", "1", "--quiet"]) == 0
+    finally:
+        registry.unregister("absent-peer")
     monkeypatch.setitem(registry.unavailable, "absent-peer", "ImportError: no module named absent_peer")
     without = tmp_path / "without-peer.toml"
     without.write_text(base + '[[matrix.solver]]\nname = "hydrostatic-upwind"\n'

@@ -8,7 +8,6 @@ import os
 import signal
 import subprocess
 import sys
-import textwrap
 import time
 from pathlib import Path
 
@@ -38,6 +37,10 @@ def hostile_spec(path, modes, cases=("lake-at-rest",), resolutions=(12,), run="m
     return path
 
 
+TINY = '[matrix]\ncases = ["lake-at-rest"]\nresolutions = [10]\n[matrix.run]\nmax_steps = 2\n' \
+       '[[matrix.solver]]\nname = "hostile"\n'
+
+
 @pytest.fixture
 def hostile():
     sys.path.insert(0, str(PLUGINS))
@@ -57,50 +60,26 @@ def test_a_namespace_plugins_module_constant_is_in_its_fingerprint(tmp_path, mon
     package = tmp_path / "nsplug"
     package.mkdir()
     source = package / "solver.py"
-    text = textwrap.dedent("""
-        from dataclasses import dataclass
-        import numpy as np
-        SCALE = 1.0
-
-        @dataclass(frozen=True)
-        class Params:
-            pass
-
-        class Drift:
-            name = "ns-drift"
-            family = "fv"
-            well_balanced = True
-            Params = Params
-            ghost_layers = 1
-            def __init__(self, params):
-                self.params = params
-            def bind(self, grid, g):
-                return self
-            def max_dt(self, h, q, z):
-                return 0.1
-            def rhs(self, h, q, z):
-                inner = slice(1, h.size - 1)
-                return np.zeros_like(h[inner]), (SCALE - 1.0) * np.ones_like(q[inner])
-        """)
+    text = (PLUGINS / "hostile_plugin.py").read_text()
+    assert text.count("DRIFT = 0.0\n") == 1
     source.write_text(text)
     monkeypatch.syspath_prepend(str(tmp_path))
-    spec = '[matrix]\ncases = ["lake-at-rest"]\nresolutions = [12]\n[matrix.run]\nmax_steps = 20\n' \
-           '[[matrix.solver]]\nname = "ns-drift"\n'
+    spec = TINY.replace("max_steps = 2", "max_steps = 20")
     try:
         module = importlib.import_module("nsplug.solver")
-        assert getattr(module, "__file__", None) and not (package / "__init__.py").exists()
-        registry.register(module.Drift)
+        assert not (package / "__init__.py").exists()
+        registry.register(module.Hostile)
         first = swbench.run_matrix(spec, out=tmp_path / "out")
-        recorded = cache.plugin_fingerprint(module.Drift)
-        source.write_text(text.replace("SCALE = 1.0", "SCALE = 3.0"))
+        recorded = cache.plugin_fingerprint(module.Hostile)
+        source.write_text(text.replace("DRIFT = 0.0\n", "DRIFT = 1.0\n"))
         os.utime(source, ns=(time.time_ns() + 10**9, time.time_ns() + 10**9))
         module = importlib.reload(module)
-        registry.unregister("ns-drift")
-        registry.register(module.Drift)
-        assert cache.plugin_fingerprint(module.Drift)["source"] != recorded["source"]
+        registry.unregister("hostile")
+        registry.register(module.Hostile)
+        assert cache.plugin_fingerprint(module.Hostile)["source"] != recorded["source"]
         second = swbench.run_matrix(spec, out=tmp_path / "out")
     finally:
-        registry.unregister("ns-drift")
+        registry.unregister("hostile")
         sys.modules.pop("nsplug.solver", None)
         sys.modules.pop("nsplug", None)
     assert float(first.error.sel(variable="q", norm="Linf").max()) == 0.0
@@ -160,8 +139,6 @@ def test_a_status_outside_its_flag_values_is_a_bad_file(small_results, tmp_path,
 
 
 # --- data outside the output folder -----------------------------------------------------------
-TINY = '[matrix]\ncases = ["lake-at-rest"]\nresolutions = [10]\n[matrix.run]\nmax_steps = 2\n' \
-       '[[matrix.solver]]\nname = "hostile"\n'
 
 
 def test_manifest_deletion_follows_no_link_out_of_the_folder(tmp_path):
@@ -407,3 +384,40 @@ def test_the_api_refuses_bad_arguments_by_name(arguments, named):
 def test_the_api_refuses_zero_jobs():
     with pytest.raises(InputError, match="jobs"):
         swbench.run_matrix("quick", jobs=0)
+
+
+FIGURE_POOL = """
+import os, sys, time
+from concurrent.futures import ProcessPoolExecutor
+from swbench import report
+with ProcessPoolExecutor(max_workers=2, initializer=report._keep_figure_data,
+                         initargs=(os.getpid(), None, None, None)) as pool:
+    futures = [pool.submit(time.sleep, 600) for _ in range(2)]
+    time.sleep(1.0)
+    print(" ".join(str(p.pid) for p in pool._processes.values()), flush=True)
+    time.sleep(600)
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="PR_SET_PDEATHSIG is Linux's")
+def test_figure_workers_die_with_a_killed_parent(tmp_path):
+    """The figure pool's initializer: a SIGKILL-ed matrix leaves no figure worker writing into a
+    folder no lock holds any more (they were alive 42 s later)."""
+    parent = subprocess.Popen([sys.executable, "-c", FIGURE_POOL], stdout=subprocess.PIPE, text=True)
+    try:
+        workers = [int(p) for p in parent.stdout.readline().split()]
+        assert len(workers) == 2 and all(Path(f"/proc/{p}").exists() for p in workers)
+    finally:
+        parent.kill()
+        parent.wait()
+
+    def alive(pid):
+        try:
+            return Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[0] != "Z"
+        except OSError:
+            return False
+
+    end = time.monotonic() + 60  # bounds a hang; the kernel kills them at once
+    while any(alive(p) for p in workers) and time.monotonic() < end:
+        time.sleep(0.05)
+    assert not any(alive(p) for p in workers)

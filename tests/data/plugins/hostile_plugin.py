@@ -11,6 +11,10 @@ import numpy as np
 
 from swbench.errors import InputError
 
+#: the discharge's rate of change in mode "ok" (0: the lake stays at rest); a module constant, for
+#: the test that a plugin's fingerprint covers its module's code beyond the class
+DRIFT = 0.0
+
 
 @dataclass(frozen=True)
 class HostileParams:
@@ -57,4 +61,4 @@ class Hostile:
             return np.zeros(1), np.zeros(1)
         if mode == "int-rates":
             return np.zeros(h[inner].size, dtype=int), np.zeros(q[inner].size, dtype=int)
-        return np.zeros_like(h[inner]), np.zeros_like(q[inner])
+        return np.zeros_like(h[inner]), np.full_like(q[inner], DRIFT)
