@@ -264,9 +264,10 @@ def _started(process, path, seconds=120):
 
 
 def test_ctrl_c_stops_a_pooled_matrix_at_once_and_keeps_what_finished(tmp_path):
-    spec = hostile_spec(tmp_path / "s.toml", ["slow"], cases=("lake-at-rest", "dam-break-wet", "dam-break-dry",
-                                                               "bump-tf"), resolutions=(10, 12, 14, 16),
-                        run="max_steps = 150")
+    # 8 runs of ~1 s of sleeps each (100 steps of 0.01 s), on two workers
+    spec = hostile_spec(tmp_path / "s.toml", ["slow"], cases=("lake-at-rest", "dam-break-wet"),
+                        resolutions=(10, 12, 14, 16), run="max_steps = 100")
+    spec.write_text(spec.read_text().replace('mode = "slow"', 'mode = "slow", pause = 0.01'))
     out = tmp_path / "out"
     process = subprocess.Popen([sys.executable, str(RUNNER), "run", "--matrix", str(spec), "--out", str(out),
                                 "--jobs", "2", "--quiet", "--no-figures"], stdout=subprocess.PIPE,
@@ -282,10 +283,9 @@ def test_ctrl_c_stops_a_pooled_matrix_at_once_and_keeps_what_finished(tmp_path):
             os.killpg(process.pid, signal.SIGKILL)
     assert process.returncode == 130, err
     assert "interrupted" in err and "Traceback" not in err
-    # each of the 16 runs takes ~3 s of sleeps: had the matrix gone on, it would have taken ~20 s
-    assert took < 10, took
+    assert took < 10, took  # bounds a hang (the workers are killed at once; it measures no speed)
     cached = len(list((out / ".cache").glob("*.npz")))
-    assert 1 <= cached < 16
+    assert 1 <= cached < 8  # the matrix stopped: had it gone on, every run would be cached
     done = hostile_cli("run", "--matrix", str(spec), "--out", str(out), "--jobs", "2", "--quiet", "--no-figures")
     assert f"{cached} from cache" in done.stdout, done.stdout
 
