@@ -28,13 +28,43 @@ def test_pyclaw_holds_the_subcritical_steady_flow():
     assert np.max(np.abs(result.h - result.h_exact)) <= 2e-5
 
 
+@needs_clawpack
+@pytest.mark.parametrize("case", ["lake-at-rest", "lake-at-rest-emerged"])
+def test_geoclaws_augmented_solver_keeps_both_lakes_at_rest(case):
+    """George (2008) builds the solver to keep the lake at rest, shorelines included (measured
+    at n = 200 to t = 100 s: max|q| 8.4e-16 and 2.6e-17)."""
+    result = run_case("geoclaw-aug", case, 200)
+    assert result.status == "ok"
+    assert np.max(np.abs(result.q)) <= 1e-12
+
+
+@needs_clawpack
+def test_geoclaws_augmented_solver_holds_the_subcritical_steady_flow():
+    # measured at n = 200 (stopped at the 1e-8 residual): max|q - q_in| 4.4e-7, max|h - h_exact| 9.3e-8
+    result = run_case("geoclaw-aug", "bump-sf", 200)
+    assert result.status == "ok" and result.stop_reason == "steady"
+    assert np.max(np.abs(result.q - result.q_exact)) <= 1e-6
+    assert np.max(np.abs(result.h - result.h_exact)) <= 1e-6
+
+
+@needs_clawpack
+def test_geoclaws_augmented_solver_converges_on_ritters_dry_dam_break():
+    """The dry bed on which pyclaw-fwave's solver gives NaNs: George's solver wets it, and its
+    error falls with n (first order at the front and the rarefaction's dry end)."""
+    errors = [run_case("geoclaw-aug", "dam-break-dry", n).errors()["h"]["L1"] for n in (100, 200, 400)]
+    assert all(np.isfinite(errors))
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert np.all(orders > 0.5), orders
+
+
 @pytest.mark.skipif(HAVE_CLAWPACK, reason="clawpack is installed: the plugin is available")
 def test_without_clawpack_the_plugin_is_listed_unavailable_and_skipped():
     registry.solvers()
-    assert "pyclaw-fwave" in registry.unavailable and "clawpack" in registry.unavailable["pyclaw-fwave"]
+    for name in ("pyclaw-fwave", "geoclaw-aug"):
+        assert name in registry.unavailable and "clawpack" in registry.unavailable[name]
     spec = matrix.load_spec("peers")
-    assert [label for label, _ in spec.skipped] == ["pyclaw-fwave"]
-    assert "pyclaw-fwave" not in [e.label for e in spec.solvers]
+    assert [label for label, _ in spec.skipped] == ["pyclaw-fwave", "geoclaw-aug"]
+    assert not {"pyclaw-fwave", "geoclaw-aug"} & {e.label for e in spec.solvers}
 
 
 @needs_clawpack

@@ -1,10 +1,18 @@
-"""PyClaw's f-wave solver for the shallow-water equations with bathymetry, as a swbench plugin.
+"""Clawpack's 1D shallow-water solvers with bathymetry through PyClaw, as swbench plugins.
 
 D. I. Ketcheson et al., "PyClaw: Accessible, Extensible, Scalable Tools for Wave Propagation
-Problems", SIAM J. Sci. Comput. 34 (2012) C210–C231, doi:10.1137/110856976; the Riemann solver
-``riemann.shallow_bathymetry_fwave_1D`` splits the flux difference minus the bed source into
-f-waves (Bale, LeVeque, Mitran & Rossmanith 2003), which keeps steady states with flow, not
-only the lake at rest. Second order with a wave limiter (Lax–Wendroff corrections).
+Problems", SIAM J. Sci. Comput. 34 (2012) C210–C231, doi:10.1137/110856976. Two Riemann
+solvers, both f-wave (the flux difference minus the bed source split into waves: Bale, LeVeque,
+Mitran & Rossmanith 2003), second order with a wave limiter (Lax–Wendroff corrections):
+
+- ``pyclaw-fwave``: ``riemann.shallow_bathymetry_fwave_1D``, Roe speeds;
+- ``geoclaw-aug``: ``riemann.sw_aug_1D``, GeoClaw's augmented Riemann solver (D. L. George,
+  "Augmented Riemann solvers for the shallow water equations over variable topography with
+  steady states and inundation", J. Comput. Phys. 227 (2008) 3089–3113,
+  doi:10.1016/j.jcp.2007.10.027): the solver of GeoClaw, the code practitioners use for
+  tsunamis and floods, built to keep steady states and to wet and dry cells
+  (``dry_tolerance``), run here through PyClaw's 1D wave-propagation method (GeoClaw's own
+  driver is Fortran with adaptive meshes).
 
 PyClaw steps on its own, so the operator offers ``advance`` (the runner's hook for solvers
 with their own time integration) instead of ``rhs``: the runner asks for a few steps at a
@@ -68,8 +76,9 @@ class PyClawOperator:
     #: corrections, LeVeque 2002, ch. 6): one evaluation of the Riemann solvers a step
     stages = 1
 
-    def __init__(self, grid, params, g):
+    def __init__(self, grid, params, g, riemann_solver, problem_keys):
         self.grid, self.params, self.g = grid, params, g
+        self.riemann_solver, self.problem_keys = riemann_solver, problem_keys
         self.solution = None
         self.solver = None
 
@@ -90,7 +99,7 @@ class PyClawOperator:
     def _setup(self, h, q, z, left, right, cfl):
         inner = self.grid.interior
         logging.getLogger("pyclaw").setLevel(logging.ERROR)
-        solver = pyclaw.ClawSolver1D(riemann.shallow_bathymetry_fwave_1D)
+        solver = pyclaw.ClawSolver1D(self.riemann_solver)
         solver.fwave = True
         solver.num_waves = 2
         solver.num_eqn = 2
@@ -105,9 +114,10 @@ class PyClawOperator:
         x = pyclaw.Dimension(self.grid.x_min, self.grid.x_max, self.grid.n, name="x")
         domain = pyclaw.Domain(x)
         state = pyclaw.State(domain, 2, 1)
-        state.problem_data["grav"] = self.g
-        state.problem_data["dry_tolerance"] = self.params.dry_tolerance
-        state.problem_data["sea_level"] = 0.0
+        # the Riemann solver's common block takes exactly these (set_cparam sets every key given)
+        values = {"grav": self.g, "dry_tolerance": self.params.dry_tolerance, "sea_level": 0.0}
+        for key in self.problem_keys:
+            state.problem_data[key] = values[key]
         state.aux[0, :] = z[inner]
         state.q[0, :] = h[inner]
         state.q[1, :] = q[inner]
@@ -148,4 +158,15 @@ class PyClawFWave:
         self.params = params or PyClawParams()
 
     def bind(self, grid, g=GRAVITY):
-        return PyClawOperator(grid, self.params, g)
+        return PyClawOperator(grid, self.params, g, riemann.shallow_bathymetry_fwave_1D,
+                              ("grav", "dry_tolerance", "sea_level"))
+
+
+class GeoClawAug(PyClawFWave):
+    """GeoClaw's augmented Riemann solver (George 2008; ``riemann.sw_aug_1D``) in PyClaw's
+    second-order wave-propagation method."""
+
+    name = "geoclaw-aug"
+
+    def bind(self, grid, g=GRAVITY):
+        return PyClawOperator(grid, self.params, g, riemann.sw_aug_1D, ("grav", "dry_tolerance"))
