@@ -21,7 +21,7 @@ import xarray as xr
 import swbench
 from swbench.errors import InputError
 from swbench.outdir import temporary_prefix
-from swbench.status import INCOMPLETE
+from swbench.status import FAILED, INCOMPLETE
 
 VARIABLES = ("h", "q")
 NORMS = ("L1", "L2", "Linf")
@@ -320,9 +320,12 @@ def matrix_dataset(records, spec):
     data = {
         "error": (dims3 + ("variable", "norm"), error),
         "error_unweighted_l2": (dims3 + ("variable",), unweighted),
-        # an incomplete run's errors are of another time than its neighbours': no order from them
+        # an incomplete or failed run's errors are of another time than its neighbours' (a
+        # diverged run's of the step it broke down at, where its state was still finite): no
+        # order from them (Thacker's diverged geoclaw-aug runs, stopped at t = 0.04-0.47 s, gave
+        # "orders" 2.5-3.7)
         "order": (dims3 + ("variable", "norm"),
-                  _orders(np.where((status == INCOMPLETE)[..., None, None], np.nan, error), resolutions)),
+                  _orders(np.where(np.isin(status, (INCOMPLETE, *FAILED))[..., None, None], np.nan, error), resolutions)),
         **{key: (dims3, value) for key, value in scalars.items()},
         **{key: (dims3, value) for key, value in work.items()},
         "status": (dims3, status.astype(str)),

@@ -321,3 +321,49 @@ def _toml(value):
     if isinstance(value, dict):  # an inline table (a status rule's except)
         return "{ " + ", ".join(f"{k} = {_toml(v)}" for k, v in value.items()) + " }"
     return repr(value)
+
+
+# --- the peers' rules (swbench/reference/gates-peers.toml) on the committed peers results ---------
+PEERS = ROOT / "reports" / "peers" / "results.nc"
+PEERS_RULES = ROOT / "swbench" / "reference" / "gates-peers.toml"
+
+
+def _set(ds, name, value, **where):
+    ds[name].loc[where] = value
+
+
+def _scale_error(ds, factor, **where):
+    ds["error"].loc[where] = ds["error"].loc[where].values * factor
+
+
+# each defect as it would show in the peers' results, and the one rule that exists to catch it
+PEERS_DEFECTS = {
+    "peers-fail-where-known-only": lambda ds: _set(ds, "status", "diverged", solver="geoclaw-aug", case="bump-sf", n=200),
+    "geoclaw-aug-keeps-both-lakes-at-rest":
+        lambda ds: _set(ds, "well_balance", 1e-9, solver="geoclaw-aug", case="lake-at-rest-emerged", n=400),
+    "pyclaw-fwave-keeps-the-lake-at-rest": lambda ds: _set(ds, "well_balance", 1e-9, solver="pyclaw-fwave",
+                                                           case="lake-at-rest", n=100),
+    # a first-order error at the finest n: the coarsest-to-finest order falls to ~0.3
+    "geoclaw-aug-converges-on-ritter": lambda ds: _scale_error(ds, 4.0, solver="geoclaw-aug", case="dam-break-dry",
+                                                               n=800),
+    "clawpack-second-order-on-the-transcritical-bump": lambda ds: _scale_error(ds, 3.0, solver="pyclaw-fwave",
+                                                                               case="bump-tf", n=800),
+}
+
+
+@pytest.mark.skipif(not PEERS.is_file(), reason="no committed reports/peers/results.nc")
+def test_the_committed_peers_results_pass_every_peers_rule():
+    verdicts = gates.gate_file(PEERS, PEERS_RULES)
+    assert [v.rule.name for v in verdicts if not v.passed] == []
+    assert {v.rule.name for v in verdicts} - {"results-from-installed-code"} == set(PEERS_DEFECTS)
+
+
+@pytest.mark.skipif(not PEERS.is_file(), reason="no committed reports/peers/results.nc")
+@pytest.mark.parametrize("rule", sorted(PEERS_DEFECTS))
+def test_each_peers_rule_turns_red_on_its_planted_defect(rule, tmp_path):
+    ds = results.read_dataset(PEERS)
+    PEERS_DEFECTS[rule](ds)
+    planted = tmp_path / "results.nc"
+    results.write_netcdf(ds, planted)
+    failed = [v.rule.name for v in gates.gate_file(planted, PEERS_RULES, check_code=False) if v.failed]
+    assert failed == [rule]

@@ -29,11 +29,14 @@ def hostile_cli(*args, cwd=None, timeout=300):
                           timeout=timeout)
 
 
-def hostile_spec(path, modes, cases=("lake-at-rest",), resolutions=(12,), run="max_steps = 20"):
+def hostile_spec_text(modes, cases=("lake-at-rest",), resolutions=(12,), run="max_steps = 20"):
     solvers = "".join(f'[[matrix.solver]]\nname = "hostile"\nlabel = "h-{m}"\nparams = {{ mode = "{m}" }}\n'
                       for m in modes)
-    path.write_text(f"[matrix]\ncases = {json.dumps(list(cases))}\nresolutions = {list(resolutions)}\n"
-                    f"[matrix.run]\n{run}\n{solvers}")
+    return f"[matrix]\ncases = {json.dumps(list(cases))}\nresolutions = {list(resolutions)}\n[matrix.run]\n{run}\n{solvers}"
+
+
+def hostile_spec(path, modes, **kwargs):
+    path.write_text(hostile_spec_text(modes, **kwargs))
     return path
 
 
@@ -112,6 +115,17 @@ def test_rates_of_the_wrong_shape_or_dtype_are_the_runs_error(hostile, mode, nam
 def test_the_well_behaved_hostile_plugin_is_ok(hostile):
     """The premise of the tests above: the plugin in mode ``ok`` keeps the lake at rest."""
     assert swbench.run("lake-at-rest", "hostile", 20).attrs["status"] == "ok"
+
+
+def test_a_diverged_runs_errors_give_no_order(hostile):
+    """A run that diverged with a finite state keeps the errors of the step it broke down at; an
+    "order" between two such runs is of two other times than the case's (geoclaw-aug on Thacker,
+    diverged at t = 0.04-0.47 s, showed orders 2.5-3.7)."""
+    spec = hostile_spec_text(["drain"], cases=("dam-break-wet",), resolutions=(10, 20), run="max_steps = 5")
+    ds = swbench.run_matrix(spec).sel(solver="h-drain", case="dam-break-wet")
+    assert list(ds.status.values) == ["diverged", "diverged"]
+    assert np.all(np.isfinite(ds.error.values))  # the premise: errors to take an order from
+    assert np.all(np.isnan(ds.order.values))
 
 
 @pytest.fixture(scope="module")

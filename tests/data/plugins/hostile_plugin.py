@@ -57,6 +57,8 @@ class Hostile:
             time.sleep(1000)
         if mode == "slow":
             time.sleep(self.params.pause)
+        if mode == "drain":  # a negative depth after the first step: diverged, its state still finite
+            return np.full_like(h[inner], -1e3), np.zeros_like(q[inner])
         if mode == "shape":
             return np.zeros(1), np.zeros(1)
         if mode == "int-rates":
