@@ -11,7 +11,8 @@ the run:
   and the hash of that package's source (every ``.py`` under it; under every folder of a
   namespace package's ``__path__``), so an editable or in-tree plugin changes its key on every
   edit;
-- the Python, numpy and numba versions (numba compiles the kernels).
+- the Python, numpy and numba versions (numba compiles the kernels), and the versions of the
+  third-party codes a solver names in ``depends_on`` (a peer's library: clawpack).
 
 A plugin whose source cannot be read (a class defined in a notebook) has no fingerprint: its
 runs are never cached, since nothing could tell a stale entry from a fresh one. Code planted in a
@@ -233,9 +234,29 @@ def run_keys(runs):
     for run_spec, settings in runs:
         cls = registry.get_solver_class(run_spec.solver)
         if cls not in plugins:
-            plugins[cls] = plugin_fingerprint(cls)
+            plugins[cls] = _with_dependencies(plugin_fingerprint(cls), cls)
         keys.append(_run_key(run_spec, settings, harness, plugins[cls]))
     return keys
+
+
+def dependency_versions(cls):
+    """``{distribution: version}`` of the third-party codes the solver class ``cls`` runs
+    (its ``depends_on``, distribution names: a peer's library such as clawpack, whose compiled
+    code no source hash of ours sees); None for one not installed."""
+    versions = {}
+    for name in getattr(cls, "depends_on", ()):
+        try:
+            versions[name] = importlib.metadata.version(name)
+        except importlib.metadata.PackageNotFoundError:
+            versions[name] = None
+    return versions
+
+
+def _with_dependencies(fingerprint, cls):
+    """The plugin's part of a run key: its fingerprint and, when it names any, the versions of
+    the codes it depends on (an upgraded clawpack must not be served its old runs)."""
+    depends = dependency_versions(cls)
+    return fingerprint if fingerprint is None or not depends else {**fingerprint, "depends_on": depends}
 
 
 def _run_key(run_spec, settings, harness, plugin):

@@ -16,7 +16,8 @@ A solver plugin is a class (named by an entry point of the group ``swbench.solve
   which the runner scales by the CFL number) and ``rhs(h, q, z) -> (dh/dt, dq/dt)`` on arrays that
   carry the ghost layers, returning interior values only;
 - optionally ``layout(x_min, x_max, n) -> (x, w)``, its own interior points and volumes (or
-  None for the default uniform cell centres);
+  None for the default uniform cell centres); ``depends_on``, the names of the distributions
+  whose code it runs beyond its own package (a peer's library): their versions enter the run key;
   a class attribute ``integrator`` (``"euler"`` or ``"ssp-rk2"``) the runner uses unless told
   otherwise; an operator method ``rates_and_max_dt(h, q, z, out=None) -> ((dh, dq), max_dt)``,
   both from one evaluation, the rates written into ``out`` when given (the runner's loop passes

@@ -3,6 +3,7 @@ user found (a plugin that exits, hangs or lies about its rates; links planted in
 folder; Ctrl-C; bad files and arguments), each through the real command line or the API."""
 
 import importlib
+import importlib.metadata
 import json
 import os
 import signal
@@ -87,6 +88,22 @@ def test_a_namespace_plugins_module_constant_is_in_its_fingerprint(tmp_path, mon
         sys.modules.pop("nsplug", None)
     assert float(first.error.sel(variable="q", norm="Linf").max()) == 0.0
     assert float(second.error.sel(variable="q", norm="Linf").max()) > 0.0  # the new code ran
+
+
+def test_a_peer_librarys_version_is_in_the_run_key(hostile, monkeypatch):
+    """A solver that runs another distribution's compiled code (pyclaw-fwave and geoclaw-aug run
+    clawpack's Fortran) names it in ``depends_on``: an upgrade of it changes the run key."""
+    from swbench import matrix
+
+    spec = matrix.parse_spec(TINY)
+    run = matrix.expand(spec)[0]
+    plain, _ = cache.run_key(run, run.run_settings())
+    monkeypatch.setattr(hostile, "depends_on", ("numpy",), raising=False)
+    before, payload = cache.run_key(run, run.run_settings())
+    assert before != plain and payload["plugin"]["depends_on"] == {"numpy": np.__version__}
+    real = importlib.metadata.version
+    monkeypatch.setattr(importlib.metadata, "version", lambda name: "0.0-other" if name == "numpy" else real(name))
+    assert cache.run_key(run, run.run_settings())[0] != before
 
 
 def test_the_entry_point_fingerprint_of_a_namespace_package_equals_the_imported_one(tmp_path, monkeypatch):

@@ -153,6 +153,8 @@ class PyClawFWave:
     well_balanced = True
     Params = PyClawParams
     ghost_layers = 2
+    #: its Riemann solvers are clawpack's compiled Fortran: its version enters the run key
+    depends_on = ("clawpack",)
 
     def __init__(self, params=None):
         self.params = params or PyClawParams()
