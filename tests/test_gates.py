@@ -328,7 +328,7 @@ PEERS = ROOT / "reports" / "peers" / "results.nc"
 PEERS_RULES = ROOT / "swbench" / "reference" / "gates-peers.toml"
 
 
-def _set(ds, name, value, **where):
+def _plant(ds, name, value, **where):
     ds[name].loc[where] = value
 
 
@@ -338,10 +338,10 @@ def _scale_error(ds, factor, **where):
 
 # each defect as it would show in the peers' results, and the one rule that exists to catch it
 PEERS_DEFECTS = {
-    "peers-fail-where-known-only": lambda ds: _set(ds, "status", "diverged", solver="geoclaw-aug", case="bump-sf", n=200),
+    "peers-fail-where-known-only": lambda ds: _plant(ds, "status", "diverged", solver="geoclaw-aug", case="bump-sf", n=200),
     "geoclaw-aug-keeps-both-lakes-at-rest":
-        lambda ds: _set(ds, "well_balance", 1e-9, solver="geoclaw-aug", case="lake-at-rest-emerged", n=400),
-    "pyclaw-fwave-keeps-the-lake-at-rest": lambda ds: _set(ds, "well_balance", 1e-9, solver="pyclaw-fwave",
+        lambda ds: _plant(ds, "well_balance", 1e-9, solver="geoclaw-aug", case="lake-at-rest-emerged", n=400),
+    "pyclaw-fwave-keeps-the-lake-at-rest": lambda ds: _plant(ds, "well_balance", 1e-9, solver="pyclaw-fwave",
                                                            case="lake-at-rest", n=100),
     # a first-order error at the finest n: the coarsest-to-finest order falls to ~0.3
     "geoclaw-aug-converges-on-ritter": lambda ds: _scale_error(ds, 4.0, solver="geoclaw-aug", case="dam-break-dry",
