@@ -13,38 +13,26 @@ needs_clawpack = pytest.mark.skipif(not HAVE_CLAWPACK, reason="clawpack is not i
 
 
 @needs_clawpack
-def test_pyclaw_keeps_the_lake_at_rest():
-    result = run_case("pyclaw-fwave", "lake-at-rest", 200, max_steps=2000)
+@pytest.mark.parametrize("solver, case", [("pyclaw-fwave", "lake-at-rest"), ("geoclaw-aug", "lake-at-rest"),
+                                          ("geoclaw-aug", "lake-at-rest-emerged")])
+def test_the_clawpack_solvers_keep_their_lakes_at_rest(solver, case):
+    """The f-wave splitting balances the immersed lake; George (2008) builds the augmented solver
+    to keep the shorelines at rest too (measured at n = 200 to t = 100 s: max|q| 8.4e-16 and
+    2.6e-17 for geoclaw-aug). pyclaw-fwave's emerged lake gives NaNs (README, the peers)."""
+    result = run_case(solver, case, 200, max_steps=2000)
     assert result.status == "ok"
     assert np.max(np.abs(result.q)) <= 1e-12
 
 
 @needs_clawpack
-def test_pyclaw_holds_the_subcritical_steady_flow():
-    # measured at n = 200 (stopped at the 1e-8 residual): max|q - q_in| 1.4e-7, max|h - h_exact| 5.7e-6
-    result = run_case("pyclaw-fwave", "bump-sf", 200)
+@pytest.mark.parametrize("solver, depth_tolerance", [("pyclaw-fwave", 2e-5), ("geoclaw-aug", 1e-6)])
+def test_the_clawpack_solvers_hold_the_subcritical_steady_flow(solver, depth_tolerance):
+    # measured at n = 200 (stopped at the 1e-8 residual): max|q - q_in| 1.4e-7 and 4.4e-7,
+    # max|h - h_exact| 5.7e-6 and 9.3e-8 (pyclaw-fwave, geoclaw-aug)
+    result = run_case(solver, "bump-sf", 200)
     assert result.status == "ok" and result.stop_reason == "steady"
     assert np.max(np.abs(result.q - result.q_exact)) <= 1e-6
-    assert np.max(np.abs(result.h - result.h_exact)) <= 2e-5
-
-
-@needs_clawpack
-@pytest.mark.parametrize("case", ["lake-at-rest", "lake-at-rest-emerged"])
-def test_geoclaws_augmented_solver_keeps_both_lakes_at_rest(case):
-    """George (2008) builds the solver to keep the lake at rest, shorelines included (measured
-    at n = 200 to t = 100 s: max|q| 8.4e-16 and 2.6e-17)."""
-    result = run_case("geoclaw-aug", case, 200)
-    assert result.status == "ok"
-    assert np.max(np.abs(result.q)) <= 1e-12
-
-
-@needs_clawpack
-def test_geoclaws_augmented_solver_holds_the_subcritical_steady_flow():
-    # measured at n = 200 (stopped at the 1e-8 residual): max|q - q_in| 4.4e-7, max|h - h_exact| 9.3e-8
-    result = run_case("geoclaw-aug", "bump-sf", 200)
-    assert result.status == "ok" and result.stop_reason == "steady"
-    assert np.max(np.abs(result.q - result.q_exact)) <= 1e-6
-    assert np.max(np.abs(result.h - result.h_exact)) <= 1e-6
+    assert np.max(np.abs(result.h - result.h_exact)) <= depth_tolerance
 
 
 @needs_clawpack
