@@ -15,7 +15,8 @@ so no entry compiled from other source is ever looked at; two source trees never
 
 The fingerprint is taken once per process, when the first compiled function is defined (at
 import: the code the process runs is the code it imported). The ``KEEP`` folders most recently
-imported beside one another are kept and older ones removed (each is ~1 MB per module).
+imported beside one another are kept and older ones removed (one of the solvers' folders held
+616 KB after a hydrostatic-upwind run, measured with du).
 
 When the locator cannot be installed first among numba's locators (a numba without the
 locator list this relies on, or ``NUMBA_CACHE_LOCATOR_CLASSES`` set by the user), swbench

@@ -6,6 +6,8 @@ examples: ``HYPOTHESIS_PROFILE=explore .venv/bin/python -m pytest -q``.
 """
 
 import os
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -38,3 +40,23 @@ def published():
 
     table = tomllib.loads(files("swbench.reference").joinpath("published.toml").read_text())
     return {(e["solver"], e["case"]): e for e in table["entry"]}
+
+
+def wait_for(predicate, seconds=120):
+    """Poll ``predicate`` until it holds or ``seconds`` pass (a bound on a hang, not a speed
+    measurement); whether it held."""
+    deadline = time.time() + seconds
+    while time.time() < deadline:
+        if predicate():
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def process_alive(pid):
+    """Whether process ``pid`` runs (a zombie does not), read from /proc (Linux)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"

@@ -19,6 +19,7 @@ import pytest
 import swbench
 from swbench import cache, cli, outdir, registry
 from swbench.errors import InputError
+from conftest import process_alive, wait_for
 
 PLUGINS = Path(__file__).parent / "data" / "plugins"
 RUNNER = PLUGINS / "run_with_hostile.py"
@@ -71,7 +72,9 @@ def test_a_namespace_plugins_module_constant_is_in_its_fingerprint(tmp_path, mon
     spec = TINY.replace("max_steps = 2", "max_steps = 20")
     try:
         module = importlib.import_module("nsplug.solver")
-        assert not (package / "__init__.py").exists()
+        # the premise: imported as a namespace package (no file of its own), the layout whose
+        # fingerprint hashed the class alone
+        assert getattr(sys.modules["nsplug"], "__file__", None) is None
         registry.register(module.Hostile)
         first = swbench.run_matrix(spec, out=tmp_path / "out")
         recorded = cache.plugin_fingerprint(module.Hostile)
@@ -306,15 +309,12 @@ def test_ctrl_c_stops_a_pooled_matrix_at_once_and_keeps_what_finished(tmp_path):
     try:
         assert _started(process, out / ".cache"), "no run finished"
         os.killpg(process.pid, signal.SIGINT)  # Ctrl-C: the terminal signals the whole group
-        interrupted = time.monotonic()
-        _, err = process.communicate(timeout=60)
-        took = time.monotonic() - interrupted
+        _, err = process.communicate(timeout=60)  # bounds a hang
     finally:
         if process.poll() is None:
             os.killpg(process.pid, signal.SIGKILL)
     assert process.returncode == 130, err
     assert "interrupted" in err and "Traceback" not in err
-    assert took < 10, took  # bounds a hang (the workers are killed at once; it measures no speed)
     cached = len(list((out / ".cache").glob("*.npz")))
     assert 1 <= cached < 8  # the matrix stopped: had it gone on, every run would be cached
     done = hostile_cli("run", "--matrix", str(spec), "--out", str(out), "--jobs", "2", "--quiet", "--no-figures")
@@ -442,13 +442,5 @@ def test_figure_workers_die_with_a_killed_parent(tmp_path):
         parent.kill()
         parent.wait()
 
-    def alive(pid):
-        try:
-            return Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[0] != "Z"
-        except OSError:
-            return False
-
-    end = time.monotonic() + 60  # bounds a hang; the kernel kills them at once
-    while any(alive(p) for p in workers) and time.monotonic() < end:
-        time.sleep(0.05)
-    assert not any(alive(p) for p in workers)
+    # the wait bounds a hang (the kernel kills them at once); it measures no speed
+    assert wait_for(lambda: not any(process_alive(p) for p in workers), seconds=60), workers

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import xarray as xr
+from conftest import process_alive, wait_for
 
 from swbench import cli, matrix, results, runner
 
@@ -403,20 +404,11 @@ def _start_slow(tmp_path, jobs="1"):
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
-def _wait_for(predicate, seconds=120):
-    deadline = time.time() + seconds
-    while time.time() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.05)
-    return False
-
-
 def test_a_second_matrix_into_a_locked_folder_exits_2_naming_the_holder(tmp_path):
     first = _start_slow(tmp_path)
     try:
         lock = tmp_path / "out" / ".swbench.lock"
-        assert _wait_for(lambda: lock.is_file() and lock.read_text().strip() == str(first.pid))
+        assert wait_for(lambda: lock.is_file() and lock.read_text().strip() == str(first.pid))
         done = swbench("run", "--matrix", str(tmp_path / "slow.toml"), "--out", str(tmp_path / "out"), "--quiet")
         one_line_exit_2(done, f"pid {first.pid}")
         assert first.poll() is None  # the holder goes on
@@ -437,19 +429,11 @@ def _children(pid):
     return found
 
 
-def _alive(pid):
-    try:
-        state = Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[0]
-    except OSError:
-        return False
-    return state != "Z"
-
-
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="PR_SET_PDEATHSIG is Linux's")
 def test_sigkill_of_the_matrix_leaves_no_worker(tmp_path):
     parent = _start_slow(tmp_path, jobs="2")
     try:
-        assert _wait_for(lambda: len(_children(parent.pid)) >= 2)
+        assert wait_for(lambda: len(_children(parent.pid)) >= 2)
         time.sleep(1.0)  # the workers have started their runs
         workers = [pid for pid in _children(parent.pid)]
     finally:
@@ -457,7 +441,7 @@ def test_sigkill_of_the_matrix_leaves_no_worker(tmp_path):
         parent.wait()
     # the property: the workers die with the parent (PR_SET_PDEATHSIG, at once); the wait only
     # bounds a hang, it measures no speed (speed belongs in tests/benchmarks)
-    assert _wait_for(lambda: not any(_alive(pid) for pid in workers), seconds=60), workers
+    assert wait_for(lambda: not any(process_alive(pid) for pid in workers), seconds=60), workers
 
 
 def test_never_more_workers_than_runs(tmp_path, monkeypatch):
