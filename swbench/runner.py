@@ -571,7 +571,8 @@ def _compiled_loop(loop, kernel, args, h, q, z, grid):
 
 def _own_integrator_loop(loop, op, h, q, z, grid):
     """For operators that step on their own (``advance``): the runner asks for a few steps at a
-    time and measures the steady residual over them, ``max|dq| / (dt max|q|)``."""
+    time and measures the steady residual over them, ``max|dq| / (dt max|q|)`` (over both rows of
+    ``q`` in 2D)."""
     case, settings = loop.case, loop.settings
     inner = grid.interior
     loop.record_shorelines(grid, h[inner])
@@ -579,21 +580,21 @@ def _own_integrator_loop(loop, op, h, q, z, grid):
         chunk = _HISTORY_EVERY - loop.steps % _HISTORY_EVERY
         if settings.max_steps:
             chunk = min(chunk, settings.max_steps - loop.steps)
-        q_before, t_before = q[inner].copy(), loop.t
+        q_before, t_before = q[..., inner].copy(), loop.t
         loop.t, done = op.advance(h, q, z, case.left, case.right, loop.t, loop.t_end, chunk, settings.cfl)
         loop.steps += done
-        if not (np.all(np.isfinite(h[inner])) and np.all(np.isfinite(q[inner]))):
+        if not (np.all(np.isfinite(h[inner])) and np.all(np.isfinite(q[..., inner]))):
             loop.diverged("non-finite", "non-finite state")
             break
         if np.min(h[inner]) < 0:
             loop.diverged("negative-depth", f"negative depth {np.min(h[inner]):.3g}")
             break
-        if loop.implausible(h[inner], q[inner]):
+        if loop.implausible(h[inner], q[..., inner]):
             break
         loop.record_shorelines(grid, h[inner])
         elapsed = loop.t - t_before
-        scale = max(np.max(np.abs(q[inner])), loop.q_scale)
-        change = np.max(np.abs(q[inner] - q_before)) / elapsed if elapsed > 0 else np.inf
+        scale = max(np.max(np.abs(q[..., inner])), loop.q_scale)
+        change = np.max(np.abs(q[..., inner] - q_before)) / elapsed if elapsed > 0 else np.inf
         residual = float(change / scale) if scale > 0 else float(change)
         if done == 0:
             loop.diverged("non-finite", "the solver took no step")
@@ -622,16 +623,21 @@ def _state(values):
     return h, (q[0] if len(q) == 1 else np.stack(q))
 
 
+def _exact_on(case, grid, t):
+    """(the interior points as the results hold them, exact h, exact q) at time ``t``."""
+    points = tuple(c[grid.interior] for c in grid.coordinates)
+    h_exact, q_exact = _state(case.exact(*points, t))
+    return (points[0] if grid.dim == 1 else np.stack(points)), h_exact, q_exact
+
+
 def lost(case, solver, n, status, message):
     """The result of a run that left no state: its process died or was killed past its
     wall-clock limit (``swbench.workers``). NaN state, time and mass; the exact solution at t = 0."""
     grid = _discretise(case, solver, n)
-    inner = grid.interior
-    points = tuple(c[inner] for c in grid.coordinates)
-    z = np.asarray(case.topography(*grid.coordinates), dtype=float)[inner]
-    h_exact, q_exact = _state(case.exact(*points, 0.0))
+    z = np.asarray(case.topography(*grid.coordinates), dtype=float)[grid.interior]
+    x, h_exact, q_exact = _exact_on(case, grid, 0.0)
     return RunResult(
-        x=points[0] if grid.dim == 1 else np.stack(points), w=grid.w[inner], h=np.full_like(h_exact, np.nan),
+        x=x, w=grid.w[grid.interior], h=np.full_like(h_exact, np.nan),
         q=np.full_like(q_exact, np.nan), z=z, h_exact=h_exact, q_exact=q_exact, t=float("nan"), steps=0,
         status=status, stop_reason="wall" if status == TIMEOUT else "exception", message=message,
         wall_time=float("nan"), mass_initial=float("nan"), mass_final=float("nan"), residual_history=np.empty((0, 3)),
@@ -667,6 +673,11 @@ def run(case, solver, n, settings=RunSettings()):
                 stages = int(getattr(op, "stages", 0) or 0) if hasattr(op, "advance") else \
                     (1 if integrator == "euler" else 2)
                 fused = _compiled_kernel(op, case)
+                if hasattr(op, "initial_state"):
+                    # a code that discretises the initial data its own way (on its own mesh): its
+                    # initial state is the run's, and so is its initial mass
+                    op.initial_state(h, q, z, case.left, case.right)
+                    mass_initial = metrics.mass(h[inner], w)
                 if hasattr(op, "advance"):
                     h, q = _own_integrator_loop(loop, op, h, q, z, grid)
                 elif fused is not None:
@@ -681,11 +692,10 @@ def run(case, solver, n, settings=RunSettings()):
             loop.failed(exc)
     loop.verdict()
     wall = time.perf_counter() - started
-    points = tuple(c[inner] for c in grid.coordinates)
     t = loop.t
-    h_exact, q_exact = _state(case.exact(*points, t if t > 0 else 0.0))
+    x, h_exact, q_exact = _exact_on(case, grid, t if t > 0 else 0.0)
     return RunResult(
-        x=points[0] if grid.dim == 1 else np.stack(points), w=w, h=h[inner].copy(), q=q[..., inner].copy(),
+        x=x, w=w, h=h[inner].copy(), q=q[..., inner].copy(),
         z=z[inner].copy(), h_exact=h_exact, q_exact=q_exact,
         t=float(t), steps=loop.steps, status=loop.status, stop_reason=loop.reason, message=loop.message,
         wall_time=wall, mass_initial=mass_initial, mass_final=metrics.mass(h[inner], w),

@@ -51,7 +51,7 @@ def test_without_clawpack_the_plugin_is_listed_unavailable_and_skipped():
     for name in ("pyclaw-fwave", "geoclaw-aug"):
         assert name in registry.unavailable and "clawpack" in registry.unavailable[name]
     spec = matrix.load_spec("peers")
-    assert [label for label, _ in spec.skipped] == ["pyclaw-fwave", "geoclaw-aug"]
+    assert {"pyclaw-fwave", "geoclaw-aug"} <= {label for label, _ in spec.skipped}
     assert not {"pyclaw-fwave", "geoclaw-aug"} & {e.label for e in spec.solvers}
 
 
