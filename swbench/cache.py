@@ -243,13 +243,25 @@ def dependency_versions(cls):
     """``{distribution: version}`` of the third-party codes the solver class ``cls`` runs
     (its ``depends_on``, distribution names: a peer's library such as clawpack, whose compiled
     code no source hash of ours sees); None for one not installed."""
+    return installed_versions(getattr(cls, "depends_on", ()))
+
+
+def installed_versions(names):
+    """``{distribution: version}`` of the installed distributions ``names`` (None for one absent)."""
     versions = {}
-    for name in getattr(cls, "depends_on", ()):
+    for name in names:
         try:
             versions[name] = importlib.metadata.version(name)
         except importlib.metadata.PackageNotFoundError:
             versions[name] = None
     return versions
+
+
+def solver_code(cls):
+    """What a result records as its solver's code (``solver_code``, checked by the gate's
+    ``results-from-installed-code``): ``plugin_fingerprint`` and the versions of the codes in
+    its ``depends_on``, as the run key has them."""
+    return _with_dependencies(plugin_fingerprint(cls), cls)
 
 
 def _with_dependencies(fingerprint, cls):

@@ -451,7 +451,8 @@ def _recorded(ds, name):
 
 def _code_text(code):
     package = f"{code['distribution']} {code.get('version')}, " if code.get("distribution") else ""
-    return f"{package}source {str(code.get('source'))[:12]}"
+    runs = "".join(f", {name} {version}" for name, version in (code.get("depends_on") or {}).items())
+    return f"{package}source {str(code.get('source'))[:12]}{runs}"
 
 
 def _entry_point_code(name, recorded):
@@ -467,7 +468,10 @@ def _entry_point_code(name, recorded):
     point = next((ep for ep in entry_points(group=registry.GROUP) if ep.name == name), None)
     if point is None:
         return None
-    return cache.entry_point_fingerprint(point.module, point.attr, recorded.get("distribution"))
+    code = cache.entry_point_fingerprint(point.module, point.attr, recorded.get("distribution"))
+    if code is not None and "depends_on" in recorded:  # the versions of the codes it runs, as installed now
+        code = {**code, "depends_on": cache.installed_versions(recorded["depends_on"])}
+    return code
 
 
 def code_verdict(ds, check=True):
@@ -494,7 +498,7 @@ def code_verdict(ds, check=True):
             differ.append(f"{label}: solver {name} not installed ({registry.unavailable[name]})")
             continue
         try:
-            now = cache.plugin_fingerprint(registry.get_solver_class(name))
+            now = cache.solver_code(registry.get_solver_class(name))
         except SwbenchError:
             differ.append(f"{label}: solver {name} not installed")
             continue

@@ -27,7 +27,10 @@ A solver plugin is a class (named by an entry point of the group ``swbench.solve
   so it must compile for that signature); or, for a solver
   with its own time integration, an operator method
   ``advance(h, q, z, left, right, t, t_end, max_steps, cfl) -> (t, steps)`` (in place), which
-  the runner calls a few steps at a time.
+  the runner calls a few steps at a time; such an operator may also have
+  ``initial_state(h, q, z, left, right)``, writing into ``h, q`` (in place) the cell values of
+  its own discretisation of the initial data (a code on its own mesh), which the runner calls
+  before the first step and takes as the run's initial state and mass.
 
 Discovery follows xarray's backend plugins: entry points are read once and cached, merged with
 solvers registered in-process by ``register``; a duplicate name warns and the first one wins.

@@ -393,11 +393,12 @@ def _dimension_skips(spec):
 
 
 def _solver_code(spec):
-    """Every solver label's code: module, class, distribution and version, and the sha256 of its
-    package's source (``swbench.cache.plugin_fingerprint``; None where it cannot be read)."""
+    """Every solver label's code: module, class, distribution and version, the sha256 of its
+    package's source (``swbench.cache.plugin_fingerprint``; None where it cannot be read) and the
+    versions of the third-party codes it runs (``depends_on``: clawpack, anuga)."""
     from swbench import cache, registry
 
-    return {entry.label: cache.plugin_fingerprint(registry.get_solver_class(entry.name)) for entry in spec.solvers}
+    return {entry.label: cache.solver_code(registry.get_solver_class(entry.name)) for entry in spec.solvers}
 
 
 def _harness_code():

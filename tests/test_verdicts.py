@@ -149,10 +149,35 @@ def test_the_gate_reads_an_installed_solver_s_code_as_the_run_recorded_it_withou
 
     points = [ep for ep in entry_points(group=registry.GROUP) if ep.name not in registry.unavailable]
     assert {"hydrostatic-upwind", "sph-naive", "sph-renormalised", "sph-wb", "muscl-hydrostatic"} <= {ep.name for ep in points}
+    from swbench import gates
+
     for ep in points:
         recorded = cache.plugin_fingerprint(registry.get_solver_class(ep.name))
         assert cache.entry_point_fingerprint(ep.module, ep.attr, recorded["distribution"]) == recorded, ep.name
+        # with the versions of the codes it runs (depends_on: clawpack, anuga), as results record it
+        recorded = cache.solver_code(registry.get_solver_class(ep.name))
+        assert gates._entry_point_code(ep.name, recorded) == recorded, ep.name
     assert cache.entry_point_fingerprint("no_such_package_here.solver", "Solver", None) is None
+
+
+def test_a_gate_on_results_of_another_version_of_a_peers_library_fails_naming_it(tmp_path, monkeypatch):
+    """A peer's numbers come from its library's compiled code (clawpack, anuga), which no source
+    hash of ours sees: results record its version (``depends_on``), and a gate where another
+    version is installed is not "ok". Planted: a solver declaring that it runs numpy's code,
+    then another numpy version reported as installed."""
+    from swbench import api, cache, gates
+    from swbench.solvers.hydrostatic_upwind import HydrostaticUpwind
+
+    monkeypatch.setattr(HydrostaticUpwind, "depends_on", ("numpy",), raising=False)
+    spec = spec_file(tmp_path / "fv.toml", ["dam-break-wet"], [40], [("hydrostatic-upwind", "")])
+    ds = api.run_matrix(str(spec), max_steps=20)
+    recorded = json.loads(ds.attrs["solver_code"])["hydrostatic-upwind"]
+    assert recorded["depends_on"] == {"numpy": np.__version__}
+    assert gates.code_verdict(ds).passed
+    real = cache.installed_versions
+    monkeypatch.setattr(cache, "installed_versions", lambda names: {**real(names), "numpy": "0.0"})
+    verdict = gates.code_verdict(ds)
+    assert verdict.failed and f"numpy {np.__version__} recorded" in verdict.where and "numpy 0.0 installed" in verdict.where
 
 
 def test_a_solver_s_distribution_from_its_entry_point_is_the_one_every_distribution_s_files_give():
