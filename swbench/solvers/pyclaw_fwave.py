@@ -11,8 +11,11 @@ Mitran & Rossmanith 2003), second order with a wave limiter (Lax–Wendroff corr
   steady states and inundation", J. Comput. Phys. 227 (2008) 3089–3113,
   doi:10.1016/j.jcp.2007.10.027): the solver of GeoClaw, the code practitioners use for
   tsunamis and floods, built to keep steady states and to wet and dry cells
-  (``dry_tolerance``), run here through PyClaw's 1D wave-propagation method (GeoClaw's own
-  driver is Fortran with adaptive meshes).
+  (``dry_tolerance``), run here through PyClaw's 1D and 2D wave-propagation methods (GeoClaw's
+  own driver is Fortran with adaptive meshes) with GeoClaw's rule for dry cells before every
+  step (a cell shallower than ``dry_tolerance`` is emptied of momentum and its depth clipped at
+  0: ``PyClawOperator._dry_cells``), which PyClaw's driver lacks and without which its runs
+  end in negative depths where water runs up a bank (Thacker).
 
 PyClaw steps on its own, so the operator offers ``advance`` (the runner's hook for solvers
 with their own time integration) instead of ``rhs``: the runner asks for a few steps at a
@@ -76,11 +79,25 @@ class PyClawOperator:
     #: corrections, LeVeque 2002, ch. 6): one evaluation of the Riemann solvers a step
     stages = 1
 
-    def __init__(self, grid, params, g, riemann_solver, problem_keys):
+    def __init__(self, grid, params, g, riemann_solver, problem_keys, dry_cells=False):
         self.grid, self.params, self.g = grid, params, g
         self.riemann_solver, self.problem_keys = riemann_solver, problem_keys
+        self.dry_cells = dry_cells
         self.solution = None
         self.solver = None
+
+    def _dry_cells(self, solver, state):
+        """GeoClaw's rule before every step (its ``b4step1``/``b4step2``, clawpack/geoclaw
+        src/2d/shallow/b4step2.f90): a cell shallower than ``dry_tolerance`` is dry, its depth
+        ``max(h, 0)`` and its momenta zero. PyClaw's own driver has no such rule."""
+        dry = state.q[0] < self.params.dry_tolerance
+        state.q[0][dry] = np.maximum(state.q[0][dry], 0.0)
+        for row in state.q[1:]:
+            row[dry] = 0.0
+
+    def _before_step(self, solver):
+        if self.dry_cells:
+            solver.before_step = self._dry_cells
 
     def _callbacks(self, left, right):
         ng = self.grid.ng
@@ -123,6 +140,7 @@ class PyClawOperator:
         state.q[1, :] = q[inner]
         self.solution = pyclaw.Solution(state, domain)
         solver.dt_initial = 0.1 * cfl * self.grid.dx / max(np.max(np.sqrt(self.g * h[inner]) + np.abs(q[inner]) / np.maximum(h[inner], 1e-12)), 1e-12)
+        self._before_step(solver)
         solver.setup(self.solution)
         self.solver = solver
 
@@ -139,10 +157,64 @@ class PyClawOperator:
             else:
                 solver.evolve_to_time(solution, None)
             steps += int(solver.status["numsteps"] - before)
-        inner = self.grid.interior
-        h[inner] = solution.state.q[0, :]
-        q[inner] = solution.state.q[1, :]
+        if self.dry_cells:  # the state as the next step begins it (a depth of -1e-17 is no divergence)
+            self._dry_cells(solver, solution.state)
+        self._read(h, q)
         return float(solution.t), steps
+
+    def _read(self, h, q):
+        inner = self.grid.interior
+        h[inner] = self.solution.state.q[0, :]
+        q[inner] = self.solution.state.q[1, :]
+
+
+class PyClawOperator2D(PyClawOperator):
+    """The 2D form: PyClaw's ``ClawSolver2D`` (unsplit, with transverse corrections) in a basin
+    closed by walls (every 2D case is), the bed as its first auxiliary field. swbench's points are
+    row by row (x fastest), PyClaw's arrays ``(num_eqn, mx, my)``: a transpose."""
+
+    def _to_pyclaw(self, values):
+        n = self.grid.n
+        return np.asarray(values, dtype=float).reshape(n, n).T
+
+    def _setup(self, h, q, z, left, right, cfl):
+        inner = self.grid.interior
+        logging.getLogger("pyclaw").setLevel(logging.ERROR)
+        solver = pyclaw.ClawSolver2D(self.riemann_solver)
+        solver.fwave = True
+        solver.num_waves = 3
+        solver.num_eqn = 3
+        solver.limiters = LIMITERS[self.params.limiter]
+        solver.transverse_waves = 2  # corner-transport corrections (LeVeque 1997)
+        solver.dimensional_split = False
+        solver.cfl_desired = cfl
+        solver.cfl_max = max(1.0, cfl)
+        solver.bc_lower[:] = solver.bc_upper[:] = [pyclaw.BC.wall, pyclaw.BC.wall]
+        solver.aux_bc_lower[:] = solver.aux_bc_upper[:] = [pyclaw.BC.wall, pyclaw.BC.wall]
+        (x_min, x_max), (y_min, y_max) = self.grid.domain
+        domain = pyclaw.Domain([pyclaw.Dimension(x_min, x_max, self.grid.n, name="x"),
+                                pyclaw.Dimension(y_min, y_max, self.grid.n, name="y")])
+        state = pyclaw.State(domain, 3, 1)
+        state.problem_data["grav"] = self.g  # sw_aug_2D's common block holds only grav
+        state.aux[0] = self._to_pyclaw(z[inner])
+        state.q[0] = self._to_pyclaw(h[inner])
+        state.q[1] = self._to_pyclaw(q[0, inner])
+        state.q[2] = self._to_pyclaw(q[1, inner])
+        self.solution = pyclaw.Solution(state, domain)
+        depth = h[inner]
+        speed = np.sqrt(self.g * np.maximum(depth, 0.0)) + np.divide(
+            np.max(np.abs(q[:, inner]), axis=0), depth, out=np.zeros_like(depth), where=depth > 0)
+        solver.dt_initial = 0.1 * cfl * self.grid.dx / max(float(np.max(speed)), 1e-12)
+        self._before_step(solver)
+        solver.setup(self.solution)
+        self.solver = solver
+
+    def _read(self, h, q):
+        inner = self.grid.interior
+        state = self.solution.state
+        h[inner] = state.q[0].T.ravel()
+        q[0, inner] = state.q[1].T.ravel()
+        q[1, inner] = state.q[2].T.ravel()
 
 
 class PyClawFWave:
@@ -165,10 +237,13 @@ class PyClawFWave:
 
 
 class GeoClawAug(PyClawFWave):
-    """GeoClaw's augmented Riemann solver (George 2008; ``riemann.sw_aug_1D``) in PyClaw's
-    second-order wave-propagation method."""
+    """GeoClaw's augmented Riemann solver (George 2008; ``riemann.sw_aug_1D``, ``sw_aug_2D``) in
+    PyClaw's second-order wave-propagation method."""
 
     name = "geoclaw-aug"
+    dims = (1, 2)
 
     def bind(self, grid, g=GRAVITY):
-        return PyClawOperator(grid, self.params, g, riemann.sw_aug_1D, ("grav", "dry_tolerance"))
+        if grid.dim == 2:
+            return PyClawOperator2D(grid, self.params, g, riemann.sw_aug_2D, ("grav",), dry_cells=True)
+        return PyClawOperator(grid, self.params, g, riemann.sw_aug_1D, ("grav", "dry_tolerance"), dry_cells=True)
