@@ -38,7 +38,7 @@ from swbench import cache, cases, metrics, params, registry, runner, stepping
 from swbench.errors import InputError, SpecError
 from swbench.workers import WorkerPool
 
-SHIPPED = ("paper", "quick", "peers", "peers-2d", "particles", "2d", "quick-2d")
+SHIPPED = ("paper", "quick", "peers", "peers-2d", "quick-peers", "particles", "2d", "quick-2d")
 _LABEL = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._+-]*$")
 _SPEC_KEYS = {"cases", "resolutions", "solver", "run"}
 _SOLVER_KEYS = {"name", "label", "params", "run"}

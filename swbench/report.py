@@ -15,7 +15,7 @@ from swbench.workers import die_with_parent
 RESULTS, PROFILES = "results.nc", "profiles.nc"
 #: the files a matrix or a report may write in its folder (``swbench.outdir.probe`` checks them first)
 OUTPUT_FILES = (RESULTS, PROFILES, "summary.md", "convergence.md", "paper-table.md", "paper-table.tex", "particles.md",
-                "summary.csv")
+                "peers.md", "summary.csv")
 FIGURES_FOLDER = "figures"
 
 
@@ -35,6 +35,9 @@ def write_tables(ds, out_dir):
     }
     if len(set(tables.jitter_of(ds).values())) > 1:  # a particle study: uniform and jittered points
         texts["particles.md"] = tables.particle_markdown(ds)
+    codes = tables.peer_codes(ds)
+    if codes and set(map(str, ds.solver.values)) - set(codes):  # the codes people use beside swbench's own
+        texts["peers.md"] = tables.peers_markdown(ds)
     return [results.write_text(out_dir / name, text) for name, text in texts.items()]
 
 

@@ -382,3 +382,78 @@ def particle_markdown(ds):
         markdown(particle_frame(ds)),
     ]
     return "\n".join(lines) + "\n"
+
+
+def peer_codes(ds):
+    """label -> the third-party code a solver ran ("anuga 4.2.0", "clawpack 5.13.1"), for the
+    solvers whose recorded code names one (``depends_on``); the others are swbench's own."""
+    import json
+
+    codes = json.loads(ds.attrs.get("solver_code", "{}") or "{}")
+    return {label: ", ".join(f"{name} {version}" for name, version in (code or {}).get("depends_on", {}).items())
+            for label, code in codes.items() if (code or {}).get("depends_on")}
+
+
+#: marks after an error in the comparison table: the run's errors are not those of its end state
+_STATUS_MARKS = {"unconverged": " (u)", "incomplete": " (i)"}
+
+
+def peers_frame(ds, case, cells=None):
+    """Every solver that ran ``case``: L1(h) at each n (the best ok run's in bold, a failed run's
+    status in place of its error), the order between the two finest n, and at the finest n the
+    lake residual, mass drift, wall time and cell updates."""
+    cells = cells or results.Cells(ds)
+    codes = peer_codes(ds)
+    ns = [int(n) for n in ds.n.values]
+    rows = []
+    for label in (str(s) for s in ds.solver.values):
+        statuses = [str(s) for s in cells.cell("status", solver=label, case=case)]
+        if all(s == "skipped" for s in statuses):
+            continue
+        errors = cells.cell("error", solver=label, case=case, variable="h", norm="L1")
+        row = {"solver": label, "code": codes.get(label, "swbench")}
+        for n, status, error in zip(ns, statuses, errors):
+            row[f"L1 h, n = {n}"] = (status, float(error))
+        at = {"solver": label, "case": case, "n": ns[-1]}
+        row["order h"] = float(cells.cell("order", **at, variable="h", norm="L1"))
+        row["max abs q at rest"] = float(cells.cell("well_balance", **at)) if "well_balance" in ds else float("nan")
+        row["mass drift"] = float(cells.cell("mass_drift", **at)) if "mass_drift" in ds else float("nan")
+        row["wall time (s)"] = float(cells.cell("wall_time", **at))
+        row["cell-steps"] = float(cells.cell("cell_steps", **at)) if "cell_steps" in ds else float("nan")
+        rows.append(row)
+    for n in ns:
+        column = f"L1 h, n = {n}"
+        ok = [row[column][1] for row in rows if row[column][0] == "ok" and np.isfinite(row[column][1])]
+        best = min(ok) if ok else None
+        for row in rows:
+            status, error = row[column]
+            if status in ("ok", "unconverged", "incomplete") and np.isfinite(error):
+                text = _fmt(error) + _STATUS_MARKS.get(status, "")
+                row[column] = f"**{text}**" if status == "ok" and error == best else text
+            else:
+                row[column] = status
+    return pd.DataFrame(rows)
+
+
+def peers_markdown(ds):
+    """The seed's schemes against the codes people use, case by case (``peers_frame``)."""
+    ns = [int(n) for n in ds.n.values]
+    lines = [
+        "# The seed's schemes against the codes people use",
+        "",
+        "Per case, every solver's L1 error of h at the final time (L1 = sum dx |e_i|, m^2 in 1D, "
+        "m^3 in 2D) at each n, the best of the ok runs in bold; (u): unconverged (a steady case whose "
+        "residual stayed above steady_tol), (i): incomplete (stopped by max_steps before its end "
+        "time), a failed run's status in place of its error. At the finest n "
+        f"({ns[-1]}): order h = log(E_a / E_b) / log(n_b / n_a) over the two finest n, max abs q at "
+        "rest (the well-balance residual on the lakes), relative mass drift (closed domains), wall "
+        "time and cell updates (cells or particles times steps; a peer's own cells: ANUGA's "
+        "four triangles per cell count as one). code: the third-party code a peer ran, with its "
+        "version; swbench: this package's own schemes.",
+    ]
+    cells = results.Cells(ds)
+    for case in (str(c) for c in ds.case.values):
+        frame = peers_frame(ds, case, cells)
+        if len(frame):
+            lines += ["", f"## {case}", "", markdown(frame)]
+    return "\n".join(lines) + "\n"

@@ -362,6 +362,41 @@ def test_the_particle_table_says_who_keeps_the_lake_converges_and_conserves():
     assert frame.loc[("sph-naive", 0.3), "Stoker: order"] < 0.2
 
 
+def test_the_peers_table_marks_the_best_ok_run_and_names_each_failure():
+    path = ROOT / "reports" / "peers" / "results.nc"
+    with results.read_dataset(path) as ds:
+        ds.load()
+    codes = tables.peer_codes(ds)
+    labels = [str(s) for s in ds.solver.values]
+    # the peers are the solvers that ran a third-party code, with its version
+    assert {"pyclaw-fwave", "geoclaw-aug"} <= set(codes) and "sph-wb" not in codes
+    assert all(any(ch.isdigit() for ch in code) for code in codes.values())
+
+    def check(ds):
+        for case in ds.case.values:
+            frame = tables.peers_frame(ds, str(case)).set_index("solver")
+            for n in ds.n.values:
+                column = frame[f"L1 h, n = {int(n)}"]
+                cell = ds.sel(case=case, n=n)
+                status = {s: str(cell.status.sel(solver=s).item()) for s in labels}
+                error = {s: float(cell.error.sel(solver=s, variable="h", norm="L1").item()) for s in labels}
+                ok = {s: e for s, e in error.items() if status[s] == "ok" and np.isfinite(e)}
+                bold = {s for s in frame.index if column[s].startswith("**")}
+                assert bold == {s for s, e in ok.items() if e == min(ok.values())} if ok else not bold
+                for s in frame.index:
+                    if status[s] not in ("ok", "unconverged", "incomplete"):
+                        assert column[s] == status[s]
+
+    check(ds)
+    # planted: the best run of a case diverges: its cell says so and the bold moves to the next best
+    best = min(labels, key=lambda s: float(ds.error.sel(solver=s, case="dam-break-wet", n=ds.n.values[-1],
+                                                        variable="h", norm="L1")))
+    ds["status"].loc[{"solver": best, "case": "dam-break-wet", "n": ds.n.values[-1]}] = "diverged"
+    frame = tables.peers_frame(ds, "dam-break-wet").set_index("solver")
+    assert frame.loc[best, f"L1 h, n = {int(ds.n.values[-1])}"] == "diverged"
+    check(ds)
+
+
 def test_the_latex_table_compiles_standalone_and_fits_the_page(quick, tmp_path):
     import shutil
 
