@@ -315,7 +315,8 @@ def work_precision(results, variable="h", norm="L1"):
     """The cost of accuracy: error against work (cell updates: time steps x operator evaluations
     a step x points, machine-independent, ``cell_steps x stages``) and against wall time (one
     sample per run, so noisy under a parallel matrix)."""
-    cases = [c for c in ("bump-sf", "bump-tf", "dam-break-wet", "thacker") if c in results.case.values]
+    cases = [c for c in ("bump-sf", "bump-tf", "dam-break-wet", "thacker", "dam-break-wet-2d", "thacker-2d",
+                         "thacker-planar-2d") if c in results.case.values][:4]
     if not cases:
         return None
     fig, axes = plt.subplots(2, len(cases), figsize=(7.0, 4.2), squeeze=False)

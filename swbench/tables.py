@@ -457,3 +457,26 @@ def peers_markdown(ds):
         if len(frame):
             lines += ["", f"## {case}", "", markdown(frame)]
     return "\n".join(lines) + "\n"
+
+
+def headline_frame(ds, solvers=None, n=None):
+    """Cases x solvers: L1(h) at ``n`` (default the finest) with the order over the two finest n
+    in brackets, or the run's status where it failed; (u), (i) as in ``peers_frame``. The README
+    quotes such tables from the committed results, and a test keeps them equal."""
+    cells = results.Cells(ds)
+    n = int(ds.n.values[-1]) if n is None else int(n)
+    solvers = [str(s) for s in ds.solver.values] if solvers is None else list(solvers)
+    rows = []
+    for case in (str(c) for c in ds.case.values):
+        row = {"case": case}
+        for label in solvers:
+            status = str(cells.cell("status", solver=label, case=case, n=n))
+            error = float(cells.cell("error", solver=label, case=case, n=n, variable="h", norm="L1"))
+            order = float(cells.cell("order", solver=label, case=case, n=n, variable="h", norm="L1"))
+            if status in ("ok", "unconverged", "incomplete") and np.isfinite(error):
+                text = _fmt(error) + (f" ({order:.2f})" if np.isfinite(order) else "") + _STATUS_MARKS.get(status, "")
+            else:
+                text = status
+            row[label] = text
+        rows.append(row)
+    return pd.DataFrame(rows)

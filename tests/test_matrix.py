@@ -1,6 +1,7 @@
 """`swbench run --matrix`: outputs, executors, resume after a kill, and report regeneration."""
 
 import json
+import re
 import signal
 import subprocess
 import sys
@@ -395,6 +396,24 @@ def test_the_peers_table_marks_the_best_ok_run_and_names_each_failure():
     frame = tables.peers_frame(ds, "dam-break-wet").set_index("solver")
     assert frame.loc[best, f"L1 h, n = {int(ds.n.values[-1])}"] == "diverged"
     check(ds)
+
+
+_README_TABLE = re.compile(r"<!-- results-table (?P<path>\S+) solvers=(?P<solvers>\S+) n=(?P<n>\d+) -->\n"
+                           r"(?P<table>.*?)<!-- end results-table -->", re.S)
+
+
+def test_the_readme_quotes_its_result_tables_from_the_committed_results():
+    """Every table the README quotes from a results file (between ``results-table`` markers) is
+    ``tables.headline_frame`` of that committed file: a regenerated report that changes a number
+    fails here until the README says it too."""
+    readme = (ROOT / "README.md").read_text()
+    quoted = list(_README_TABLE.finditer(readme))
+    assert quoted, "the README quotes no results table"
+    for match in quoted:
+        with results.read_dataset(ROOT / match["path"]) as ds:
+            ds.load()
+        frame = tables.headline_frame(ds, match["solvers"].split(","), int(match["n"]))
+        assert match["table"].strip() == tables.markdown(frame).strip(), match["path"]
 
 
 def test_the_latex_table_compiles_standalone_and_fits_the_page(quick, tmp_path):
