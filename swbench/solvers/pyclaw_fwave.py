@@ -113,16 +113,20 @@ class PyClawOperator:
         assert ng >= 2
         return fill("left", left), fill("right", right)
 
-    def _setup(self, h, q, z, left, right, cfl):
-        inner = self.grid.interior
+    def _solver(self, solver_class, num_eqn, cfl):
+        """A PyClaw solver of this operator's Riemann solver, limiter and CFL number."""
         logging.getLogger("pyclaw").setLevel(logging.ERROR)
-        solver = pyclaw.ClawSolver1D(self.riemann_solver)
+        solver = solver_class(self.riemann_solver)
         solver.fwave = True
-        solver.num_waves = 2
-        solver.num_eqn = 2
+        solver.num_waves = solver.num_eqn = num_eqn
         solver.limiters = LIMITERS[self.params.limiter]
         solver.cfl_desired = cfl
         solver.cfl_max = max(1.0, cfl)
+        return solver
+
+    def _setup(self, h, q, z, left, right, cfl):
+        inner = self.grid.interior
+        solver = self._solver(pyclaw.ClawSolver1D, 2, cfl)
         solver.bc_lower[0] = solver.bc_upper[0] = pyclaw.BC.custom
         solver.user_bc_lower, solver.user_bc_upper = self._callbacks(left, right)
         # the bed's ghosts: mirrored at a wall, extrapolated elsewhere, as swbench.boundary does
@@ -179,16 +183,9 @@ class PyClawOperator2D(PyClawOperator):
 
     def _setup(self, h, q, z, left, right, cfl):
         inner = self.grid.interior
-        logging.getLogger("pyclaw").setLevel(logging.ERROR)
-        solver = pyclaw.ClawSolver2D(self.riemann_solver)
-        solver.fwave = True
-        solver.num_waves = 3
-        solver.num_eqn = 3
-        solver.limiters = LIMITERS[self.params.limiter]
+        solver = self._solver(pyclaw.ClawSolver2D, 3, cfl)
         solver.transverse_waves = 2  # corner-transport corrections (LeVeque 1997)
         solver.dimensional_split = False
-        solver.cfl_desired = cfl
-        solver.cfl_max = max(1.0, cfl)
         solver.bc_lower[:] = solver.bc_upper[:] = [pyclaw.BC.wall, pyclaw.BC.wall]
         solver.aux_bc_lower[:] = solver.aux_bc_upper[:] = [pyclaw.BC.wall, pyclaw.BC.wall]
         (x_min, x_max), (y_min, y_max) = self.grid.domain
