@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from swbench.solvers.hydrostatic_upwind import HydrostaticUpwind, HydrostaticUpwindOperator
-from swbench import cli, gates, registry, results
+from swbench import cli, gates, matrix, registry, results
 
 ROOT = Path(__file__).resolve().parents[1]
 COMMITTED = ROOT / "reports" / "results.nc"
@@ -348,6 +348,11 @@ PEERS_DEFECTS = {
                                                                n=800),
     "clawpack-second-order-on-the-transcritical-bump": lambda ds: _scale_error(ds, 3.0, solver="pyclaw-fwave",
                                                                                case="bump-tf", n=800),
+    "anuga-keeps-the-immersed-lake-at-rest": lambda ds: _plant(ds, "well_balance", 1e-9, solver="anuga",
+                                                             case="lake-at-rest", n=200),
+    # an error that stops falling: the order over n = 100..800 drops to ~0.27
+    "anuga-converges-on-the-dam-breaks": lambda ds: _scale_error(ds, 4.0, solver="anuga", case="dam-break-dry", n=800),
+    "peers-converge-on-thacker": lambda ds: _scale_error(ds, 4.0, solver="geoclaw-aug", case="thacker", n=800),
 }
 
 
@@ -357,6 +362,47 @@ def test_the_committed_peers_results_pass_every_peers_rule():
     verdicts = gates.gate_file(PEERS, PEERS_RULES, check_code=False)
     assert [v.rule.name for v in verdicts if not v.passed and not v.skipped] == []
     assert {v.rule.name for v in verdicts} - {"results-from-installed-code"} == set(PEERS_DEFECTS)
+
+
+QUICK_PEERS_RULES = ROOT / "swbench" / "reference" / "gates-quick-peers.toml"
+# the quick-peers matrix's runs are the peers matrix's at n = 100, 200: its rules judge those
+QUICK_PEERS_DEFECTS = {
+    "quick-peers-fail-nowhere": lambda ds: _plant(ds, "status", "diverged", solver="anuga", case="thacker", n=100),
+    "quick-peers-keep-the-immersed-lake-at-rest": lambda ds: _plant(ds, "well_balance", 1e-9, solver="anuga",
+                                                                  case="lake-at-rest", n=200),
+    "quick-geoclaw-aug-keeps-the-emerged-lake-at-rest":
+        lambda ds: _plant(ds, "well_balance", 1e-9, solver="geoclaw-aug", case="lake-at-rest-emerged", n=100),
+    "quick-peers-converge-on-the-dry-dam-break": lambda ds: _scale_error(ds, 2.0, solver="geoclaw-aug",
+                                                                         case="dam-break-dry", n=200),
+    "quick-peers-converge-on-thacker": lambda ds: _scale_error(ds, 3.0, solver="anuga", case="thacker", n=200),
+    "quick-peers-leave-the-transcritical-bump-freely": lambda ds: _scale_error(ds, 70.0, solver="anuga",
+                                                                               case="bump-tf", n=200),
+}
+
+
+def _quick_peers_results(tmp_path, defect=None):
+    spec = matrix.load_spec("quick-peers")
+    ds = results.read_dataset(PEERS).load()
+    ds = ds.sel(n=list(spec.resolutions), case=list(spec.cases), solver=[e.label for e in spec.solvers])
+    if defect:
+        QUICK_PEERS_DEFECTS[defect](ds)
+    path = tmp_path / "results.nc"
+    results.write_netcdf(ds, path)
+    return path
+
+
+@pytest.mark.skipif(not PEERS.is_file(), reason="no committed reports/peers/results.nc")
+def test_the_quick_peers_rules_pass_on_the_peers_runs_at_their_resolutions(tmp_path):
+    verdicts = gates.gate_file(_quick_peers_results(tmp_path), QUICK_PEERS_RULES, check_code=False)
+    assert [v.rule.name for v in verdicts if v.failed] == []
+    assert {v.rule.name for v in verdicts} - {"results-from-installed-code"} == set(QUICK_PEERS_DEFECTS)
+
+
+@pytest.mark.skipif(not PEERS.is_file(), reason="no committed reports/peers/results.nc")
+@pytest.mark.parametrize("rule", sorted(QUICK_PEERS_DEFECTS))
+def test_each_quick_peers_rule_turns_red_on_its_planted_defect(rule, tmp_path):
+    planted = _quick_peers_results(tmp_path, rule)
+    assert [v.rule.name for v in gates.gate_file(planted, QUICK_PEERS_RULES, check_code=False) if v.failed] == [rule]
 
 
 def _peers_recorded_elsewhere(path):
