@@ -405,6 +405,41 @@ def test_each_quick_peers_rule_turns_red_on_its_planted_defect(rule, tmp_path):
     assert [v.rule.name for v in gates.gate_file(planted, QUICK_PEERS_RULES, check_code=False) if v.failed] == [rule]
 
 
+PEERS_2D = ROOT / "reports" / "peers-2d" / "results.nc"
+PEERS_2D_RULES = ROOT / "swbench" / "reference" / "gates-peers-2d.toml"
+PEERS_2D_DEFECTS = {
+    "peers-2d-fail-nowhere": lambda ds: _plant(ds, "status", "diverged", solver="geoclaw-aug", case="thacker-2d", n=200),
+    "peers-2d-keep-the-immersed-lake-at-rest": lambda ds: _plant(ds, "well_balance", 1e-9, solver="anuga",
+                                                               case="lake-at-rest-2d", n=100),
+    "geoclaw-aug-keeps-the-emerged-2d-lake-at-rest":
+        lambda ds: _plant(ds, "well_balance", 1e-9, solver="geoclaw-aug", case="lake-at-rest-2d-emerged", n=50),
+    # ANUGA's emerged lake brought to rest (a change in ANUGA or in the plugin's initial state)
+    "anuga-moves-on-the-emerged-2d-lake": lambda ds: _plant(ds, "well_balance", 1e-16, solver="anuga",
+                                                          case="lake-at-rest-2d-emerged", n=200),
+    "peers-2d-converge-on-the-dam-breaks": lambda ds: _scale_error(ds, 3.0, solver="anuga",
+                                                                   case="dam-break-wet-2d-rotated", n=200),
+    "peers-2d-converge-on-thacker": lambda ds: _scale_error(ds, 3.0, solver="geoclaw-aug", case="thacker-planar-2d",
+                                                            n=200),
+}
+
+
+@pytest.mark.skipif(not PEERS_2D.is_file(), reason="no committed reports/peers-2d/results.nc")
+def test_the_committed_peers_2d_results_pass_every_peers_2d_rule():
+    verdicts = gates.gate_file(PEERS_2D, PEERS_2D_RULES, check_code=False)
+    assert [v.rule.name for v in verdicts if v.failed] == []
+    assert {v.rule.name for v in verdicts} - {"results-from-installed-code"} == set(PEERS_2D_DEFECTS)
+
+
+@pytest.mark.skipif(not PEERS_2D.is_file(), reason="no committed reports/peers-2d/results.nc")
+@pytest.mark.parametrize("rule", sorted(PEERS_2D_DEFECTS))
+def test_each_peers_2d_rule_turns_red_on_its_planted_defect(rule, tmp_path):
+    ds = results.read_dataset(PEERS_2D)
+    PEERS_2D_DEFECTS[rule](ds)
+    planted = tmp_path / "results.nc"
+    results.write_netcdf(ds, planted)
+    assert [v.rule.name for v in gates.gate_file(planted, PEERS_2D_RULES, check_code=False) if v.failed] == [rule]
+
+
 def _peers_recorded_elsewhere(path):
     """Why the committed results cannot be the installed peers' (a peer absent, or another
     version of its library than the one that made them), or None."""
