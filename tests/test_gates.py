@@ -381,9 +381,10 @@ QUICK_PEERS_DEFECTS = {
 
 
 def _quick_peers_results(tmp_path, defect=None):
-    spec = matrix.load_spec("quick-peers")
+    spec = matrix.load_spec("quick-peers")  # where a peer is not installed the spec lists it as skipped
+    labels = [e.label for e in spec.solvers] + [label for label, _ in spec.skipped]
     ds = results.read_dataset(PEERS).load()
-    ds = ds.sel(n=list(spec.resolutions), case=list(spec.cases), solver=[e.label for e in spec.solvers])
+    ds = ds.sel(n=list(spec.resolutions), case=list(spec.cases), solver=labels)
     if defect:
         QUICK_PEERS_DEFECTS[defect](ds)
     path = tmp_path / "results.nc"
