@@ -356,14 +356,6 @@ PEERS_DEFECTS = {
 }
 
 
-@pytest.mark.skipif(not PEERS.is_file(), reason="no committed reports/peers/results.nc")
-def test_the_committed_peers_results_pass_every_peers_rule():
-    # the accuracy rules; whether the results are the installed peers' is the next test's
-    verdicts = gates.gate_file(PEERS, PEERS_RULES, check_code=False)
-    assert [v.rule.name for v in verdicts if not v.passed and not v.skipped] == []
-    assert {v.rule.name for v in verdicts} - {"results-from-installed-code"} == set(PEERS_DEFECTS)
-
-
 QUICK_PEERS_RULES = ROOT / "swbench" / "reference" / "gates-quick-peers.toml"
 # the quick-peers matrix's runs are the peers matrix's at n = 100, 200: its rules judge those
 QUICK_PEERS_DEFECTS = {
@@ -380,30 +372,11 @@ QUICK_PEERS_DEFECTS = {
 }
 
 
-def _quick_peers_results(tmp_path, defect=None):
+def _quick_peers_dataset():
+    """The peers runs at the quick-peers matrix's resolutions, cases and labels (its runs)."""
     spec = matrix.load_spec("quick-peers")  # where a peer is not installed the spec lists it as skipped
     labels = [e.label for e in spec.solvers] + [label for label, _ in spec.skipped]
-    ds = results.read_dataset(PEERS).load()
-    ds = ds.sel(n=list(spec.resolutions), case=list(spec.cases), solver=labels)
-    if defect:
-        QUICK_PEERS_DEFECTS[defect](ds)
-    path = tmp_path / "results.nc"
-    results.write_netcdf(ds, path)
-    return path
-
-
-@pytest.mark.skipif(not PEERS.is_file(), reason="no committed reports/peers/results.nc")
-def test_the_quick_peers_rules_pass_on_the_peers_runs_at_their_resolutions(tmp_path):
-    verdicts = gates.gate_file(_quick_peers_results(tmp_path), QUICK_PEERS_RULES, check_code=False)
-    assert [v.rule.name for v in verdicts if v.failed] == []
-    assert {v.rule.name for v in verdicts} - {"results-from-installed-code"} == set(QUICK_PEERS_DEFECTS)
-
-
-@pytest.mark.skipif(not PEERS.is_file(), reason="no committed reports/peers/results.nc")
-@pytest.mark.parametrize("rule", sorted(QUICK_PEERS_DEFECTS))
-def test_each_quick_peers_rule_turns_red_on_its_planted_defect(rule, tmp_path):
-    planted = _quick_peers_results(tmp_path, rule)
-    assert [v.rule.name for v in gates.gate_file(planted, QUICK_PEERS_RULES, check_code=False) if v.failed] == [rule]
+    return results.read_dataset(PEERS).load().sel(n=list(spec.resolutions), case=list(spec.cases), solver=labels)
 
 
 PEERS_2D = ROOT / "reports" / "peers-2d" / "results.nc"
@@ -424,21 +397,38 @@ PEERS_2D_DEFECTS = {
 }
 
 
-@pytest.mark.skipif(not PEERS_2D.is_file(), reason="no committed reports/peers-2d/results.nc")
-def test_the_committed_peers_2d_results_pass_every_peers_2d_rule():
-    verdicts = gates.gate_file(PEERS_2D, PEERS_2D_RULES, check_code=False)
+# each peers rules file: (the results it judges, the file, the defects that turn each rule red)
+PEER_RULES = {
+    "peers": (lambda: results.read_dataset(PEERS).load(), PEERS, PEERS_RULES, PEERS_DEFECTS),
+    "quick-peers": (_quick_peers_dataset, PEERS, QUICK_PEERS_RULES, QUICK_PEERS_DEFECTS),
+    "peers-2d": (lambda: results.read_dataset(PEERS_2D).load(), PEERS_2D, PEERS_2D_RULES, PEERS_2D_DEFECTS),
+}
+
+
+def _peer_verdicts(suite, tmp_path, defect=None):
+    load, source, rules, defects = PEER_RULES[suite]
+    if not source.is_file():
+        pytest.skip(f"no committed {source.relative_to(ROOT)}")
+    ds = load()
+    if defect:
+        defects[defect](ds)
+    path = tmp_path / "results.nc"
+    results.write_netcdf(ds, path)
+    # the accuracy rules; whether the results are the installed peers' is test_the_committed_peers_results_are_the_installed_peers'
+    return gates.gate_file(path, rules, check_code=False)
+
+
+@pytest.mark.parametrize("suite", sorted(PEER_RULES))
+def test_the_committed_peers_results_pass_their_rules(suite, tmp_path):
+    verdicts = _peer_verdicts(suite, tmp_path)
     assert [v.rule.name for v in verdicts if v.failed] == []
-    assert {v.rule.name for v in verdicts} - {"results-from-installed-code"} == set(PEERS_2D_DEFECTS)
+    assert {v.rule.name for v in verdicts} - {"results-from-installed-code"} == set(PEER_RULES[suite][3])
 
 
-@pytest.mark.skipif(not PEERS_2D.is_file(), reason="no committed reports/peers-2d/results.nc")
-@pytest.mark.parametrize("rule", sorted(PEERS_2D_DEFECTS))
-def test_each_peers_2d_rule_turns_red_on_its_planted_defect(rule, tmp_path):
-    ds = results.read_dataset(PEERS_2D)
-    PEERS_2D_DEFECTS[rule](ds)
-    planted = tmp_path / "results.nc"
-    results.write_netcdf(ds, planted)
-    assert [v.rule.name for v in gates.gate_file(planted, PEERS_2D_RULES, check_code=False) if v.failed] == [rule]
+@pytest.mark.parametrize("suite, rule", [(suite, rule) for suite, entry in sorted(PEER_RULES.items())
+                                         for rule in sorted(entry[3])])
+def test_each_peers_rule_turns_red_on_its_planted_defect(suite, rule, tmp_path):
+    assert [v.rule.name for v in _peer_verdicts(suite, tmp_path, rule) if v.failed] == [rule]
 
 
 def _peers_recorded_elsewhere(path):
@@ -461,21 +451,10 @@ def _peers_recorded_elsewhere(path):
     return None
 
 
-@pytest.mark.parametrize("path", [PEERS, ROOT / "reports" / "peers-2d" / "results.nc"], ids=["peers", "peers-2d"])
+@pytest.mark.parametrize("path", [PEERS, PEERS_2D], ids=["peers", "peers-2d"])
 def test_the_committed_peers_results_are_the_installed_peers(path):
     why = _peers_recorded_elsewhere(path)
     if why:
         pytest.skip(why)
     verdict = gates.code_verdict(results.read_dataset(path))
     assert verdict.passed, verdict.where
-
-
-@pytest.mark.skipif(not PEERS.is_file(), reason="no committed reports/peers/results.nc")
-@pytest.mark.parametrize("rule", sorted(PEERS_DEFECTS))
-def test_each_peers_rule_turns_red_on_its_planted_defect(rule, tmp_path):
-    ds = results.read_dataset(PEERS)
-    PEERS_DEFECTS[rule](ds)
-    planted = tmp_path / "results.nc"
-    results.write_netcdf(ds, planted)
-    failed = [v.rule.name for v in gates.gate_file(planted, PEERS_RULES, check_code=False) if v.failed]
-    assert failed == [rule]
