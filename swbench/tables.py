@@ -398,6 +398,14 @@ def peer_codes(ds):
 _STATUS_MARKS = {"unconverged": " (u)", "incomplete": " (i)"}
 
 
+def _error_text(status, error, note=""):
+    """A run's error as a table shows it: the number, ``note`` and its status mark, or the
+    run's status where it failed (no error of its own to show)."""
+    if status in ("ok", "unconverged", "incomplete") and np.isfinite(error):
+        return _fmt(error) + note + _STATUS_MARKS.get(status, "")
+    return status
+
+
 def peers_frame(ds, case, cells=None):
     """Every solver that ran ``case``: L1(h) at each n (the best ok run's in bold, a failed run's
     status in place of its error), the order between the two finest n, and at the finest n the
@@ -427,11 +435,8 @@ def peers_frame(ds, case, cells=None):
         best = min(ok) if ok else None
         for row in rows:
             status, error = row[column]
-            if status in ("ok", "unconverged", "incomplete") and np.isfinite(error):
-                text = _fmt(error) + _STATUS_MARKS.get(status, "")
-                row[column] = f"**{text}**" if status == "ok" and error == best else text
-            else:
-                row[column] = status
+            text = _error_text(status, error)
+            row[column] = f"**{text}**" if status == "ok" and error == best else text
     return pd.DataFrame(rows)
 
 
@@ -473,10 +478,6 @@ def headline_frame(ds, solvers=None, n=None):
             status = str(cells.cell("status", solver=label, case=case, n=n))
             error = float(cells.cell("error", solver=label, case=case, n=n, variable="h", norm="L1"))
             order = float(cells.cell("order", solver=label, case=case, n=n, variable="h", norm="L1"))
-            if status in ("ok", "unconverged", "incomplete") and np.isfinite(error):
-                text = _fmt(error) + (f" ({order:.2f})" if np.isfinite(order) else "") + _STATUS_MARKS.get(status, "")
-            else:
-                text = status
-            row[label] = text
+            row[label] = _error_text(status, error, f" ({order:.2f})" if np.isfinite(order) else "")
         rows.append(row)
     return pd.DataFrame(rows)

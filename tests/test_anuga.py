@@ -57,8 +57,8 @@ def test_a_linear_bed_is_given_to_anuga_exactly():
 @needs_anuga
 @pytest.mark.parametrize("flow_algorithm", ["DE0", "DE1", "DE2"])
 def test_anuga_keeps_the_immersed_lake_at_rest(flow_algorithm):
-    """ANUGA's discontinuous-elevation algorithms balance a lake over the bump (measured: max|q|
-    6e-16 (DE0), 1.5e-15 (DE1) after 100 s at n = 100); here 2000 steps."""
+    """ANUGA's discontinuous-elevation algorithms balance a lake over the bump (reports/peers:
+    max|q| 5.2e-16 after 100 s at n = 100 with DE0); here 2000 steps of each algorithm."""
     solver = registry.make_solver("anuga", {"flow_algorithm": flow_algorithm})
     result = run_case(solver, "lake-at-rest", 100, max_steps=2000)
     assert result.status in ("ok", "unconverged") and result.steps == 2000

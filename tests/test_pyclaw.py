@@ -48,7 +48,7 @@ def test_geoclaws_augmented_solver_converges_on_ritters_dry_dam_break():
 @needs_clawpack
 @pytest.mark.parametrize("case", ["lake-at-rest-2d", "lake-at-rest-2d-emerged"])
 def test_geoclaws_augmented_solver_keeps_the_2d_lakes_at_rest(case):
-    # measured at n = 50 to t = 1 s: max|q| 1.2e-15 (immersed), 5.6e-16 (emerged)
+    # reports/peers-2d, n = 50 to t = 1 s: max|q| 1.3e-15 (immersed), 7.4e-16 (emerged)
     result = run_case("geoclaw-aug", case, 40, cfl=0.5)
     assert result.status == "ok" and result.steps > 100
     assert np.max(np.abs(result.q)) <= 1e-12
@@ -57,7 +57,7 @@ def test_geoclaws_augmented_solver_keeps_the_2d_lakes_at_rest(case):
 @needs_clawpack
 def test_geoclaws_dry_cell_rule_is_what_carries_thacker_up_the_banks():
     """GeoClaw empties cells shallower than dry_tolerance before each step (its b4step); PyClaw's
-    driver does not. With the rule the 1D Thacker runs to its end (measured at n = 100, cfl 0.5:
+    driver does not. With the rule the 1D Thacker runs to its end (reports/peers at n = 100:
     L1(h) 0.0217); without it (planted: the same operator, rule off) the depth goes negative."""
     from swbench.solvers import pyclaw_fwave
 
