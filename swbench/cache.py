@@ -295,7 +295,7 @@ def _run_key(run_spec, settings, harness, plugin):
 
 
 # --- entries --------------------------------------------------------------------------------
-_NUMBER_FIELDS = ("steps", "stages", "pairs", "points", "wall_time", "t_final", "steady_residual", "mass_drift", "well_balance",
+_NUMBER_FIELDS = ("steps", "stages", "pairs", "points", "wall_time", "setup_time", "t_final", "steady_residual", "mass_drift", "well_balance",
                   "shoreline_error", "shoreline_trajectory_error", "error_unweighted_h", "error_unweighted_q")
 _TEXT_FIELDS = ("label", "case", "status", "message", "stop_reason")
 

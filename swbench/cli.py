@@ -392,9 +392,8 @@ def _run_matrix(args, out, err, spec, default_out=None):
     with outdir.writing(out_dir, report.OUTPUT_FILES, report.output_folders(figures)) as folder:
         for label, why in spec.skipped:
             err.write(f"swbench: note: skipping solver {label}: unavailable ({why})\n")
-        for label, case in matrix.dimension_skips(spec):
-            err.write(f"swbench: note: skipping {label} on {case}: the solver does not run "
-                      f"{cases.get_case(case).dim}D cases\n")
+        for label, case, why in matrix.pair_skips(spec):
+            err.write(f"swbench: note: skipping {label} on {case}: {why}\n")
         show = _progress_printer(err, not args.quiet)
         records, profiles, computed = matrix.execute(spec, out_dir, jobs, args.executor or "local", args.scheduler,
                                                      args.fresh, show, isolate=True)

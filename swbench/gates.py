@@ -12,6 +12,8 @@ A rule is a ``[[rule]]`` table with selectors, exactly one bound and a one-line 
   that is not well balanced must show its spurious currents);
   ``max_ratio`` / ``min_ratio``: our error over the seed's published value
   (``swbench/reference/published.toml``; L2 is compared in the seed's unweighted norm, at its n);
+  with ``relative_to`` (a solver label of the results) over that solver's error instead, on the
+  same case, n, variable and norm, at every matched n (a peer's failed run gives NaN, which fails);
   ``min_order``: the observed order between the coarsest and finest resolution present,
   ``log(E_first / E_last) / log(n_last / n_first)``, is at least this;
   ``status``: every matched run has this status (or one of a list of statuses); a status rule
@@ -62,7 +64,7 @@ from swbench.status import INCOMPLETE, MISSING, REUSABLE, SKIPPED, STATUSES
 
 SELECTORS = ("solver", "family", "well_balanced", "case", "n", "variable", "norm")
 BOUNDS = ("max", "min", "max_ratio", "min_ratio", "min_order", "status", "max_growth")
-OTHER = ("name", "why", "quantity", "atol", "except")
+OTHER = ("name", "why", "quantity", "atol", "except", "relative_to")
 #: the selectors of an ``except`` table of a status rule
 EXCEPT_SELECTORS = ("solver", "case")
 QUANTITIES = ("error", "error_unweighted_l2", "well_balance", "mass_drift", "steady_residual", "shoreline_error",
@@ -83,6 +85,7 @@ class Rule:
     quantity: str = "error"
     atol: float = 1e-12
     exceptions: tuple = ()  # status rules: tables of solver and case patterns whose runs are left out
+    relative_to: str = ""  # ratio rules: the solver whose error is the denominator ("": the published values)
 
 
 @dataclass(frozen=True)
@@ -154,6 +157,9 @@ def _check_types(entry, k, source):
                 and all(isinstance(p, str) or (isinstance(p, list) and p and all(isinstance(v, str) for v in p))
                         for p in t.values()) for t in tables)):
             bad("except", "a list of tables of solver and case patterns")
+    if "relative_to" in entry and not (isinstance(entry["relative_to"], str) and entry["relative_to"]
+                                       and ("max_ratio" in entry or "min_ratio" in entry)):
+        bad("relative_to", "a solver label, in a max_ratio or min_ratio rule")
 
 
 def _default_name(entry, kind):
@@ -198,7 +204,7 @@ def parse_rules(text, source="<rules>"):
         why = entry.get("why", "")
         selectors = {s: entry[s] for s in SELECTORS if s in entry}
         rules.append(Rule(name, why, kind, bound, selectors, quantity, float(entry.get("atol", 1e-12)),
-                          tuple(entry.get("except", ()))))
+                          tuple(entry.get("except", ())), entry.get("relative_to", "")))
     return rules
 
 
@@ -259,7 +265,7 @@ def _values(ds, rule, picked):
                 continue
             for n in ns:
                 if str(ds.cell("status", solver=s, case=c, n=n)) == SKIPPED:
-                    continue  # the solver does not run the case's dimension: not a result
+                    continue  # the solver cannot run the case (its dimension, its boundaries): not a result
                 if rule.quantity in SCALARS:
                     value, note = _measured(ds, rule.quantity, s, c, n)
                     if math.isnan(value) and not note and _flag(ds, rule.quantity, c) is None \
@@ -364,7 +370,29 @@ def _excepted(rule, solver, case):
                for table in rule.exceptions)
 
 
-def _check_ratio(ds, rule, picked):
+def _relative_ratios(ds, rule, picked):
+    """Ratios of the matched errors to those of the solver ``relative_to`` at the same point."""
+    other = rule.relative_to
+    if other not in [str(s) for s in ds.solver.values]:
+        raise NothingMatched(f"rule {rule.name!r} compares with solver {other!r}, which the results do not hold")
+    solvers, case_names, ns, variables, norms = picked
+    pairs = []
+    for s in solvers:
+        for c in case_names:
+            for n in ns:
+                for v in variables:
+                    for m in norms:
+                        ours, note = _measured(ds, "error", s, c, n, variable=v, norm=m)
+                        theirs, other_note = _measured(ds, "error", other, c, n, variable=v, norm=m)
+                        pairs.append((ours / theirs if theirs > 0 else float("nan"),
+                                      f"{s}/{c}/n={n}/{v}/{m}{note} over {other}{other_note}"))
+    if not pairs:
+        _nothing(rule)
+    return pairs
+
+
+def _published_ratios(ds, rule, picked):
+    """Ratios of the matched errors to the seed's published values, at the seed's n."""
     from swbench.tables import published_entries
 
     source, published = published_entries()
@@ -386,6 +414,11 @@ def _check_ratio(ds, rule, picked):
                     pairs.append((ours / entry[m], f"{s}/{c}/n={n}/{v}/{m}{note}"))
     if not pairs:
         _nothing(rule)
+    return pairs
+
+
+def _check_ratio(ds, rule, picked):
+    pairs = (_relative_ratios if rule.relative_to else _published_ratios)(ds, rule, picked)
     upper = rule.kind == "max_ratio"
     value, where = _worst(pairs, larger_is_worse=upper)
     ok = not math.isnan(value) and (value <= rule.bound if upper else value >= rule.bound)

@@ -169,7 +169,7 @@ def parse_spec(text, source="<matrix>"):
     spec = MatrixSpec(tuple(case_names), tuple(sorted(set(resolutions))), tuple(solvers),
                       dict(run_settings), text, source, tuple(skipped), tuple(skipped_names))
     _require(expand(spec), source, "no solver of the matrix runs any of its cases: "
-             + "; ".join(f"{label} on {case} ({cases.get_case(case).dim}D)" for label, case in dimension_skips(spec)))
+             + "; ".join(f"{label} on {case}: {why}" for label, case, why in pair_skips(spec)))
     return spec
 
 
@@ -216,17 +216,23 @@ def load_spec(name_or_path):
     return parse_spec(text, str(name_or_path))
 
 
-def dimension_skips(spec):
-    """(label, case) of the spec whose case has a dimension the solver does not support: the
-    matrix skips them (their cells stay ``missing``) and says so."""
-    dims = {entry.label: runner.supported_dims(registry.make_solver(entry.name, entry.params)) for entry in spec.solvers}
-    return [(entry.label, case) for entry in spec.solvers for case in spec.cases
-            if cases.get_case(case).dim not in dims[entry.label]]
+def pair_skips(spec):
+    """(label, case, reason) of the spec's pairs the solver cannot run: a case of a dimension it
+    does not support, or one its ``cannot_run`` refuses. The matrix skips them (their cells are
+    ``skipped``, with the reason) and says so."""
+    skips = []
+    for entry in spec.solvers:
+        solver = registry.make_solver(entry.name, entry.params)
+        for name in spec.cases:
+            reason = runner.cannot_run(solver, cases.get_case(name))
+            if reason is not None:
+                skips.append((entry.label, name, reason))
+    return skips
 
 
 def expand(spec):
     """Every (solver, case, n) of the spec that can run, largest n first (for load balance)."""
-    skips = set(dimension_skips(spec))
+    skips = {(label, case) for label, case, _ in pair_skips(spec)}
     runs = [
         RunSpec(entry.label, entry.name, entry.params, case, n, {**spec.run, **entry.run, **spec.overrides})
         for n in sorted(spec.resolutions, reverse=True)
@@ -260,7 +266,7 @@ def _outcome(run_spec, case, result):
     record = {
         "label": run_spec.label, "case": run_spec.case, "n": run_spec.n,
         "status": result.status, "message": result.message, "stop_reason": result.stop_reason,
-        "steps": result.steps, "wall_time": result.wall_time, "t_final": result.t,
+        "steps": result.steps, "wall_time": result.wall_time, "setup_time": result.setup_time, "t_final": result.t,
         "stages": result.stages, "pairs": result.pairs, "points": int(result.h.size),
         "steady_residual": result.steady_residual,
         "mass_drift": metrics.relative_mass_drift(result.mass_initial, result.mass_final)

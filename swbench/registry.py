@@ -30,7 +30,13 @@ A solver plugin is a class (named by an entry point of the group ``swbench.solve
   the runner calls a few steps at a time; such an operator may also have
   ``initial_state(h, q, z, left, right)``, writing into ``h, q`` (in place) the cell values of
   its own discretisation of the initial data (a code on its own mesh), which the runner calls
-  before the first step and takes as the run's initial state and mass.
+  before the first step and takes as the run's initial state and mass; ``bind`` and
+  ``initial_state`` are timed apart from the steps (``setup_time``, not ``wall_time``: a peer
+  that compiles its equations does it there); and ``own_mass()``, the water of its own
+  unknowns (particles of fixed mass read onto swbench's points), which the runner then
+  takes for the run's mass instead of the sum over the points;
+- optionally a solver method ``cannot_run(case) -> reason or None``: a case it cannot run (a
+  boundary condition it lacks); the matrix skips the pair with the reason, ``run`` refuses it.
 
 Discovery follows xarray's backend plugins: entry points are read once and cached, merged with
 solvers registered in-process by ``register``; a duplicate name warns and the first one wins.

@@ -83,7 +83,9 @@ MATRIX_ATTRS = {
     "cell_steps": ("1", "work: time steps x points (cells or particles), machine-independent"),
     "pair_steps": ("1", "work of a pair-based (SPH) solver: time steps x interacting pairs; NaN for "
                         "the others"),
-    "wall_time": ("s", "wall-clock time of the run"),
+    "wall_time": ("s", "wall-clock time of the run's time steps"),
+    "setup_time": ("s", "wall-clock time of the solver's set-up before its first step (a peer's mesh or "
+                        "particles and the compilation of its equations), not in wall_time"),
     "t_final": ("s", "simulated time reached"),
     "steady_residual": ("s-1", "last steady residual max|dq/dt| / max(max|q|, sqrt(g H^3))"),
     "mass_drift": ("1", "relative change of total water volume (closed domains only)"),
@@ -251,7 +253,8 @@ def run_dataset(result, case, solver, n):
     attrs = {
         "solver": solver.name, "case": case.name, "n": n, "status": result.status,
         "stop_reason": result.stop_reason, "message": result.message, "steps": result.steps,
-        "t_final": result.t, "wall_time": result.wall_time, "steady_residual": result.steady_residual,
+        "t_final": result.t, "wall_time": result.wall_time, "setup_time": result.setup_time,
+        "steady_residual": result.steady_residual,
     }
     attrs.update({f"solver_{k}": v for k, v in _params(solver).items()})
     attrs.update({f"case_{k}": v for k, v in case.parameters().items()})
@@ -294,14 +297,15 @@ def matrix_dataset(records, spec):
     error = np.full(shape + (len(VARIABLES), len(NORMS)), np.nan)
     unweighted = np.full(shape + (len(VARIABLES),), np.nan)
     scalars = {k: np.full(shape, np.nan)
-               for k in ("steps", "wall_time", "t_final", "steady_residual", "mass_drift", "well_balance",
+               for k in ("steps", "wall_time", "setup_time", "t_final", "steady_residual", "mass_drift", "well_balance",
                          "shoreline_error", "shoreline_trajectory_error")}
     status = np.full(shape, "missing", dtype=object)
     stop_reason = np.full(shape, "", dtype=object)
     message = np.full(shape, "", dtype=object)
     work = {k: np.full(shape, np.nan) for k in ("stages", "cell_steps", "pair_steps")}
-    for label, case in _dimension_skips(spec):
+    for label, case, why in _pair_skips(spec):
         status[labels.index(label), case_names.index(case)] = "skipped"
+        message[labels.index(label), case_names.index(case)] = why
     for r in records:
         i, j, k = labels.index(r["label"]), case_names.index(r["case"]), resolutions.index(r["n"])
         work["stages"][i, j, k] = r["stages"]
@@ -386,10 +390,10 @@ def matrix_dataset(records, spec):
     return ds
 
 
-def _dimension_skips(spec):
+def _pair_skips(spec):
     from swbench import matrix
 
-    return matrix.dimension_skips(spec)
+    return matrix.pair_skips(spec)
 
 
 def _solver_code(spec):

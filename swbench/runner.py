@@ -103,6 +103,10 @@ class RunResult:
     # a pair-based operator, its interacting pairs per evaluation (0 otherwise)
     stages: int = 0
     pairs: int = 0
+    # wall-clock seconds of the solver's set-up before its first step (``bind`` and a code's own
+    # ``initial_state``: a peer's mesh or particles and the compilation of its equations), which
+    # ``wall_time`` leaves out
+    setup_time: float = 0.0
 
     def __repr__(self):
         # a notebook shows this, not every array in full
@@ -144,10 +148,19 @@ def supported_dims(solver):
     return tuple(getattr(solver, "dims", (1,)))
 
 
-def _discretise(case, solver, n):
+def cannot_run(solver, case):
+    """Why ``solver`` cannot run ``case`` (its dimension, or the solver's own ``cannot_run``), or None."""
     if case.dim not in supported_dims(solver):
-        raise InputError(f"solver {solver.name} with these parameters does not run {case.dim}D cases such as {case.name} "
-                         f"(it supports dim {', '.join(map(str, supported_dims(solver)))})")
+        return (f"the solver does not run {case.dim}D cases (it supports dim "
+                f"{', '.join(map(str, supported_dims(solver)))})")
+    refuse = getattr(solver, "cannot_run", None)
+    return refuse(case) if refuse is not None else None
+
+
+def _discretise(case, solver, n):
+    reason = cannot_run(solver, case)
+    if reason is not None:
+        raise InputError(f"solver {solver.name} with these parameters cannot run {case.name}: {reason}")
     if case.dim == 2:
         layout = getattr(solver, "layout_2d", None)
         points = layout(case.domain, n) if layout is not None else None
@@ -641,7 +654,7 @@ def lost(case, solver, n, status, message):
         q=np.full_like(q_exact, np.nan), z=z, h_exact=h_exact, q_exact=q_exact, t=float("nan"), steps=0,
         status=status, stop_reason="wall" if status == TIMEOUT else "exception", message=message,
         wall_time=float("nan"), mass_initial=float("nan"), mass_final=float("nan"), residual_history=np.empty((0, 3)),
-        shoreline_history=np.empty((0, 2 + grid.dim)))
+        shoreline_history=np.empty((0, 2 + grid.dim)), setup_time=float("nan"))
 
 
 def run(case, solver, n, settings=RunSettings()):
@@ -653,7 +666,7 @@ def run(case, solver, n, settings=RunSettings()):
     _ghost_filler(case, grid)(h, q, z)
     w = grid.w[inner]
     mass_initial = metrics.mass(h[inner], w)
-    started = time.perf_counter()
+    started = stepping_started = time.perf_counter()
     integrator = settings.integrator
     if integrator == "auto":
         integrator = getattr(solver, "integrator", "euler")
@@ -677,7 +690,8 @@ def run(case, solver, n, settings=RunSettings()):
                     # a code that discretises the initial data its own way (on its own mesh): its
                     # initial state is the run's, and so is its initial mass
                     op.initial_state(h, q, z, case.left, case.right)
-                    mass_initial = metrics.mass(h[inner], w)
+                    mass_initial = _mass(op, h[inner], w)
+                stepping_started = time.perf_counter()
                 if hasattr(op, "advance"):
                     h, q = _own_integrator_loop(loop, op, h, q, z, grid)
                 elif fused is not None:
@@ -691,15 +705,23 @@ def run(case, solver, n, settings=RunSettings()):
         except (Exception, SystemExit) as exc:  # noqa: BLE001 - whatever the solver does in a run is the run's error
             loop.failed(exc)
     loop.verdict()
-    wall = time.perf_counter() - started
+    wall = time.perf_counter() - stepping_started
     t = loop.t
     x, h_exact, q_exact = _exact_on(case, grid, t if t > 0 else 0.0)
     return RunResult(
         x=x, w=w, h=h[inner].copy(), q=q[..., inner].copy(),
         z=z[inner].copy(), h_exact=h_exact, q_exact=q_exact,
         t=float(t), steps=loop.steps, status=loop.status, stop_reason=loop.reason, message=loop.message,
-        wall_time=wall, mass_initial=mass_initial, mass_final=metrics.mass(h[inner], w),
+        wall_time=wall, mass_initial=mass_initial, mass_final=_mass(op, h[inner], w),
         residual_history=np.array(loop.history, dtype=float).reshape(-1, 3),
         shoreline_history=np.array(loop.shoreline_history, dtype=float).reshape(-1, 2 + grid.dim),
         stages=stages, pairs=int(getattr(op, "pairs", 0) or 0) if op is not None else 0,
+        setup_time=stepping_started - started,
     )
+
+
+def _mass(op, h, w):
+    """The water of the state: the operator's own count when it has one (``own_mass``: a code whose
+    unknowns are not swbench's points, such as particles of fixed mass), else ``sum w h``."""
+    own = getattr(op, "own_mass", None)
+    return float(own()) if own is not None else metrics.mass(h, w)

@@ -135,7 +135,7 @@ def summary_frame(ds):
         "shoreline error over the run (m)": _cells(ds, "shoreline_trajectory_error"),
     })
     frame["steps"] = frame["steps"].astype("Int64")
-    # a solver that does not run a case's dimension has no row (the matrix said so when it ran)
+    # a pair the solver cannot run has no row (the matrix said why when it ran)
     return frame[frame.status != "skipped"].reset_index(drop=True)
 
 

@@ -32,11 +32,8 @@ def _bound(case_name, n, **params):
 def test_the_vertex_bed_averages_to_the_cell_centre_bed(case_name, n):
     """The construction of the module docstring: the mean of ANUGA's piecewise-linear bed over
     each cell's four triangles is the case's bed at the cell centre, to round-off."""
-    from swbench.solvers import anuga_de
-
     _, grid, z, _, _, op = _bound(case_name, n)
-    bed = op.domain.quantities["elevation"].centroid_values
-    means = anuga_de.domain_bed_means(bed, op.cell, op.area, op.cell_area)
+    means = op._cell_mean(op.domain.quantities["elevation"].centroid_values)
     assert np.max(np.abs(means - z[grid.interior])) <= 1e-13 * max(1.0, np.max(np.abs(z)))
 
 

@@ -63,7 +63,7 @@ def _mutant_records(mutant, spec, clean, tmp_path):
 
 def _numbers(record):
     """A record's results (wall time aside), NaN equal to NaN."""
-    return tuple(repr(v) for k, v in sorted(record.items()) if k != "wall_time" and isinstance(v, (int, float, str)))
+    return tuple(repr(v) for k, v in sorted(record.items()) if k not in ("wall_time", "setup_time") and isinstance(v, (int, float, str)))
 
 
 @needs_committed

@@ -245,7 +245,7 @@ def test_two_identical_matrix_runs_give_identical_data(tmp_path):
         registry.unregister("test-unstable")
     first, second = datasets
     for name in first.data_vars:
-        if name == "wall_time":  # the one measurement of the machine, not of the scheme
+        if name in ("wall_time", "setup_time"):  # the measurements of the machine, not of the scheme
             continue
         a, b = first[name].values, second[name].values
         assert np.array_equal(a, b, equal_nan=a.dtype.kind == "f"), name

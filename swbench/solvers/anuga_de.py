@@ -135,8 +135,9 @@ class ANUGAOperator:
             self.rows = self.cols = grid.n
             (self.x_min, self.x_max), (self.y_min, self.y_max) = grid.domain
 
-    def _inner(self):
-        return self.grid.interior
+    def _cell_mean(self, values):
+        """The area-weighted mean over each swbench cell of values on ANUGA's triangles."""
+        return np.bincount(self.cell, values * self.area, minlength=self.cell_area.size) / self.cell_area
 
     def _cells(self, values):
         """Interior values as ``(rows, cols)`` (swbench's 2D points are row by row)."""
@@ -157,7 +158,7 @@ class ANUGAOperator:
         self.cell = row * self.cols + col
         self.area = np.asarray(domain.areas, dtype=float)
         self.cell_area = np.bincount(self.cell, self.area, minlength=self.rows * self.cols)
-        z_cells = self._cells(z[self._inner()])
+        z_cells = self._cells(z[self.grid.interior])
         if self.params.bed == "centroids":
             domain.set_quantity("elevation", z_cells.ravel()[self.cell], location="centroids")
         else:
@@ -185,13 +186,13 @@ class ANUGAOperator:
     def _set_state(self, h, q):
         """The cells' depths and discharges on the triangles (module docstring)."""
         domain = self.domain
-        inner = self._inner()
+        inner = self.grid.interior
         bed = domain.quantities["elevation"].centroid_values
         h_cells = np.asarray(h[inner], dtype=float)[self.cell]
-        eta = h_cells + self._cells(domain_bed_means(bed, self.cell, self.area, self.cell_area)).ravel()[self.cell]
+        eta = h_cells + self._cell_mean(bed)[self.cell]
         stage = np.where(h_cells > 0, np.maximum(eta, bed), bed)
         depth = stage - bed
-        mean_depth = np.bincount(self.cell, depth * self.area, minlength=self.cell_area.size) / self.cell_area
+        mean_depth = self._cell_mean(depth)
         share = np.divide(depth, mean_depth[self.cell], out=np.zeros_like(depth), where=mean_depth[self.cell] > 0)
         discharge = np.atleast_2d(q[..., inner])
         domain.set_quantity("stage", stage, location="centroids")
@@ -202,11 +203,7 @@ class ANUGAOperator:
     def _read_state(self, h, q):
         """ANUGA's cell means of depth and momentum written into swbench's interior points."""
         quantities = self.domain.quantities
-        inner = self._inner()
-
-        def mean(values):
-            return np.bincount(self.cell, values * self.area, minlength=self.cell_area.size) / self.cell_area
-
+        inner, mean = self.grid.interior, self._cell_mean
         h[inner] = mean(quantities["stage"].centroid_values - quantities["elevation"].centroid_values)
         if self.grid.dim == 1:
             q[inner] = mean(quantities["xmomentum"].centroid_values)
@@ -272,11 +269,6 @@ class StepBudget(Operator):
 
     def timestepping_statistics(self):
         return ""
-
-
-def domain_bed_means(bed, cell, area, cell_area):
-    """The cells' mean elevation from the triangles' centroid elevations."""
-    return np.bincount(cell, bed * area, minlength=cell_area.size) / cell_area
 
 
 class ANUGA:
