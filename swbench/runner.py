@@ -722,6 +722,9 @@ def run(case, solver, n, settings=RunSettings()):
 
 def _mass(op, h, w):
     """The water of the state: the operator's own count when it has one (``own_mass``: a code whose
-    unknowns are not swbench's points, such as particles of fixed mass), else ``sum w h``."""
+    unknowns are not swbench's points, such as particles of fixed mass), else ``sum w h``; NaN
+    for a state that is not finite (a diverged run has no mass to show, whatever the code counts)."""
     own = getattr(op, "own_mass", None)
-    return float(own()) if own is not None else metrics.mass(h, w)
+    if own is None or not np.all(np.isfinite(h)):
+        return metrics.mass(h, w)
+    return float(own())

@@ -409,7 +409,7 @@ def _error_text(status, error, note=""):
 def peers_frame(ds, case, cells=None):
     """Every solver that ran ``case``: L1(h) at each n (the best ok run's in bold, a failed run's
     status in place of its error), the order between the two finest n, and at the finest n the
-    lake residual, mass drift, wall time and cell updates."""
+    lake residual, mass drift, wall time, set-up time and cell updates."""
     cells = cells or results.Cells(ds)
     codes = peer_codes(ds)
     ns = [int(n) for n in ds.n.values]
@@ -427,6 +427,7 @@ def peers_frame(ds, case, cells=None):
         row["max abs q at rest"] = float(cells.cell("well_balance", **at)) if "well_balance" in ds else float("nan")
         row["mass drift"] = float(cells.cell("mass_drift", **at)) if "mass_drift" in ds else float("nan")
         row["wall time (s)"] = float(cells.cell("wall_time", **at))
+        row["set-up (s)"] = float(cells.cell("setup_time", **at)) if "setup_time" in ds else float("nan")
         row["cell-steps"] = float(cells.cell("cell_steps", **at)) if "cell_steps" in ds else float("nan")
         rows.append(row)
     for n in ns:
@@ -452,15 +453,21 @@ def peers_markdown(ds):
         "time), a failed run's status in place of its error. At the finest n "
         f"({ns[-1]}): order h = log(E_a / E_b) / log(n_b / n_a) over the two finest n, max abs q at "
         "rest (the well-balance residual on the lakes), relative mass drift (closed domains), wall "
-        "time and cell updates (cells or particles times steps; a peer's own cells: ANUGA's "
-        "four triangles per cell count as one). code: the third-party code a peer ran, with its "
-        "version; swbench: this package's own schemes.",
+        "time of the steps, set-up time before them (a peer's mesh or particles and the compilation "
+        "of its equations) and cell updates (cells or particles times steps; a peer's own cells: "
+        "ANUGA's four triangles per cell count as one). code: the third-party code a peer ran, with "
+        "its version; swbench: this package's own schemes.",
     ]
     cells = results.Cells(ds)
     for case in (str(c) for c in ds.case.values):
         frame = peers_frame(ds, case, cells)
+        skipped = [(str(s), str(cells.cell("message", solver=s, case=case, n=int(ds.n.values[0]))))
+                   for s in ds.solver.values
+                   if all(str(v) == "skipped" for v in cells.cell("status", solver=s, case=case))]
         if len(frame):
             lines += ["", f"## {case}", "", markdown(frame)]
+            if skipped:
+                lines += [""] + [f"Not run: {label} ({why or 'it cannot run this case'})." for label, why in skipped]
     return "\n".join(lines) + "\n"
 
 

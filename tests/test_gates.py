@@ -220,6 +220,8 @@ def test_a_rule_matching_nothing_exits_2_naming_it(tmp_path):
         ('[[rule]]\nsolver = "*"\nquantity = "speed"\nmax = 1\n', "speed"),
         ('[[rule]]\nsolver = "*"\nmax = 1.0\nexcept = [{ case = "bump-*" }]\n', "status rule only"),
         ('[[rule]]\nsolver = "*"\nstatus = "ok"\nexcept = [{ n = 100 }]\n', "tables of solver and case"),
+        ('[[rule]]\nsolver = "*"\nmax = 1.0\nrelative_to = "sph-wb"\n', "in a max_ratio or min_ratio rule"),
+        ('[[rule]]\nsolver = "*"\nmax_ratio = 1.0\nrelative_to = 3\n', "relative_to must be a solver label"),
     ],
 )
 def test_bad_rules_files_exit_2_with_one_line(text, named, tmp_path):

@@ -89,9 +89,16 @@ def test_pysph_s_lake_moves_far_above_round_off():
 def test_a_blow_up_is_the_run_s_divergence_not_a_crash():
     """PySPH's dry front on Thacker sends a particle to NaN (t ~ 2.2 s at n = 100); its
     neighbour search would crash the process in the next step. The run stops there and is
-    recorded as diverged."""
-    ds = swbench.run("thacker", "pysph-swe", 100)
-    assert ds.attrs["status"] == "diverged" and ds.attrs["stop_reason"] == "non-finite"
+    recorded as diverged, with no mass drift to show (the particles' mass is no longer water)."""
+    spec = matrix.parse_spec("""[matrix]
+cases = ["thacker"]
+resolutions = [100]
+[[matrix.solver]]
+name = "pysph-swe"
+""", "<test>")
+    records, _, _ = matrix.execute(spec, None, 1)
+    assert [(r["status"], r["stop_reason"]) for r in records] == [("diverged", "non-finite")]
+    assert np.isnan(records[0]["mass_drift"])
 
 
 @needs_pysph
