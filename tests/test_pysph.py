@@ -103,7 +103,7 @@ name = "pysph-swe"
 
 @needs_pysph
 def test_open_boundaries_are_refused_with_the_reason_and_skipped_in_a_matrix():
-    with pytest.raises(InputError, match="no inflow or outflow"):
+    with pytest.raises(InputError, match="open boundaries"):
         swbench.run("bump-sf", "pysph-swe", 50)
     spec = matrix.parse_spec("""[matrix]
 cases = ["bump-tf", "dam-break-dry"]
@@ -116,7 +116,7 @@ name = "pysph-swe"
     records, _, _ = matrix.execute(spec, None, 1)
     ds = results.matrix_dataset(records, spec)
     assert str(ds.status.sel(solver="pysph-swe", case="bump-tf", n=50).values) == "skipped"
-    assert "no inflow or outflow" in str(ds.message.sel(solver="pysph-swe", case="bump-tf", n=50).values)
+    assert "open boundaries" in str(ds.message.sel(solver="pysph-swe", case="bump-tf", n=50).values)
 
 
 @pytest.mark.skipif(HAVE_PYSPH, reason="pysph is installed: the plugin is available")

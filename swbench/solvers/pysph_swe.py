@@ -20,8 +20,10 @@ Particles. One fluid particle at every swbench point with water (``h_i > 0``), o
 ``rho_w h_i dx`` and velocity ``q_i / h_i``; none on dry points. Bed particles at every point of
 the grid and its ghost layers carry the case's bed. A wall is PySPH's 1D "closed boundary":
 four fixed particles beyond the wall, at swbench's mirrored ghost positions, with the depth and
-mass of the wet point next to the wall (none where that point is dry). PySPH's 1D SWE-SPH has
-no inflow or outflow, so the cases with open ends are not run (``cannot_run`` says why).
+mass of the wet point next to the wall (none where that point is dry). The cases with open ends
+are not run (``cannot_run`` says why): PySPH's inlet and open-boundary equations (``SWEInlet``,
+``SubCriticalInFlow``, ``SuperCriticalOutFlow``, ...) are written for and shown on 2D channels
+only, and a 1D inflow and outflow built from them would be this plugin's scheme, not PySPH's.
 
 State on swbench's points. Particles move; what swbench judges is PySPH's own particle depth
 ``dw`` and velocity ``u`` interpolated linearly (in the particles' order along ``x``) onto
@@ -278,7 +280,8 @@ class PySPHSWE:
     @staticmethod
     def cannot_run(case):
         if not (case.left.closed and case.right.closed):
-            return "PySPH's 1D SWE-SPH has no inflow or outflow boundary (its inlets are 2D)"
+            return ("open boundaries: PySPH's SWE inlets and outflows are built for and shown on 2D channels "
+                    "only; its 1D examples are closed")
         return None
 
     def bind(self, grid, g=GRAVITY):
