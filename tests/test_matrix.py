@@ -416,6 +416,35 @@ def test_the_readme_quotes_its_result_tables_from_the_committed_results():
         assert match["table"].strip() == tables.markdown(frame).strip(), match["path"]
 
 
+_README_QUOTE = re.compile(r"(?P<number>[-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?)<!-- quote (?P<path>\S+) (?P<name>\w+)"
+                           r"(?P<labels>(?: \w+=\S+)*) -->")
+
+
+def _rounded_to_shown_digits(value, shown):
+    """``value`` rounded to the significant digits the text ``shown`` gives."""
+    mantissa = shown.lower().lstrip("+-").split("e")[0]
+    digits = len(mantissa.replace(".", "").lstrip("0")) or 1
+    return float(f"{value:.{digits}g}")
+
+
+def test_the_readme_quotes_its_numbers_from_the_committed_results():
+    """Every number the README marks with a ``quote`` comment (the file, the variable and its
+    labels) is that committed value rounded to the digits the README shows."""
+    readme = (ROOT / "README.md").read_text()
+    quoted = list(_README_QUOTE.finditer(readme))
+    assert quoted, "the README marks no quoted number"
+    wrong = []
+    for match in quoted:
+        labels = dict(item.split("=", 1) for item in match["labels"].split())
+        if "n" in labels:
+            labels["n"] = int(labels["n"])
+        with results.read_dataset(ROOT / match["path"]) as ds:
+            value = float(ds[match["name"]].sel(**labels).values)
+        if _rounded_to_shown_digits(value, match["number"]) != float(match["number"]):
+            wrong.append(f"{match['number']} for {match['path']} {match['name']} {labels}: the file holds {value:.4g}")
+    assert not wrong, wrong
+
+
 def test_the_latex_table_compiles_standalone_and_fits_the_page(quick, tmp_path):
     import shutil
 
