@@ -458,7 +458,9 @@ def _map(ax, p, n, values, norm, cmap="viridis"):
 def lake_at_rest_2d(results, profiles, n_preferred=100):
     """The seed's 2D figure: departure of the free surface from rest and the speed |u| after the
     run, log colour scale, per solver, over the immersed and the emerged bump: the well-balanced
-    schemes sit at round-off, naive SPH sets the lake in motion."""
+    schemes sit at round-off, naive SPH sets the lake in motion. Each pair of panels says the time
+    its run reached and its status where it is not ok (a run stopped early is not at the lake's
+    end time)."""
     from matplotlib.colors import LogNorm
 
     lakes = [(case, title) for case, title in LAKES_2D if case in profiles.case.values]
@@ -493,11 +495,13 @@ def lake_at_rest_2d(results, profiles, n_preferred=100):
                 surface_ax.set_title(f"{title}\n|h + Z - H| (m)", fontsize=7)
                 speed_ax.set_title(f"{title}\n|u| (m/s)", fontsize=7)
             if column == 0:
-                surface_ax.set_ylabel(f"{solver}\n({status})" if status != "ok" else str(solver), fontsize=6)
+                surface_ax.set_ylabel(str(solver), fontsize=6)
+            reached = float(results.t_final.sel(solver=solver, case=case, n=n).values)
+            surface_ax.text(0.03, 0.04, f"t = {reached:.3g} s" + (f", {status}" if status != "ok" else ""),
+                            transform=surface_ax.transAxes, fontsize=5, color="white")
     fig.colorbar(surfaces, ax=axes.ravel().tolist(), location="bottom", shrink=0.7, aspect=40,
                  label="|h + Z - H| (m), |u| (m/s)")
-    fig.suptitle(f"2D lake at rest, n = {n} per side, after t = {float(results.t_final.sel(case=lakes[0][0], n=n).max()):.3g} s"
-                 " (white: dry)")
+    fig.suptitle(f"2D lake at rest, n = {n} per side, at each run's final time (white: dry)")
     return fig
 
 

@@ -594,3 +594,36 @@ def test_the_2d_loop_s_buffers_give_the_numpy_loop_s_run_bit_for_bit(name, integ
     assert compiled.steps == reference.steps == 40 and compiled.status == reference.status
     assert np.array_equal(compiled.h, reference.h) and np.array_equal(compiled.q, reference.q)
     assert compiled.steady_residual == reference.steady_residual
+
+
+def test_the_2d_lake_figure_gives_each_run_its_own_time_and_status():
+    """A run stopped early (here by max_steps: unconverged at t < 1 s) is drawn with the time it
+    reached and its status, not under a title claiming the lakes' end time for every panel."""
+    from swbench import matrix, plots, results
+
+    spec = matrix.parse_spec("""[matrix]
+cases = ["lake-at-rest-2d", "lake-at-rest-2d-emerged"]
+resolutions = [12]
+[[matrix.solver]]
+name = "hydrostatic-upwind"
+[[matrix.solver]]
+name = "sph-wb"
+run = { max_steps = 20 }
+""", "<test>")
+    records, profiles, _ = matrix.execute(spec, None, 1)
+    ds, profile_set = results.matrix_dataset(records, spec), results.profiles_dataset(records, profiles)
+    with plots.style():
+        fig = plots.lake_at_rest_2d(ds, profile_set)
+    try:
+        shown = sorted(text.get_text() for ax in fig.axes for text in ax.texts)
+        expected = sorted(
+            f"t = {float(ds.t_final.sel(solver=s, case=c, n=12)):.3g} s"
+            + ("" if str(ds.status.sel(solver=s, case=c, n=12).values) == "ok"
+               else f", {ds.status.sel(solver=s, case=c, n=12).values}")
+            for s in ("hydrostatic-upwind", "sph-wb") for c in spec.cases)
+        assert shown == expected
+        assert any(", unconverged" in text for text in shown) and "after t =" not in fig.get_suptitle()
+    finally:
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
