@@ -627,3 +627,25 @@ run = { max_steps = 20 }
         import matplotlib.pyplot as plt
 
         plt.close(fig)
+
+
+def test_jittered_2d_sph_wb_is_balanced_at_rest_through_ill_conditioned_averages():
+    """On jittered particles (C_i != 0) the per-component Xbar_i still solves the immersed lake's
+    balance wherever its denominator does not vanish (the bump's bed is nowhere flat): the rates
+    at rest are round-off, amplified by averages far from any fraction X in [0, 1] where the bed
+    is nearly flat. The 2D matrix's divergence of this scheme is that ill-conditioning growing,
+    not a balance the scheme lacks."""
+    case = cases.get_case("lake-at-rest-2d")
+    solver = registry.make_solver("sph-wb", {"jitter": 0.2, "backend": "numpy"})
+    grid = runner._discretise(case, solver, 50)
+    z = np.asarray(case.topography(*grid.coordinates), float)
+    h, q = runner._state(case.initial(*grid.coordinates))
+    runner._ghost_filler(case, grid)(h, q, z)
+    op = solver.bind(grid, case.g)
+    dh, dq = op.rhs(h, q, z)
+    _, fraction, _, _, x_pair, _ = op._pairs(h, q, z)
+    x_bar = op.x_bar(x_pair, fraction[op.geometry.inner])
+    assert np.max(np.abs(dh)) == 0.0 and np.max(np.abs(dq)) < 1e-9  # measured 2.4e-12
+    assert np.max(np.abs(x_bar)) > 1e8  # measured 1.4e10
+    naive = registry.make_solver("sph-naive", {"jitter": 0.2, "backend": "numpy"}).bind(grid, case.g)
+    assert np.max(np.abs(naive.rhs(h, q, z)[1])) > 1e-3  # an unbalanced scheme on the same particles
