@@ -96,3 +96,14 @@ def test_importing_the_plugin_leaves_the_hosts_logging_as_it_was(tmp_path):
     done = subprocess.run([sys.executable, "-c", probe], cwd=tmp_path, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert done.stdout.split() == [str(30), "0", "False"] and not list(tmp_path.iterdir())
+
+
+@needs_clawpack
+def test_a_diverged_pyclaw_run_records_the_time_it_reached_not_pyclaw_s_largest_step():
+    """The f-wave solver's first step on a dry bed gives NaNs; PyClaw then takes its largest
+    step (1e99 s). The run is diverged at the time its last finite state had, within the case."""
+    import swbench
+
+    ds = swbench.run("dam-break-dry", "pyclaw-fwave", 100)
+    assert ds.attrs["status"] == "diverged" and ds.attrs["stop_reason"] == "non-finite"
+    assert 0.0 <= float(ds.attrs["t_final"]) <= 6.0 and "1e+99" not in ds.attrs["message"]

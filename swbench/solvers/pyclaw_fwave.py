@@ -149,22 +149,31 @@ class PyClawOperator:
         self.solver = solver
 
     def advance(self, h, q, z, left, right, t, t_end, max_steps, cfl):
-        """Up to ``max_steps`` PyClaw steps from ``t``, never past ``t_end``; updates h, q in place."""
+        """Up to ``max_steps`` PyClaw steps from ``t``, never past ``t_end``; updates h, q in place.
+
+        A step that ends in a non-finite state returns the time it started from: PyClaw's wave
+        speeds are then NaN, it takes its largest step (1e99 s), and its time says nothing."""
         if self.solver is None:
             self._setup(h, q, z, left, right, cfl)
         solution, solver = self.solution, self.solver
         steps = 0
+        reached = float(solution.t)
         while steps < max_steps and solution.t < t_end:
             before = solver.status["numsteps"]  # cumulative over the solver's life
+            started = float(solution.t)
             if solution.t + solver.dt >= t_end:
                 solver.evolve_to_time(solution, t_end)
             else:
                 solver.evolve_to_time(solution, None)
             steps += int(solver.status["numsteps"] - before)
+            if not np.all(np.isfinite(solution.state.q)):
+                reached = started
+                break
+            reached = float(solution.t)
         if self.dry_cells:  # the state as the next step begins it (a depth of -1e-17 is no divergence)
             self._dry_cells(solver, solution.state)
         self._read(h, q)
-        return float(solution.t), steps
+        return reached, steps
 
     def _read(self, h, q):
         inner = self.grid.interior

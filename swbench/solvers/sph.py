@@ -105,8 +105,9 @@ stands on a bed above the surface: ``H_j = Z_j > H``. The flat-bottom flux on ``
 mass from ``j`` to ``i`` (a dam of height ``Z_j - H``), so the pair is upwinded to ``j``:
 ``X_ij = 0``, ``H_ij = Z_j``. The flux terms vanish with ``X_ij``, but the source's pair term
 ``-2 g Xbar_i H_i H_ij (1 - X_ij)`` holds ``Z_j`` where the balance above needs ``H``, and the
-lake moves (measured after 100 s, uniform particles: max|q| 1.4e-3, 7.4e-4, 1.0e-4 at n = 100,
-200, 400). ``shoreline = "wet-side"`` takes ``H_ij = H_i`` of the wet particle of a pair whose
+lake moves on uniform particles too (its max|q| after 100 s at every n is the paper matrix's
+``well_balance`` of ``sph-wb`` on ``lake-at-rest-emerged``, judged by the rule
+``sph-wb-shoreline-residual``). ``shoreline = "wet-side"`` takes ``H_ij = H_i`` of the wet particle of a pair whose
 upwind particle is dry, the FV scheme's option of that name (Berthon & Foucher's upwinding
 leaves the same gap). At rest every pair of a wet particle then has ``H_ij = H``, and the
 derivation of ``Xbar_i`` holds unchanged (its sums run over the pair fractions, the zeros

@@ -35,7 +35,7 @@ momentum flux is ``(g H^2 / 2) n_ij``, ``H_ij = H``, and with the vectors ``A = 
 grad W_ij``, ``B = sum_j w_j (X_ij - 1) grad W_ij`` the momentum update is, as in 1D but per
 component,
 
-    q_i' / (g H^2) = -(B + C) + (B + C) - A - 2 Xbar_i o B + 2 Xbar_i o (1 - X_i) C ... 
+    q_i' / (g H^2) = -(B + C) + (B + C) - A + 2 Xbar_i o B + 2 Xbar_i o (1 - X_i) C
                    = -A + 2 Xbar_i o (B + (1 - X_i) C),
 
 (the flux term ``-sum_j w_j X_ij grad W_ij = -(B + C)`` cancels the first source sum's ``X_ij``
