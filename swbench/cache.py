@@ -305,7 +305,8 @@ def _record_is_sound(record, run_spec):
         return False
     if any(not isinstance(record.get(k), str) for k in _TEXT_FIELDS):
         return False
-    numbers = list(_NUMBER_FIELDS) + [f"error_{v}_{m}" for v in ("h", "q") for m in ("L1", "L2", "Linf")]
+    numbers = list(_NUMBER_FIELDS) + [f"error_{v}_{m}" for v in ("h", "q") for m in ("L1", "L2", "Linf")] \
+        + [f"error_spacetime_{v}_{m}_{s}" for v in ("h", "q") for m in ("L1", "L2", "Linf") for s in ("max", "mean")]
     for k in numbers:
         value = record.get(k)
         if isinstance(value, bool) or not isinstance(value, (int, float)):

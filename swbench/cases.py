@@ -77,6 +77,12 @@ class Case:
         return None
 
     @property
+    def error_times(self):
+        """Simulated times at which the runner measures the errors during the run, for the
+        space-time errors (None: a case judged at its end only, a steady one)."""
+        return None
+
+    @property
     def depth_scale(self):
         """``H``: the largest depth in the case's data (its initial state; subclasses add
         boundary values)."""
@@ -198,9 +204,23 @@ class DamBreak(Case):
             return dambreak.ritter(x, t, self.h_left, self.x_dam, self.g)
         return dambreak.stoker(x, t, self.h_left, self.h_right, self.x_dam, self.g)
 
+    @property
+    def error_times(self):
+        return _error_times(self.duration, self.duration / ERROR_SAMPLES_PER_RUN)
+
 
 #: the shoreline records of an oscillating case: equally spaced times, this many a period
 SAMPLES_PER_PERIOD = 24
+#: the space-time errors: this many samples a period of an oscillating case, and over the run of
+#: a dam break (t = 0, where the error is the sampling of the initial data, is not one of them)
+ERROR_SAMPLES_PER_PERIOD = 8
+ERROR_SAMPLES_PER_RUN = 8
+
+
+def _error_times(duration, spacing):
+    """``spacing, 2 spacing, ...`` up to ``duration`` (the last at ``duration`` itself)."""
+    count = max(1, math.ceil(duration / spacing - 1e-9))
+    return np.minimum(np.arange(1, count + 1) * spacing, duration)
 
 
 def _times_a_period(duration, period):
@@ -252,6 +272,10 @@ class Thacker(Case):
     @property
     def shoreline_times(self):
         return _times_a_period(self.duration, self.period)
+
+    @property
+    def error_times(self):
+        return _error_times(self.duration, self.period / ERROR_SAMPLES_PER_PERIOD)
 
     def shorelines(self, t):
         return thacker.shorelines(t, self.length, self.h0, self.a, self.amplitude, self.g)
@@ -317,6 +341,10 @@ class DamBreak2D(Case2D):
         h, q = DamBreak.exact(self, x, t)
         return h, q, np.zeros_like(h)
 
+    @property
+    def error_times(self):
+        return DamBreak.error_times.fget(self)
+
 
 @dataclass(frozen=True, kw_only=True)
 class DamBreakRotated2D(Case2D):
@@ -379,6 +407,10 @@ class DamBreakRotated2D(Case2D):
         h, q = np.where(disturbed, np.nan, h), np.where(disturbed, np.nan, q / math.sqrt(2.0))
         return h, q, q.copy()
 
+    @property
+    def error_times(self):
+        return DamBreak.error_times.fget(self)
+
 
 @dataclass(frozen=True, kw_only=True)
 class _Paraboloid2D(Case2D):
@@ -404,6 +436,10 @@ class _Paraboloid2D(Case2D):
     @property
     def shoreline_times(self):
         return _times_a_period(self.duration, self.period)
+
+    @property
+    def error_times(self):
+        return _error_times(self.duration, self.period / ERROR_SAMPLES_PER_PERIOD)
 
     def initial(self, x, y):
         return self.exact(x, y, 0.0)

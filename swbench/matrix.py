@@ -282,6 +282,11 @@ def _outcome(run_spec, case, result):
     for var, norms in result.errors().items():
         for norm, value in norms.items():
             record[f"error_{var}_{norm}"] = value if finite else float("nan")
+    judged = result.status in cache.REUSABLE  # an incomplete or failed run has no whole run to judge
+    for var, norms in result.spacetime_errors().items():
+        for norm, stats in norms.items():
+            for stat, value in stats.items():
+                record[f"error_spacetime_{var}_{norm}_{stat}"] = value if judged else float("nan")
     known = result.known
     measured = finite and known.any()  # a state to judge and points where the exact solution is known
     record["error_unweighted_h"] = metrics.unweighted_l2((result.h - result.h_exact)[known]) if measured else float("nan")

@@ -25,6 +25,8 @@ from swbench.status import FAILED, INCOMPLETE
 
 VARIABLES = ("h", "q")
 NORMS = ("L1", "L2", "Linf")
+#: how the space-time error reduces the errors sampled during a run
+STATISTICS = ("max", "mean")
 
 
 @contextlib.contextmanager
@@ -75,6 +77,10 @@ MATRIX_ATTRS = {
     # the errors' units depend on the variable and the norm: the data variables error_units and
     # error_unweighted_l2_units hold them, named by each one's units_variable (swbench.netcdf_form)
     "error": (None, "error against the exact solution (dx-weighted L1, L2; max for Linf)"),
+    "error_spacetime": (None, "the errors sampled during the run (at the case's error times: 8 a period of "
+                              "Thacker's lakes, 8 over a dam break's run) reduced by statistic; NaN for a case "
+                              "judged at its end only and for a run that did not reach every sample"),
+    "order_spacetime": ("1", "observed order of error_spacetime against the previous resolution"),
     "error_unweighted_l2": (None, "unweighted discrete L2 error sqrt(sum_i e_i^2), the seed's norm"),
     "order": ("1", "observed order of convergence against the next coarser resolution"),
     "steps": ("1", "number of time steps"),
@@ -321,8 +327,17 @@ def matrix_dataset(records, spec):
         stop_reason[i, j, k] = r["stop_reason"]
         message[i, j, k] = r["message"]
     dims3 = ("solver", "case", "n")
+    spacetime = np.full(shape + (len(VARIABLES), len(NORMS), len(STATISTICS)), np.nan)
+    for r in records:
+        i, j, k = labels.index(r["label"]), case_names.index(r["case"]), resolutions.index(r["n"])
+        for a, var in enumerate(VARIABLES):
+            for b, norm in enumerate(NORMS):
+                for c, stat in enumerate(STATISTICS):
+                    spacetime[i, j, k, a, b, c] = r.get(f"error_spacetime_{var}_{norm}_{stat}", np.nan)
     data = {
         "error": (dims3 + ("variable", "norm"), error),
+        "error_spacetime": (dims3 + ("variable", "norm", "statistic"), spacetime),
+        "order_spacetime": (dims3 + ("variable", "norm", "statistic"), _orders(spacetime, resolutions)),
         "error_unweighted_l2": (dims3 + ("variable",), unweighted),
         # an incomplete or failed run's errors are of another time than its neighbours' (a
         # diverged run's of the step it broke down at, where its state was still finite): no
@@ -355,6 +370,8 @@ def matrix_dataset(records, spec):
             "n": ("n", np.array(resolutions), {"long_name": "number of cells or particles (per side in 2D)", "units": "1"}),
             "variable": ("variable", list(VARIABLES), {"long_name": "h: depth (m), q: discharge (m2 s-1)"}),
             "norm": ("norm", list(NORMS)),
+            "statistic": ("statistic", list(STATISTICS),
+                          {"long_name": "over the run's error samples: max, the largest; mean, their mean"}),
         },
     )
     for name, (units, long_name) in MATRIX_ATTRS.items():
@@ -366,6 +383,7 @@ def matrix_dataset(records, spec):
     ds["error_unweighted_l2_units"] = ("variable", np.array([UNWEIGHTED_UNITS[v] for v in VARIABLES], dtype=object),
                                        {"long_name": "units of error_unweighted_l2, per variable"})
     ds["error"].attrs["units_variable"] = "error_units"
+    ds["error_spacetime"].attrs["units_variable"] = "error_units"
     ds["error_unweighted_l2"].attrs["units_variable"] = "error_unweighted_l2_units"
     ds["message"].attrs["long_name"] = "why a run failed, stalled, is unconverged or incomplete"
     solver_params = {}

@@ -107,6 +107,11 @@ class RunResult:
     # ``initial_state``: a peer's mesh or particles and the compilation of its equations), which
     # ``wall_time`` leaves out
     setup_time: float = 0.0
+    # (k, 7): time, then the L1, L2, Linf errors of h and of q, at the first step at or past each
+    # of the case's ``error_times`` (no rows for a case judged at its end only)
+    error_history: np.ndarray = field(default_factory=lambda: np.empty((0, 7)))
+    #: how many error samples the run was due (the case's times within its end time)
+    error_samples_due: int = 0
 
     def __repr__(self):
         # a notebook shows this, not every array in full
@@ -134,13 +139,35 @@ class RunResult:
     def errors(self):
         """Norms of the errors of ``h`` and ``q`` against the exact solution where it is known
         (in 2D the error of ``q`` at a point is the length of the vector ``q - q_exact``)."""
-        known = self.known
-        if not known.any():  # no point to measure at: no error, not a zero one
-            return {var: {norm: float("nan") for norm in metrics.NORMS} for var in ("h", "q")}
-        return {
-            "h": metrics.error_norms((self.h - self.h_exact)[known], self.w[known]),
-            "q": metrics.error_norms(metrics.magnitude(self.q - self.q_exact)[known], self.w[known]),
-        }
+        return state_errors(self.h, self.q, self.h_exact, self.q_exact, self.w)
+
+    def spacetime_errors(self):
+        """``{"h": {norm: {"max": ..., "mean": ...}}, "q": ...}``: the largest and the mean of the
+        errors sampled during the run (``error_history``), NaN unless the run reached every sample
+        it was due (a run that stopped early would be judged on its easy part only)."""
+        history = self.error_history
+        complete = self.error_samples_due > 0 and len(history) == self.error_samples_due \
+            and np.all(np.isfinite(history))
+        out = {}
+        for a, var in enumerate(("h", "q")):
+            out[var] = {}
+            for b, norm in enumerate(metrics.NORMS):
+                column = history[:, 1 + 3 * a + b] if complete else np.array([np.nan])
+                out[var][norm] = {"max": float(np.max(column)), "mean": float(np.mean(column))}
+        return out
+
+
+def state_errors(h, q, h_exact, q_exact, w):
+    """``{"h": {norm: value}, "q": {...}}``: the norms of a state's errors where the exact solution
+    is known (NaN where it is nowhere known: no error, not a zero one)."""
+    known = np.isfinite(h_exact) & np.isfinite(q_exact)
+    known = known if known.ndim == 1 else np.all(known, axis=0)
+    if not known.any():
+        return {var: {norm: float("nan") for norm in metrics.NORMS} for var in ("h", "q")}
+    return {
+        "h": metrics.error_norms((h - h_exact)[known], w[known]),
+        "q": metrics.error_norms(metrics.magnitude(q - q_exact)[known], w[known]),
+    }
 
 
 def supported_dims(solver):
@@ -193,6 +220,35 @@ class _Loop:
         self.shoreline_times = np.asarray(times if times is not None else [], dtype=float)
         self.next_shoreline = 0
         self.shoreline_history = []
+        times = case.error_times
+        times = np.asarray(times if times is not None else [], dtype=float)
+        self.error_times = times[times <= self.t_end]  # a shortened run (settings.t_end) samples its own span
+        self.next_error = 0
+        self.error_history = []
+
+    @property
+    def sampling(self):
+        """Whether the loop must look at the state at given times (shorelines, errors)."""
+        return self.shoreline_times.size > 0 or self.error_times.size > 0
+
+    def record(self, grid, h, q):
+        """The shorelines and the errors due at this state (``h``, ``q`` at the interior points)."""
+        self.record_shorelines(grid, h)
+        self.record_errors(grid, h, q)
+
+    def record_errors(self, grid, h, q):
+        """Once ``t`` reaches the next of the case's error times: ``(t, h L1, L2, Linf, q L1, L2,
+        Linf)`` of this state against the exact solution at this ``t``, at the first step at or
+        past the time, as the shorelines are (the time steps are not changed by it)."""
+        times, due = self.error_times, self.next_error
+        if due >= times.size or self.t < times[due]:
+            return
+        while due < times.size and self.t >= times[due]:
+            due += 1
+        self.next_error = due
+        _, h_exact, q_exact = _exact_on(self.case, grid, self.t)
+        norms = state_errors(h, q, h_exact, q_exact, grid.w[grid.interior])
+        self.error_history.append((self.t, *(norms[var][norm] for var in ("h", "q") for norm in metrics.NORMS)))
 
     def record_shorelines(self, grid, h):
         """Once ``t`` reaches the next of the case's shoreline times: ``(t, left, right)`` of this
@@ -212,7 +268,9 @@ class _Loop:
         """The next simulated time at which the runner must see the state (stall test, shorelines)."""
         times = self.shoreline_times
         shoreline = times[self.next_shoreline] if self.next_shoreline < times.size else np.inf
-        return min(self.next_stall_check, shoreline)
+        times = self.error_times
+        error = times[self.next_error] if self.next_error < times.size else np.inf
+        return min(self.next_stall_check, shoreline, error)
 
     def stalled(self):
         """The stall test (module docstring), due once ``t`` passes ``next_stall_check``."""
@@ -477,9 +535,9 @@ def _numpy_loop(loop, op, h, q, z, grid):
         h_new, q_new = ops.updated(h, q, dh, dq, dt)
         return h_new, q_new, dq
 
-    shorelines = loop.shoreline_times.size > 0
-    if shorelines:
-        loop.record_shorelines(grid, h[inner])
+    sampling = loop.sampling
+    if sampling:
+        loop.record(grid, h[inner], q[..., inner])
     while loop.t < loop.t_end and not loop.should_stop():
         fill(h, q, z)
         rates, bound = evaluate(h, q, 0) if fused is not None else (None, op.max_dt(h, q, z))
@@ -513,8 +571,8 @@ def _numpy_loop(loop, op, h, q, z, grid):
             break
         if loop.beyond_bounds(depth, discharge):
             break
-        if shorelines:
-            loop.record_shorelines(grid, h[inner])
+        if sampling:
+            loop.record(grid, h[inner], q[..., inner])
         scale = max(component, loop.q_scale)
         largest = ops.largest_rate(dq)
         residual = float(largest / scale) if scale > 0 else float(largest)
@@ -538,7 +596,7 @@ def _compiled_loop(loop, kernel, args, h, q, z, grid):
     left, right = case.left, case.right
     compiled_loop = stepping.bind(kernel, args)
     chunk = _HISTORY_EVERY
-    loop.record_shorelines(grid, h[grid.interior])
+    loop.record(grid, h[grid.interior], q[grid.interior])
     while loop.t < loop.t_end and not loop.should_stop():
         steps = chunk
         if settings.max_steps:
@@ -571,7 +629,7 @@ def _compiled_loop(loop, kernel, args, h, q, z, grid):
         if code == stepping.IMPLAUSIBLE:
             loop.implausible(h[grid.interior], q[grid.interior])  # says which bound, and by how much
             break
-        loop.record_shorelines(grid, h[grid.interior])
+        loop.record(grid, h[grid.interior], q[grid.interior])
         if code == stepping.STEADY:
             loop.reason = "steady"
             if not loop.history or loop.history[-1][0] != loop.steps:
@@ -588,7 +646,7 @@ def _own_integrator_loop(loop, op, h, q, z, grid):
     ``q`` in 2D)."""
     case, settings = loop.case, loop.settings
     inner = grid.interior
-    loop.record_shorelines(grid, h[inner])
+    loop.record(grid, h[inner], q[..., inner])
     while loop.t < loop.t_end and not loop.should_stop():
         chunk = _HISTORY_EVERY - loop.steps % _HISTORY_EVERY
         if settings.max_steps:
@@ -604,7 +662,7 @@ def _own_integrator_loop(loop, op, h, q, z, grid):
             break
         if loop.implausible(h[inner], q[..., inner]):
             break
-        loop.record_shorelines(grid, h[inner])
+        loop.record(grid, h[inner], q[..., inner])
         elapsed = loop.t - t_before
         scale = max(np.max(np.abs(q[..., inner])), loop.q_scale)
         change = np.max(np.abs(q[..., inner] - q_before)) / elapsed if elapsed > 0 else np.inf
@@ -717,6 +775,8 @@ def run(case, solver, n, settings=RunSettings()):
         shoreline_history=np.array(loop.shoreline_history, dtype=float).reshape(-1, 2 + grid.dim),
         stages=stages, pairs=int(getattr(op, "pairs", 0) or 0) if op is not None else 0,
         setup_time=stepping_started - started,
+        error_history=np.array(loop.error_history, dtype=float).reshape(-1, 7),
+        error_samples_due=int(loop.error_times.size),
     )
 
 

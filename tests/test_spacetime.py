@@ -1,0 +1,108 @@
+"""Errors over the whole run: the case's sample times, the runner's samples (at the first step at
+or past each, without changing a step), and the space-time norms a run and a matrix record."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from swbench import cases, matrix, registry, results, runner
+
+
+@pytest.mark.parametrize("name, samples", [("thacker", 40), ("thacker-2d", 8), ("thacker-planar-2d", 8),
+                                           ("dam-break-wet", 8), ("dam-break-dry", 8), ("dam-break-wet-2d", 8),
+                                           ("dam-break-wet-2d-rotated", 8)])
+def test_time_dependent_cases_sample_their_errors_evenly_to_their_end(name, samples):
+    """8 samples a period of Thacker's lakes (five periods in 1D), 8 over a dam break's run, the
+    last at the end time, none at t = 0 (where the error is only the sampling of the data)."""
+    case = cases.get_case(name)
+    times = np.asarray(case.error_times)
+    assert times.size == samples and times[0] > 0 and times[-1] == pytest.approx(case.duration, rel=1e-12)
+    assert np.allclose(np.diff(times), case.duration / samples, rtol=1e-12)
+
+
+@pytest.mark.parametrize("name", ["lake-at-rest", "lake-at-rest-emerged", "bump-sf", "lake-at-rest-2d"])
+def test_steady_cases_are_judged_at_their_end_only(name):
+    assert cases.get_case(name).error_times is None
+
+
+def _run(case, solver_name, n, **settings):
+    solver = registry.make_solver(solver_name, {})
+    return runner.run(case, solver, n, runner.RunSettings(**settings))
+
+
+@pytest.mark.parametrize("solver_name, case_name", [("hydrostatic-upwind", "dam-break-wet"), ("sph-wb", "thacker"),
+                                                    ("hydrostatic-upwind", "thacker-2d")])
+def test_samples_are_taken_at_the_first_step_past_each_time_without_changing_a_step(solver_name, case_name):
+    """The sampled run and the same run without samples end in the same state bit for bit (the
+    loop pauses at a sample time, it does not step to it), and each sample is of the first state
+    at or past its time: the steps are at most one step apart from the times."""
+    case = cases.get_case(case_name)
+    n = 40 if case.dim == 2 else 100
+    sampled = _run(case, solver_name, n)
+    unsampled_case = _NoSamples(case)
+    unsampled = _run(unsampled_case, solver_name, n)
+    assert np.array_equal(sampled.h, unsampled.h) and np.array_equal(sampled.q, unsampled.q)
+    assert sampled.steps == unsampled.steps and len(unsampled.error_history) == 0
+    times, recorded = np.asarray(case.error_times), sampled.error_history[:, 0]
+    assert recorded.size == times.size and np.all(recorded >= times)
+    step = case.duration / sampled.steps
+    assert np.all(recorded - times < 20 * step)  # the first step past: within a few mean steps
+    # the last sample is the end state, judged at the end time
+    end = sampled.errors()
+    assert sampled.error_history[-1, 1:].tolist() == [end[v][m] for v in ("h", "q") for m in ("L1", "L2", "Linf")]
+
+
+class _NoSamples:
+    """A case that is ``case`` in every respect but its error times (none)."""
+
+    def __init__(self, case):
+        self._case = case
+
+    def __getattr__(self, name):
+        return getattr(self._case, name)
+
+    error_times = None
+
+
+def test_the_space_time_errors_are_the_samples_max_and_mean():
+    result = _run(cases.get_case("dam-break-wet"), "hydrostatic-upwind", 100)
+    spacetime = result.spacetime_errors()
+    samples = result.error_history
+    assert spacetime["h"]["L1"]["max"] == np.max(samples[:, 1]) and spacetime["q"]["Linf"]["mean"] == np.mean(samples[:, 6])
+    # a dam break's error grows as the waves spread: the end is the worst, the mean below it
+    assert spacetime["h"]["L1"]["max"] == samples[-1, 1] > spacetime["h"]["L1"]["mean"]
+
+
+def test_a_run_that_stops_short_has_no_space_time_error():
+    """Stopped by max_steps (incomplete), the run sampled only the start of the dam break:
+    judging it on those samples would flatter it, so its space-time errors are NaN."""
+    result = _run(cases.get_case("dam-break-wet"), "hydrostatic-upwind", 100, max_steps=20)
+    assert result.status == "incomplete" and 0 < len(result.error_history) < 8
+    assert all(np.isnan(v) for norms in result.spacetime_errors().values() for stats in norms.values()
+               for v in stats.values())
+
+
+def test_a_matrix_records_space_time_errors_and_their_orders():
+    """On Thacker's lake the end state (a whole number of periods, water back at rest) hides what
+    the run did: first-order FV's L1(q) at the end converges at ~0.4-0.6 over n = 50..200, its
+    mean over the run at ~0.9 (measured 0.91, 0.94); the space-time orders are of order one."""
+    spec = matrix.parse_spec("""[matrix]
+cases = ["thacker", "lake-at-rest"]
+resolutions = [50, 100, 200]
+[[matrix.solver]]
+name = "hydrostatic-upwind"
+""", "<test>")
+    records, _, _ = matrix.execute(spec, None, 1)
+    ds = results.matrix_dataset(records, spec)
+    mean_order = ds.order_spacetime.sel(solver="hydrostatic-upwind", case="thacker", variable="q", norm="L1",
+                                        statistic="mean").values[1:]
+    end_order = ds.order.sel(solver="hydrostatic-upwind", case="thacker", variable="q", norm="L1").values[1:]
+    assert np.all(mean_order > 0.8) and np.all(end_order < 0.7)
+    assert np.all(np.isnan(ds.error_spacetime.sel(case="lake-at-rest").values))
+
+
+def test_dataclass_cases_keep_their_sample_times_under_new_parameters():
+    """A case built with other parameters samples its own run (t_end, period from its data)."""
+    case = dataclasses.replace(cases.get_case("dam-break-wet"), t_end=3.0)
+    assert np.asarray(case.error_times)[-1] == pytest.approx(3.0) and len(case.error_times) == 8
