@@ -265,12 +265,16 @@ class _Loop:
         self.shoreline_history.append((self.t, *metrics.shorelines(x, grid.w[inner], h, self.case.wet_threshold)))
 
     def next_pause(self):
-        """The next simulated time at which the runner must see the state (stall test, shorelines)."""
+        """The next simulated time at which the runner must see the state (stall test, samples)."""
+        return min(self.next_stall_check, self.next_sample())
+
+    def next_sample(self):
+        """The next time a shoreline or an error is due (inf: none)."""
         times = self.shoreline_times
         shoreline = times[self.next_shoreline] if self.next_shoreline < times.size else np.inf
         times = self.error_times
         error = times[self.next_error] if self.next_error < times.size else np.inf
-        return min(self.next_stall_check, shoreline, error)
+        return min(shoreline, error)
 
     def stalled(self):
         """The stall test (module docstring), due once ``t`` passes ``next_stall_check``."""
@@ -643,17 +647,24 @@ def _compiled_loop(loop, kernel, args, h, q, z, grid):
 def _own_integrator_loop(loop, op, h, q, z, grid):
     """For operators that step on their own (``advance``): the runner asks for a few steps at a
     time and measures the steady residual over them, ``max|dq| / (dt max|q|)`` (over both rows of
-    ``q`` in 2D)."""
+    ``q`` in 2D). Where a chunk would step past a sample time (shorelines, errors) it asks for one
+    step at a time, so each sample is of the first step at or past its time, as in the other
+    loops; the code's own steps are unchanged (its ``advance`` must give the same steps whatever
+    the chunks, as ANUGA's ``StepBudget`` does)."""
     case, settings = loop.case, loop.settings
     inner = grid.interior
     loop.record(grid, h[inner], q[..., inner])
+    mean_step = 0.0  # of the last chunk: where the next one would end
     while loop.t < loop.t_end and not loop.should_stop():
         chunk = _HISTORY_EVERY - loop.steps % _HISTORY_EVERY
+        if loop.sampling and loop.t + 2.0 * chunk * mean_step >= loop.next_sample():
+            chunk = 1
         if settings.max_steps:
             chunk = min(chunk, settings.max_steps - loop.steps)
         q_before, t_before = q[..., inner].copy(), loop.t
         loop.t, done = op.advance(h, q, z, case.left, case.right, loop.t, loop.t_end, chunk, settings.cfl)
         loop.steps += done
+        mean_step = (loop.t - t_before) / done if done else 0.0
         if not (np.all(np.isfinite(h[inner])) and np.all(np.isfinite(q[..., inner]))):
             loop.diverged("non-finite", "non-finite state")
             break

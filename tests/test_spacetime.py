@@ -106,3 +106,37 @@ def test_dataclass_cases_keep_their_sample_times_under_new_parameters():
     """A case built with other parameters samples its own run (t_end, period from its data)."""
     case = dataclasses.replace(cases.get_case("dam-break-wet"), t_end=3.0)
     assert np.asarray(case.error_times)[-1] == pytest.approx(3.0) and len(case.error_times) == 8
+
+
+def test_a_code_stepping_on_its_own_is_sampled_at_its_first_step_past_each_time():
+    """An ``advance`` operator (here one that steps with a fixed dt, so its steps are known) is
+    asked for single steps near a sample: each sample is the first step at or past its time."""
+    case = cases.get_case("dam-break-wet")
+    dt = 0.013
+
+    class FixedStep:
+        name, family, well_balanced, ghost_layers = "test-fixed-step", "fv", False, 1
+
+        @dataclasses.dataclass(frozen=True)
+        class Params:
+            pass
+
+        def __init__(self, params=None):
+            self.params = params
+
+        def bind(self, grid, g):
+            class Operator:
+                def advance(self, h, q, z, left, right, t, t_end, max_steps, cfl):
+                    steps = 0
+                    while steps < max_steps and t < t_end:
+                        t, steps = min(t + dt, t_end), steps + 1
+                    return t, steps
+
+            return Operator()
+
+    result = runner.run(case, FixedStep(), 50)
+    times = np.asarray(case.error_times)
+    recorded = result.error_history[:, 0]
+    steps_to = np.ceil(times / dt - 1e-9)
+    assert np.allclose(recorded[:-1], np.minimum(steps_to * dt, case.duration)[:-1], rtol=0, atol=1e-9)
+    assert recorded[-1] == case.duration
