@@ -42,7 +42,7 @@ def test_run_matrix_returns_the_results_and_without_out_leaves_no_file_and_no_ca
     monkeypatch.chdir(tmp_path)
     ds = swbench.run_matrix(SMALL, max_steps=30)
     assert list(tmp_path.iterdir()) == []  # no outputs, no .cache: a monkeypatched session cannot poison one
-    assert dict(ds.sizes) == {"solver": 1, "case": 2, "n": 2, "variable": 2, "norm": 3}
+    assert dict(ds.sizes) == {"solver": 1, "case": 2, "n": 2, "variable": 2, "norm": 3, "statistic": 2}
     # 30 steps: short of the steady state (bump-tf) and of the dam break's end time
     assert list(ds.status.sel(case="bump-tf").values.ravel()) == ["unconverged"] * 2
     dam = ds.sel(solver="hydrostatic-upwind", case="dam-break-wet")
