@@ -6,8 +6,10 @@ A rule is a ``[[rule]]`` table with selectors, exactly one bound and a one-line 
   ``well_balanced`` (true/false: the solvers' claim), ``case`` (wildcards, or a list), ``n`` (an integer, a
   list, or ``"*"``), ``variable`` (``h``/``q``/``*``), ``norm`` (``L1``/``L2``/``Linf``/``*``);
 - bounds:
-  ``max``: the matched ``quantity`` (default ``error``; also ``well_balance``, ``mass_drift``,
-  ``error_unweighted_l2``, ``steady_residual``) is at most this everywhere;
+  ``max``: the matched ``quantity`` (default ``error``, the end state's; also
+  ``error_spacetime_max`` and ``error_spacetime_mean``, the largest and the mean of the errors
+  sampled during the run, ``well_balance``, ``mass_drift``, ``error_unweighted_l2``,
+  ``steady_residual``) is at most this everywhere;
   ``min``: it is at least this everywhere (for a defect that shows as a missing effect: a scheme
   that is not well balanced must show its spurious currents);
   ``max_ratio`` / ``min_ratio``: our error over the seed's published value
@@ -15,7 +17,8 @@ A rule is a ``[[rule]]`` table with selectors, exactly one bound and a one-line 
   with ``relative_to`` (a solver label of the results) over that solver's error instead, on the
   same case, n, variable and norm, at every matched n (a peer's failed run gives NaN, which fails);
   ``min_order``: the observed order between the coarsest and finest resolution present,
-  ``log(E_first / E_last) / log(n_last / n_first)``, is at least this;
+  ``log(E_first / E_last) / log(n_last / n_first)``, is at least this (``E`` the rule's error
+  quantity: the end state's, or a space-time one);
   ``status``: every matched run has this status (or one of a list of statuses); a status rule
   may leave runs out with ``except``, a list of tables of ``solver`` and ``case`` patterns (a run
   matching every selector of one table is left out, and the verdict counts them);
@@ -67,8 +70,12 @@ BOUNDS = ("max", "min", "max_ratio", "min_ratio", "min_order", "status", "max_gr
 OTHER = ("name", "why", "quantity", "atol", "except", "relative_to")
 #: the selectors of an ``except`` table of a status rule
 EXCEPT_SELECTORS = ("solver", "case")
-QUANTITIES = ("error", "error_unweighted_l2", "well_balance", "mass_drift", "steady_residual", "shoreline_error",
-              "shoreline_trajectory_error")
+QUANTITIES = ("error", "error_spacetime_max", "error_spacetime_mean", "error_unweighted_l2", "well_balance",
+              "mass_drift", "steady_residual", "shoreline_error", "shoreline_trajectory_error")
+#: the error quantities on ``variable, norm``: the end state's, and the largest and mean of the
+#: errors sampled during the run (``error_spacetime`` over its ``statistic``)
+ERRORS = {"error": ("error", {}), "error_spacetime_max": ("error_spacetime", {"statistic": "max"}),
+          "error_spacetime_mean": ("error_spacetime", {"statistic": "mean"})}
 #: per-run scalars (no variable or norm); NaN where the quantity does not apply to the case
 SCALARS = ("well_balance", "mass_drift", "steady_residual", "shoreline_error", "shoreline_trajectory_error")
 KNOWN_STATUSES = STATUSES + (MISSING, SKIPPED)
@@ -279,9 +286,17 @@ def _values(ds, rule, picked):
                         out.append((value, f"{s}/{c}/n={n}/{v}{note}"))
                         continue
                     for m in norms:
-                        value, note = _measured(ds, "error", s, c, n, variable=v, norm=m)
+                        value, note = _error(ds, rule.quantity, s, c, n, v, m)
                         out.append((value, f"{s}/{c}/n={n}/{v}/{m}{note}"))
     return out
+
+
+def _error(ds, quantity, solver, case, n, variable, norm):
+    """(value, note) of an error quantity (``ERRORS``) of one run."""
+    name, labels = ERRORS.get(quantity, ERRORS["error"])
+    if name not in ds.variables:
+        raise NothingMatched(f"the results hold no {name} (a file written before swbench recorded it)")
+    return _measured(ds, name, solver, case, n, variable=variable, norm=norm, **labels)
 
 
 def _measured(ds, name, solver, case, n, **labels):
@@ -435,8 +450,8 @@ def _check_order(ds, rule, picked):
         for c in case_names:
             for v in variables:
                 for m in norms:
-                    e_first, note_first = _measured(ds, "error", s, c, first, variable=v, norm=m)
-                    e_last, note_last = _measured(ds, "error", s, c, last, variable=v, norm=m)
+                    e_first, note_first = _error(ds, rule.quantity, s, c, first, v, m)
+                    e_last, note_last = _error(ds, rule.quantity, s, c, last, v, m)
                     with np.errstate(divide="ignore", invalid="ignore"):
                         order = math.log(e_first / e_last) / math.log(last / first) if e_first > 0 and e_last > 0 else float("nan")
                     pairs.append((order, f"{s}/{c}/n={first}..{last}/{v}/{m}{note_first or note_last}"))

@@ -159,6 +159,26 @@ ALTERATIONS = {
         lambda ds: _set(ds, "error", dict(solver="sph-naive", case="thacker", n=400, variable="h", norm="L1"), 0.1),
         {"inconsistent-sph-out-of-phase-on-thacker"},
     ),
+    # the run's errors stop falling while its end state still converges: the space-time rules see it
+    "thacker-run-stalls": (
+        lambda ds: _set(ds, "error_spacetime", dict(solver="hydrostatic-upwind", case="thacker", n=800, variable="q",
+                                                    norm="L1", statistic="mean"),
+                        ds.error_spacetime.sel(solver="hydrostatic-upwind", case="thacker", n=100, variable="q",
+                                               norm="L1", statistic="mean")),
+        {"thacker-consistent-schemes-converge-over-the-run"},
+    ),
+    "thacker-muscl-run-stalls": (
+        lambda ds: _set(ds, "error_spacetime", dict(solver="muscl-hydrostatic", case="thacker", n=800, variable="h",
+                                                    norm="L1", statistic="mean"),
+                        ds.error_spacetime.sel(solver="muscl-hydrostatic", case="thacker", n=100, variable="h",
+                                               norm="L1", statistic="mean")),
+        {"thacker-muscl-converges-over-the-run"},
+    ),
+    "thacker-run-in-phase": (
+        lambda ds: _set(ds, "error_spacetime", dict(solver="sph-wb", case="thacker", n=200, variable="h", norm="L1",
+                                                    statistic="mean"), 0.05),
+        {"inconsistent-sph-out-of-phase-over-the-run"},
+    ),
 }
 
 
