@@ -195,10 +195,20 @@ def convergence_frame(ds, case, solver, norm="L1", cells=None):
     for var in ("h", "q"):
         frame[f"{norm} {var}"] = cells.cell("error", **at, variable=var, norm=norm)
         frame[f"order {var}"] = cells.cell("order", **at, variable=var, norm=norm)
+    if _sampled_during_the_run(ds, case):
+        for var in ("h", "q"):
+            frame[f"run mean {norm} {var}"] = cells.cell("error_spacetime", **at, variable=var, norm=norm,
+                                                         statistic="mean")
+            frame[f"run order {var}"] = cells.cell("order_spacetime", **at, variable=var, norm=norm, statistic="mean")
     stops = cells.cell("stop_reason", **at) if "stop_reason" in ds else [""] * len(frame)
     frame["status"] = [f"{s} (stalled)" if stop == "stalled" else str(s)
                        for s, stop in zip(cells.cell("status", **at), stops)]
     return frame
+
+
+def _sampled_during_the_run(ds, case):
+    """Whether the results hold errors sampled during the runs of ``case`` (a time-dependent one)."""
+    return "error_spacetime" in ds and bool(np.isfinite(ds.error_spacetime.sel(case=case).values).any())
 
 
 def convergence_markdown(ds, norms=("L1", "L2")):
@@ -206,7 +216,10 @@ def convergence_markdown(ds, norms=("L1", "L2")):
         "# Convergence",
         "",
         "Observed order between successive resolutions: log(E_a / E_b) / log(n_b / n_a). "
-        "L1 = sum dx |e_i|, L2 = sqrt(sum dx e_i^2) (dx-weighted); h in m, q in m^2/s.",
+        "L1 = sum dx |e_i|, L2 = sqrt(sum dx e_i^2) (dx-weighted); h in m, q in m^2/s. "
+        "The errors are of the final state; for the time-dependent cases the \"run mean\" columns "
+        "are the mean of the errors sampled during the run (8 a period of Thacker's lakes, 8 over a "
+        "dam break's run: results.nc's error_spacetime), and \"run order\" their order.",
     ]
     cells = results.Cells(ds)
     for case in [c for c in CONVERGENCE_CASES if c in ds.case.values]:
