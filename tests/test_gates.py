@@ -375,6 +375,15 @@ PEERS_DEFECTS = {
     # an error that stops falling: the order over n = 100..800 drops to ~0.27
     "anuga-converges-on-the-dam-breaks": lambda ds: _scale_error(ds, 4.0, solver="anuga", case="dam-break-dry", n=800),
     "peers-converge-on-thacker": lambda ds: _scale_error(ds, 4.0, solver="geoclaw-aug", case="thacker", n=800),
+    # PySPH's lake brought to rest (a change in PySPH or in the plugin's particles)
+    "pysph-swe-lakes-move": lambda ds: _plant(ds, "well_balance", 1e-16, solver="pysph-swe", case="lake-at-rest",
+                                              n=400),
+    # an error that stops falling: the order over n = 100..800 drops to ~0.16
+    "pysph-swe-converges-on-the-dam-breaks": lambda ds: _scale_error(ds, 2.0, solver="pysph-swe",
+                                                                     case="dam-break-wet", n=800),
+    # the seed's scheme three times PySPH's error at one n
+    "sph-wb-within-a-factor-of-pysph-on-stoker": lambda ds: _scale_error(ds, 2.0, solver="sph-wb",
+                                                                         case="dam-break-wet", n=400),
 }
 
 
@@ -391,6 +400,12 @@ QUICK_PEERS_DEFECTS = {
     "quick-peers-converge-on-thacker": lambda ds: _scale_error(ds, 3.0, solver="anuga", case="thacker", n=200),
     "quick-peers-leave-the-transcritical-bump-freely": lambda ds: _scale_error(ds, 70.0, solver="anuga",
                                                                                case="bump-tf", n=200),
+    "quick-pysph-swe-fails-only-on-thacker": lambda ds: _plant(ds, "status", "diverged", solver="pysph-swe",
+                                                               case="dam-break-dry", n=100),
+    "quick-pysph-swe-lakes-move": lambda ds: _plant(ds, "well_balance", 1e-16, solver="pysph-swe",
+                                                    case="lake-at-rest-emerged", n=200),
+    "quick-sph-wb-within-a-factor-of-pysph-on-stoker": lambda ds: _scale_error(ds, 0.5, solver="pysph-swe",
+                                                                               case="dam-break-wet", n=200),
 }
 
 
