@@ -17,7 +17,7 @@ settings.register_profile("ci", derandomize=True, print_blob=True)
 settings.register_profile("explore", derandomize=False, max_examples=500)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
-from swbench import cases, registry, runner
+from swbench import cases, matrix, registry, runner
 
 
 def run_case(solver, case, n, **settings):
@@ -27,6 +27,16 @@ def run_case(solver, case, n, **settings):
     if isinstance(case, str):
         case = cases.get_case(case)
     return runner.run(case, solver, n, runner.RunSettings(**settings))
+
+
+def assert_listed_unavailable_and_skipped(solver, library):
+    """A peer whose library is not installed: listed unavailable naming the library, and the
+    peers matrix skips it (it is not among the matrix's solvers)."""
+    registry.solvers()
+    assert solver in registry.unavailable and library in registry.unavailable[solver]
+    spec = matrix.load_spec("peers")
+    assert solver in [label for label, _ in spec.skipped]
+    assert solver not in {e.name for e in spec.solvers}
 
 
 def unweighted_l2(e):

@@ -7,7 +7,7 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import run_case
+from conftest import assert_listed_unavailable_and_skipped, run_case
 
 from swbench import boundary, cases, matrix, registry, runner
 
@@ -136,8 +136,4 @@ def test_the_plugin_writes_nothing_and_prints_nothing(tmp_path):
 
 @pytest.mark.skipif(HAVE_ANUGA, reason="anuga is installed: the plugin is available")
 def test_without_anuga_the_plugin_is_listed_unavailable_and_skipped():
-    registry.solvers()
-    assert "anuga" in registry.unavailable and "anuga" in registry.unavailable["anuga"]
-    spec = matrix.load_spec("peers")
-    assert "anuga" in [label for label, _ in spec.skipped]
-    assert "anuga" not in {e.name for e in spec.solvers}
+    assert_listed_unavailable_and_skipped("anuga", "anuga")

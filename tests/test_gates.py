@@ -57,6 +57,12 @@ def _set(ds, name, where, value):
     ds[name].loc[where] = value
 
 
+def _run_stalls(solver, variable):
+    """A change making ``solver``'s mean error over the Thacker run at n = 800 that of n = 100."""
+    at = dict(solver=solver, case="thacker", variable=variable, norm="L1", statistic="mean")
+    return lambda ds: _set(ds, "error_spacetime", dict(at, n=800), ds.error_spacetime.sel(**at, n=100))
+
+
 ALTERATIONS = {
     "error-times-10": (
         lambda ds: _set(ds, "error", dict(solver="sph-wb", case="bump-sf", n=200, variable="q", norm="L1"),
@@ -160,20 +166,8 @@ ALTERATIONS = {
         {"inconsistent-sph-out-of-phase-on-thacker"},
     ),
     # the run's errors stop falling while its end state still converges: the space-time rules see it
-    "thacker-run-stalls": (
-        lambda ds: _set(ds, "error_spacetime", dict(solver="hydrostatic-upwind", case="thacker", n=800, variable="q",
-                                                    norm="L1", statistic="mean"),
-                        ds.error_spacetime.sel(solver="hydrostatic-upwind", case="thacker", n=100, variable="q",
-                                               norm="L1", statistic="mean")),
-        {"thacker-consistent-schemes-converge-over-the-run"},
-    ),
-    "thacker-muscl-run-stalls": (
-        lambda ds: _set(ds, "error_spacetime", dict(solver="muscl-hydrostatic", case="thacker", n=800, variable="h",
-                                                    norm="L1", statistic="mean"),
-                        ds.error_spacetime.sel(solver="muscl-hydrostatic", case="thacker", n=100, variable="h",
-                                               norm="L1", statistic="mean")),
-        {"thacker-muscl-converges-over-the-run"},
-    ),
+    "thacker-run-stalls": (_run_stalls("hydrostatic-upwind", "q"), {"thacker-consistent-schemes-converge-over-the-run"}),
+    "thacker-muscl-run-stalls": (_run_stalls("muscl-hydrostatic", "h"), {"thacker-muscl-converges-over-the-run"}),
     "thacker-run-in-phase": (
         lambda ds: _set(ds, "error_spacetime", dict(solver="sph-wb", case="thacker", n=200, variable="h", norm="L1",
                                                     statistic="mean"), 0.05),

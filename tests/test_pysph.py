@@ -7,8 +7,10 @@ import importlib.util
 import numpy as np
 import pytest
 
+from conftest import assert_listed_unavailable_and_skipped
+
 import swbench
-from swbench import matrix, registry, results
+from swbench import matrix, results
 from swbench.errors import InputError
 
 HAVE_PYSPH = importlib.util.find_spec("pysph") is not None
@@ -121,8 +123,5 @@ name = "pysph-swe"
 
 @pytest.mark.skipif(HAVE_PYSPH, reason="pysph is installed: the plugin is available")
 def test_without_pysph_the_plugin_is_listed_unavailable_and_skipped():
-    registry.solvers()
-    assert "pysph-swe" in registry.unavailable and "pysph" in registry.unavailable["pysph-swe"]
-    spec = matrix.load_spec("peers")
-    assert "pysph-swe" in [label for label, _ in spec.skipped]
+    assert_listed_unavailable_and_skipped("pysph-swe", "pysph")
 
