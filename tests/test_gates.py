@@ -320,6 +320,7 @@ def test_a_broken_source_term_turns_exactly_the_right_rules_red(tmp_path, capsys
         # Thacker's bowl is all slope: with half the source the lake does not oscillate as it should
         "thacker-fv-depth-error",
         "thacker-consistent-schemes-converge",
+        "thacker-consistent-schemes-converge-over-the-run",
         "thacker-fv-shorelines-followed",
         # and the results are of the planted class, not of the hydrostatic-upwind installed now
         "results-from-installed-code",
