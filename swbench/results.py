@@ -266,6 +266,10 @@ def run_dataset(result, case, solver, n):
     attrs.update({f"case_{k}": v for k, v in case.parameters().items()})
     for var, norms in result.errors().items():
         attrs.update({f"error_{var}_{norm}": value for norm, value in norms.items()})
+    if len(result.error_history):
+        for var, norms in result.spacetime_errors().items():
+            attrs.update({f"error_spacetime_{var}_{norm}_{stat}": value
+                          for norm, stats in norms.items() for stat, value in stats.items()})
     attrs.update(provenance())
     return xr.Dataset(data, coords=coords, attrs={k: _attr(v) for k, v in attrs.items()})
 

@@ -140,3 +140,17 @@ def test_a_code_stepping_on_its_own_is_sampled_at_its_first_step_past_each_time(
     steps_to = np.ceil(times / dt - 1e-9)
     assert np.allclose(recorded[:-1], np.minimum(steps_to * dt, case.duration)[:-1], rtol=0, atol=1e-9)
     assert recorded[-1] == case.duration
+
+
+def test_a_single_run_s_file_holds_its_space_time_errors(tmp_path):
+    """``swbench.run`` (and ``swbench run --out``) carry the space-time errors in the attributes
+    of a sampled case's run, equal to the runner's, through netCDF."""
+    import swbench
+
+    path = tmp_path / "run.nc"
+    ds = swbench.run("dam-break-wet", "hydrostatic-upwind", 60, out=path)
+    direct = _run(cases.get_case("dam-break-wet"), "hydrostatic-upwind", 60).spacetime_errors()
+    with results.read_dataset(path) as back:
+        assert back.attrs["error_spacetime_h_L1_mean"] == ds.attrs["error_spacetime_h_L1_mean"] == direct["h"]["L1"]["mean"]
+    lake = swbench.run("lake-at-rest", "hydrostatic-upwind", 20, t_end=1.0)
+    assert not any(key.startswith("error_spacetime") for key in lake.attrs)
