@@ -305,6 +305,7 @@ def matrix_dataset(records, spec):
     resolutions = list(spec.resolutions)
     shape = (len(labels), len(case_names), len(resolutions))
     error = np.full(shape + (len(VARIABLES), len(NORMS)), np.nan)
+    spacetime = np.full(shape + (len(VARIABLES), len(NORMS), len(STATISTICS)), np.nan)
     unweighted = np.full(shape + (len(VARIABLES),), np.nan)
     scalars = {k: np.full(shape, np.nan)
                for k in ("steps", "wall_time", "setup_time", "t_final", "steady_residual", "mass_drift", "well_balance",
@@ -324,6 +325,8 @@ def matrix_dataset(records, spec):
         for a, var in enumerate(VARIABLES):
             for b, norm in enumerate(NORMS):
                 error[i, j, k, a, b] = r[f"error_{var}_{norm}"]
+                for c, stat in enumerate(STATISTICS):
+                    spacetime[i, j, k, a, b, c] = r[f"error_spacetime_{var}_{norm}_{stat}"]
             unweighted[i, j, k, a] = r[f"error_unweighted_{var}"]
         for key in scalars:
             scalars[key][i, j, k] = r[key]
@@ -331,13 +334,6 @@ def matrix_dataset(records, spec):
         stop_reason[i, j, k] = r["stop_reason"]
         message[i, j, k] = r["message"]
     dims3 = ("solver", "case", "n")
-    spacetime = np.full(shape + (len(VARIABLES), len(NORMS), len(STATISTICS)), np.nan)
-    for r in records:
-        i, j, k = labels.index(r["label"]), case_names.index(r["case"]), resolutions.index(r["n"])
-        for a, var in enumerate(VARIABLES):
-            for b, norm in enumerate(NORMS):
-                for c, stat in enumerate(STATISTICS):
-                    spacetime[i, j, k, a, b, c] = r.get(f"error_spacetime_{var}_{norm}_{stat}", np.nan)
     data = {
         "error": (dims3 + ("variable", "norm"), error),
         "error_spacetime": (dims3 + ("variable", "norm", "statistic"), spacetime),

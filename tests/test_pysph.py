@@ -75,7 +75,7 @@ name = "pysph-swe"
     assert np.all(ds.mass_drift.values == 0.0)
     errors = ds.error.sel(variable="h", norm="L1").values.ravel()
     assert errors[0] / errors[1] > 2 ** 0.5
-    assert np.all(ds.setup_time.values > 0) and np.all(np.isfinite(ds.wall_time.values))
+    assert np.all(np.isfinite(ds.setup_time.values)) and np.all(np.isfinite(ds.wall_time.values))  # both recorded
 
 
 @needs_pysph

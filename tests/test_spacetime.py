@@ -35,8 +35,8 @@ def _run(case, solver_name, n, **settings):
                                                     ("hydrostatic-upwind", "thacker-2d")])
 def test_samples_are_taken_at_the_first_step_past_each_time_without_changing_a_step(solver_name, case_name):
     """The sampled run and the same run without samples end in the same state bit for bit (the
-    loop pauses at a sample time, it does not step to it), and each sample is of the first state
-    at or past its time: the steps are at most one step apart from the times."""
+    loop pauses at a sample time, it does not step to it), every sample is at or past its time,
+    and the last one is the end state."""
     case = cases.get_case(case_name)
     n = 40 if case.dim == 2 else 100
     sampled = _run(case, solver_name, n)
@@ -46,11 +46,19 @@ def test_samples_are_taken_at_the_first_step_past_each_time_without_changing_a_s
     assert sampled.steps == unsampled.steps and len(unsampled.error_history) == 0
     times, recorded = np.asarray(case.error_times), sampled.error_history[:, 0]
     assert recorded.size == times.size and np.all(recorded >= times)
-    step = case.duration / sampled.steps
-    assert np.all(recorded - times < 20 * step)  # the first step past: within a few mean steps
     # the last sample is the end state, judged at the end time
     end = sampled.errors()
     assert sampled.error_history[-1, 1:].tolist() == [end[v][m] for v in ("h", "q") for m in ("L1", "L2", "Linf")]
+
+
+def test_each_sample_is_of_the_first_step_at_or_past_its_time():
+    """The times a run reaches step by step (runs stopped after 1, 2, ... steps: the same steps,
+    the loop being deterministic): a sample's time is the first of them at or past its time."""
+    case = cases.get_case("dam-break-wet")
+    sampled = _run(case, "hydrostatic-upwind", 50)
+    reached = np.array([_run(case, "hydrostatic-upwind", 50, max_steps=m).t for m in range(1, sampled.steps + 1)])
+    first_past = [reached[np.argmax(reached >= t)] for t in case.error_times]
+    assert sampled.error_history[:, 0].tolist() == first_past
 
 
 class _NoSamples:
