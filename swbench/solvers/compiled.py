@@ -577,7 +577,7 @@ def _pair_sums(n_sums, odd, bands, start, to_a, to_b, values, acc, sums):
     (``sph_kernel``'s caller checks it), and pair order is band order, so each bincount is
     ``((0 + x_band1) + x_band2) + ...``: one accumulation per band over contiguous views, which
     vectorises. Two bands or more: one band (one pair per side, the default h = dx) is summed in
-    the rates' own pass (``_sph_rates_one_band``)."""
+    the rates' own pass (``_rates_pass_one_band``)."""
     n_inner = sums.shape[1]
     for m in range(n_sums):
         sign = -1.0 if m == odd else 1.0  # an exact negation
@@ -609,157 +609,83 @@ def _pair_sums(n_sums, odd, bands, start, to_a, to_b, values, acc, sums):
                     total[i] = total_a[i] + (total_b[i] + weight[i] * (sign * value[i]))
 
 
-# The rates at a point from its pair sums, one function per variant on scalars, and the passes
-# that call them: from the sums' rows (two bands or more), or from the pair values themselves
-# with one band, each sum formed where it is read (``_one_band_value``): six (three) rows of
-# sums written and read again cost sph-wb 11 % at n = 800 and 5-9 % at 10^4 (measured, the
-# kernel alone). The same operations in the same order either way, so the rates are the same
-# numbers; ``scale`` multiplies each rate once it is formed (``x * 1.0`` is exact).
+# The rates at a point from its pair sums: one function per variant on scalars, behind one
+# signature ``(h_i, H_i, X_i, u_i, g, C_i, s0 .. s5)`` (a variant reads what it needs; the loads
+# of the others are dead code, which the compiler removes), and the two passes every variant
+# shares: from the sums' rows (two bands or more), or from the pair values themselves with one
+# band, each sum formed where it is read (``_one_band_value``): six (three) rows of sums
+# written and read again cost sph-wb 11 % at n = 800 and 5-9 % at 10^4 (measured, the kernel
+# alone). The same operations in the same order either way, so the rates are the same numbers;
+# ``scale`` multiplies each rate once it is formed (``x * 1.0`` is exact).
 @jit
-def _naive_rate(h_i, g, s0, s1, s2):
+def _naive_rate(h_i, big_h_i, x_i, u_i, g, c, s0, s1, s2, s3, s4, s5):
     return -2.0 * s0, -2.0 * s1 - g * h_i * s2
 
 
 @jit
-def _difference_rate(h_i, u_i, g, c, s0, s1, s2):
+def _difference_rate(h_i, big_h_i, x_i, u_i, g, c, s0, s1, s2, s3, s4, s5):
     f1 = h_i * u_i  # the physical flux F_i, as swbench.solvers.fluxes.physical_flux
     f2 = f1 * u_i + 0.5 * g * h_i * h_i
     return -2.0 * (s0 - f1 * c), -2.0 * (s1 - f2 * c) - g * h_i * s2
 
 
 @jit
-def _well_balanced_rate(h_i, x_i, g, c, s0, s1, s2, s3, s4, s5):
-    """The seed's sph-wb from its six sums (mass, momentum, A, B, P1, P2), Xbar_i = A / 2 (B + (1 - X_i) C_i);
-    ``h_i`` is H_i."""
+def _well_balanced_rate(h_i, big_h_i, x_i, u_i, g, c, s0, s1, s2, s3, s4, s5):
+    """The seed's sph-wb from its six sums (mass, momentum, A, B, P1, P2), Xbar_i = A / 2 (B + (1 - X_i) C_i)."""
     denominator = 2.0 * (s3 + (1.0 - x_i) * c)
     nonzero = denominator != 0
     ratio = s2 / (denominator if nonzero else 1.0)
     x_bar = ratio if nonzero else x_i
-    source = g * s4 - 2.0 * g * x_bar * h_i * s5 + 2.0 * g * h_i * h_i * x_bar * (1.0 - x_i) * c
+    source = g * s4 - 2.0 * g * x_bar * big_h_i * s5 + 2.0 * g * big_h_i * big_h_i * x_bar * (1.0 - x_i) * c
     return -2.0 * s0, -2.0 * s1 + source
 
 
 @jit
-def _well_balanced_difference_rate(h_i, x_i, u_i, g, c, s0, s1, s2, s3, s4, s5):
-    """sph-wb with every sum in difference form, Xbar_i = A' / 2 B' (``swbench.solvers.sph``); ``h_i`` is H_i."""
-    f1 = h_i * u_i  # the physical flux of V_i = (H_i, H_i u_i), as swbench.solvers.fluxes.physical_flux
-    f2 = f1 * u_i + 0.5 * g * h_i * h_i
+def _well_balanced_difference_rate(h_i, big_h_i, x_i, u_i, g, c, s0, s1, s2, s3, s4, s5):
+    """sph-wb with every sum in difference form, Xbar_i = A' / 2 B' (``swbench.solvers.sph``)."""
+    f1 = big_h_i * u_i  # the physical flux of V_i = (H_i, H_i u_i), as swbench.solvers.fluxes.physical_flux
+    f2 = f1 * u_i + 0.5 * g * big_h_i * big_h_i
     mass_d = s0 - x_i * f1 * c
     mom_d = s1 - x_i * f2 * c
     a_d = s2 - x_i * x_i * c
     b_d = s3 + (1.0 - x_i) * c
-    p1_d = s4 - x_i * h_i * h_i * (1.0 - x_i) * c
-    p2_d = s5 - h_i * (1.0 - x_i) * c
+    p1_d = s4 - x_i * big_h_i * big_h_i * (1.0 - x_i) * c
+    p2_d = s5 - big_h_i * (1.0 - x_i) * c
     nonzero = b_d != 0
     ratio = a_d / (2.0 * (b_d if nonzero else 1.0))
     x_bar = ratio if nonzero else x_i
-    source = g * p1_d - 2.0 * g * x_bar * h_i * p2_d
+    source = g * p1_d - 2.0 * g * x_bar * big_h_i * p2_d
     return -2.0 * mass_d, -2.0 * mom_d + source
+
+
+#: ``_rate(variant, h_i, H_i, X_i, u_i, g, C_i, s0 .. s5) -> (dh_i, dq_i)``, unscaled
+_rate = literal_switch("_rate", {NAIVE: _naive_rate, WELL_BALANCED: _well_balanced_rate,
+                                 DIFFERENCE: _difference_rate, WELL_BALANCED_DIFFERENCE: _well_balanced_difference_rate})
 
 
 # Each pass takes the interior points' values (views from the block's first interior point:
 # indices are loop counters) and every row as a 1-D argument of its own.
 @jit
-def _naive_rates(h, g, scale, s0, s1, s2, dh, dq):
+def _rates_pass(variant, h, big_h, fraction, u, g, c_sum, scale, s0, s1, s2, s3, s4, s5, dh, dq):
     for i in range(dh.size):
-        rate_h, rate_q = _naive_rate(h[i], g, s0[i], s1[i], s2[i])
-        dh[i], dq[i] = rate_h * scale[i], rate_q * scale[i]
-
-
-@jit
-def _difference_rates(h, u, g, c_sum, scale, s0, s1, s2, dh, dq):
-    for i in range(dh.size):
-        rate_h, rate_q = _difference_rate(h[i], u[i], g, c_sum[i], s0[i], s1[i], s2[i])
-        dh[i], dq[i] = rate_h * scale[i], rate_q * scale[i]
-
-
-@jit
-def _well_balanced_rates(big_h, fraction, g, c_sum, scale, s0, s1, s2, s3, s4, s5, dh, dq):
-    for i in range(dh.size):
-        rate_h, rate_q = _well_balanced_rate(big_h[i], fraction[i], g, c_sum[i], s0[i], s1[i], s2[i], s3[i], s4[i],
-                                             s5[i])
-        dh[i], dq[i] = rate_h * scale[i], rate_q * scale[i]
-
-
-@jit
-def _well_balanced_difference_rates(big_h, fraction, u, g, c_sum, scale, s0, s1, s2, s3, s4, s5, dh, dq):
-    for i in range(dh.size):
-        rate_h, rate_q = _well_balanced_difference_rate(big_h[i], fraction[i], u[i], g, c_sum[i], s0[i], s1[i], s2[i],
-                                                        s3[i], s4[i], s5[i])
+        rate_h, rate_q = _rate(variant, h[i], big_h[i], fraction[i], u[i], g, c_sum[i], s0[i], s1[i], s2[i], s3[i],
+                               s4[i], s5[i])
         dh[i], dq[i] = rate_h * scale[i], rate_q * scale[i]
 
 
 # One band: ``ta``, ``tb`` the weights of the pairs whose a (b) is the point, ``aK``, ``bK`` their
-# K-th pair values; the naive variants' third value (the bed difference) is odd: b sees it negated.
+# K-th pair values; the naive variants' third value (the bed difference) is odd: b sees it
+# times ``sign2`` = -1 (1 for the others: an exact product).
 @jit
-def _naive_rates_one_band(h, g, scale, ta, tb, a0, b0, a1, b1, a2, b2, dh, dq):
+def _rates_pass_one_band(variant, sign2, h, big_h, fraction, u, g, c_sum, scale, ta, tb, a0, b0, a1, b1, a2, b2, a3,
+                         b3, a4, b4, a5, b5, dh, dq):
     for i in range(dh.size):
-        rate_h, rate_q = _naive_rate(h[i], g, _one_band_value(ta[i], a0[i], tb[i], b0[i], 1.0),
-                                     _one_band_value(ta[i], a1[i], tb[i], b1[i], 1.0),
-                                     _one_band_value(ta[i], a2[i], tb[i], b2[i], -1.0))
-        dh[i], dq[i] = rate_h * scale[i], rate_q * scale[i]
-
-
-@jit
-def _difference_rates_one_band(h, u, g, c_sum, scale, ta, tb, a0, b0, a1, b1, a2, b2, dh, dq):
-    for i in range(dh.size):
-        rate_h, rate_q = _difference_rate(h[i], u[i], g, c_sum[i], _one_band_value(ta[i], a0[i], tb[i], b0[i], 1.0),
-                                          _one_band_value(ta[i], a1[i], tb[i], b1[i], 1.0),
-                                          _one_band_value(ta[i], a2[i], tb[i], b2[i], -1.0))
-        dh[i], dq[i] = rate_h * scale[i], rate_q * scale[i]
-
-
-@jit
-def _well_balanced_rates_one_band(big_h, fraction, g, c_sum, scale, ta, tb, a0, b0, a1, b1, a2, b2, a3, b3, a4, b4,
-                                  a5, b5, dh, dq):
-    for i in range(dh.size):
-        rate_h, rate_q = _well_balanced_rate(
-            big_h[i], fraction[i], g, c_sum[i], _one_band_value(ta[i], a0[i], tb[i], b0[i], 1.0),
-            _one_band_value(ta[i], a1[i], tb[i], b1[i], 1.0), _one_band_value(ta[i], a2[i], tb[i], b2[i], 1.0),
+        rate_h, rate_q = _rate(
+            variant, h[i], big_h[i], fraction[i], u[i], g, c_sum[i], _one_band_value(ta[i], a0[i], tb[i], b0[i], 1.0),
+            _one_band_value(ta[i], a1[i], tb[i], b1[i], 1.0), _one_band_value(ta[i], a2[i], tb[i], b2[i], sign2),
             _one_band_value(ta[i], a3[i], tb[i], b3[i], 1.0), _one_band_value(ta[i], a4[i], tb[i], b4[i], 1.0),
             _one_band_value(ta[i], a5[i], tb[i], b5[i], 1.0))
         dh[i], dq[i] = rate_h * scale[i], rate_q * scale[i]
-
-
-@jit
-def _well_balanced_difference_rates_one_band(big_h, fraction, u, g, c_sum, scale, ta, tb, a0, b0, a1, b1, a2, b2, a3,
-                                             b3, a4, b4, a5, b5, dh, dq):
-    for i in range(dh.size):
-        rate_h, rate_q = _well_balanced_difference_rate(
-            big_h[i], fraction[i], u[i], g, c_sum[i], _one_band_value(ta[i], a0[i], tb[i], b0[i], 1.0),
-            _one_band_value(ta[i], a1[i], tb[i], b1[i], 1.0), _one_band_value(ta[i], a2[i], tb[i], b2[i], 1.0),
-            _one_band_value(ta[i], a3[i], tb[i], b3[i], 1.0), _one_band_value(ta[i], a4[i], tb[i], b4[i], 1.0),
-            _one_band_value(ta[i], a5[i], tb[i], b5[i], 1.0))
-        dh[i], dq[i] = rate_h * scale[i], rate_q * scale[i]
-
-
-# The rates of each variant from the sums' rows, and with one band from the pair values, each
-# behind one signature for ``literal_switch``: ``(h, g, c_sum, scale, start, points, sums, dh, dq)``
-# and ``(h, g, c_sum, scale, start, points, bands, to_a, to_b, v, dh, dq)``, the interior points'
-# values taken from ``start``, scaled by ``1 / B_i`` (or 1).
-@jit
-def _naive_rates_of_sums(h, g, c_sum, scale, start, points, sums, dh, dq):
-    _naive_rates(h[start:start + dh.size], g, scale, sums[0], sums[1], sums[2], dh, dq)
-
-
-@jit
-def _difference_rates_of_sums(h, g, c_sum, scale, start, points, sums, dh, dq):
-    inner = slice(start, start + dh.size)
-    _difference_rates(h[inner], points[_U, inner], g, c_sum, scale, sums[0], sums[1], sums[2], dh, dq)
-
-
-@jit
-def _well_balanced_rates_of_sums(h, g, c_sum, scale, start, points, sums, dh, dq):
-    inner = slice(start, start + dh.size)
-    _well_balanced_rates(points[_BIG_H, inner], points[_FRACTION, inner], g, c_sum, scale, sums[0], sums[1], sums[2],
-                         sums[3], sums[4], sums[5], dh, dq)
-
-
-@jit
-def _well_balanced_difference_rates_of_sums(h, g, c_sum, scale, start, points, sums, dh, dq):
-    inner = slice(start, start + dh.size)
-    _well_balanced_difference_rates(points[_BIG_H, inner], points[_FRACTION, inner], points[_U, inner], g, c_sum,
-                                    scale, sums[0], sums[1], sums[2], sums[3], sums[4], sums[5], dh, dq)
 
 
 @jit
@@ -771,60 +697,24 @@ def _one_band_slots(bands, start, n_inner):
 
 
 @jit
-def _naive_rates_of_band(h, g, c_sum, scale, start, points, bands, to_a, to_b, v, dh, dq):
-    a, b = _one_band_slots(bands, start, dh.size)
-    _naive_rates_one_band(h[start:start + dh.size], g, scale, to_a[a], to_b[b], v[0, a], v[0, b], v[1, a], v[1, b],
-                          v[2, a], v[2, b], dh, dq)
-
-
-@jit
-def _difference_rates_of_band(h, g, c_sum, scale, start, points, bands, to_a, to_b, v, dh, dq):
-    a, b = _one_band_slots(bands, start, dh.size)
-    inner = slice(start, start + dh.size)
-    _difference_rates_one_band(h[inner], points[_U, inner], g, c_sum, scale, to_a[a], to_b[b], v[0, a], v[0, b],
-                               v[1, a], v[1, b], v[2, a], v[2, b], dh, dq)
-
-
-@jit
-def _well_balanced_rates_of_band(h, g, c_sum, scale, start, points, bands, to_a, to_b, v, dh, dq):
-    a, b = _one_band_slots(bands, start, dh.size)
-    inner = slice(start, start + dh.size)
-    _well_balanced_rates_one_band(points[_BIG_H, inner], points[_FRACTION, inner], g, c_sum, scale, to_a[a], to_b[b],
-                                  v[0, a], v[0, b], v[1, a], v[1, b], v[2, a], v[2, b], v[3, a], v[3, b], v[4, a],
-                                  v[4, b], v[5, a], v[5, b], dh, dq)
-
-
-@jit
-def _well_balanced_difference_rates_of_band(h, g, c_sum, scale, start, points, bands, to_a, to_b, v, dh, dq):
-    a, b = _one_band_slots(bands, start, dh.size)
-    inner = slice(start, start + dh.size)
-    _well_balanced_difference_rates_one_band(points[_BIG_H, inner], points[_FRACTION, inner], points[_U, inner], g,
-                                             c_sum, scale, to_a[a], to_b[b], v[0, a], v[0, b], v[1, a], v[1, b],
-                                             v[2, a], v[2, b], v[3, a], v[3, b], v[4, a], v[4, b], v[5, a], v[5, b],
-                                             dh, dq)
-
-
-#: ``_sph_rates(variant, ...)``: the rates from the pair sums (``sums``)
-_sph_rates = literal_switch("_sph_rates", {
-    NAIVE: _naive_rates_of_sums, WELL_BALANCED: _well_balanced_rates_of_sums, DIFFERENCE: _difference_rates_of_sums,
-    WELL_BALANCED_DIFFERENCE: _well_balanced_difference_rates_of_sums})
-#: ``_sph_rates_one_band(variant, ...)``: with one band, the sums formed from the pair values ``v`` in the same pass
-_sph_rates_one_band = literal_switch("_sph_rates_one_band", {
-    NAIVE: _naive_rates_of_band, WELL_BALANCED: _well_balanced_rates_of_band, DIFFERENCE: _difference_rates_of_band,
-    WELL_BALANCED_DIFFERENCE: _well_balanced_difference_rates_of_band})
-
-
-@jit
 def _block_rates_one_band(variant, n_sums, odd, h, g, c_sum, scale, start, points, bands, to_a, to_b, values, acc,
                           sums, dh, dq):
-    _sph_rates_one_band(variant, h, g, c_sum, scale, start, points, bands, to_a, to_b, values, dh, dq)
+    a, b = _one_band_slots(bands, start, dh.size)
+    inner = slice(start, start + dh.size)
+    sign2 = -1.0 if odd == 2 else 1.0
+    _rates_pass_one_band(variant, sign2, h[inner], points[_BIG_H, inner], points[_FRACTION, inner], points[_U, inner],
+                         g, c_sum, scale, to_a[a], to_b[b], values[0, a], values[0, b], values[1, a], values[1, b],
+                         values[2, a], values[2, b], values[3, a], values[3, b], values[4, a], values[4, b],
+                         values[5, a], values[5, b], dh, dq)
 
 
 @jit
 def _block_rates_of_sums(variant, n_sums, odd, h, g, c_sum, scale, start, points, bands, to_a, to_b, values, acc,
                          sums, dh, dq):
     _pair_sums(n_sums, odd, bands, start, to_a, to_b, values, acc, sums)
-    _sph_rates(variant, h, g, c_sum, scale, start, points, sums, dh, dq)
+    inner = slice(start, start + dh.size)
+    _rates_pass(variant, h[inner], points[_BIG_H, inner], points[_FRACTION, inner], points[_U, inner], g, c_sum, scale,
+                sums[0], sums[1], sums[2], sums[3], sums[4], sums[5], dh, dq)
 
 
 #: ``_block_rates(one_band, variant, n_sums, odd, ...)``: a block's rates from its pair values, the
@@ -839,7 +729,7 @@ _block_rates = literal_switch("_block_rates", {True: _block_rates_one_band, Fals
 # The SPH kernels work block by block of _BLOCK interior points after the point pass: the
 # pair values of the block's slots (those of a slot two blocks share are computed by both, the
 # same operations giving the same numbers), its sums, its rates; with one band the sums are
-# formed in the rates' pass (``_sph_rates_one_band``). Measured on sph-wb at n = 10^5
+# formed in the rates' pass (``_rates_pass_one_band``). Measured on sph-wb at n = 10^5
 # (memory-bound: the six pair values of every slot written and read again): see the README's table.
 @jit_body
 def _sph_free_surface_kernel(variant, flux_code, one_band, h, q, z, dh, dq, args):
