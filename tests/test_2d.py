@@ -314,7 +314,10 @@ def test_sph_2d_depth_error_falls_on_radial_thacker(name):
 # --- backends ---------------------------------------------------------------------------------
 SOLVERS_2D = [("hydrostatic-upwind", {}), ("hydrostatic-upwind", {"shoreline": "wet-side"}), ("sph-naive", {}),
               ("sph-renormalised", {}), ("sph-renormalised", {"jitter": 0.2, "seed": 1}), ("sph-wb", {}),
-              ("sph-wb", {"shoreline": "wet-side"}), ("sph-naive", {"jitter": 0.2, "seed": 1})]
+              ("sph-wb", {"shoreline": "wet-side"}), ("sph-naive", {"jitter": 0.2, "seed": 1}),
+              # the other flux of every kernel (the flux code is each kernel's literal)
+              ("hydrostatic-upwind", {"flux": "rusanov"}), ("sph-naive", {"flux": "rusanov"}),
+              ("sph-renormalised", {"flux": "rusanov"}), ("sph-wb", {"flux": "rusanov"})]
 CASES_2D = ["lake-at-rest-2d", "lake-at-rest-2d-emerged", "dam-break-wet-2d", "thacker-2d"]
 
 

@@ -18,8 +18,8 @@ import math
 
 import numpy as np
 
-from swbench.solvers.compiled import (HLL, _desingularised_velocities, _desingularised_velocity, _hll, _largest,
-                                      _rusanov, _smallest, _upwind, _velocity, jit)
+from swbench.solvers.compiled import (_desingularised_velocities, _desingularised_velocity, _flux, _largest, _smallest,
+                                      _upwind, _variant, _velocity, jit, jit_body)
 
 
 # --- hydrostatic upwind FV in 2D -------------------------------------------------------------
@@ -58,32 +58,17 @@ def _fv2d_face(f1, f2, wet_side, h_l, x_l, ut_l, h_r, x_r, ut_r):
     return f1, xf * f1, xf * f2, xf * ft, xf, hf
 
 
-# One pass per flux: the flux code as an argument, tested in the loop, kept it from vectorising
-# (measured 19.7 against 5.3 ns a face); every array a 1-D view indexed by the loop counter (an
-# index computed from the row, ``r * side + k``, may be negative as far as the compiler knows,
-# and numba's wraparound select on it turns each load into a gather).
-@jit
-def _fv2d_face_pass_hll(g, wet_side, h_l, x_l, un_l, ut_l, c_l, h_r, x_r, un_r, ut_r, c_r, f0, f1, f2, f3, f4, f5):
-    for k in range(f0.size):
-        mass, normal = _hll(h_l[k], un_l[k], c_l[k], h_r[k], un_r[k], c_r[k], g)
-        f0[k], f1[k], f2[k], f3[k], f4[k], f5[k] = _fv2d_face(mass, normal, wet_side, h_l[k], x_l[k], ut_l[k],
-                                                              h_r[k], x_r[k], ut_r[k])
-
-
-@jit
-def _fv2d_face_pass_rusanov(g, wet_side, h_l, x_l, un_l, ut_l, c_l, h_r, x_r, un_r, ut_r, c_r, f0, f1, f2, f3, f4, f5):
-    for k in range(f0.size):
-        mass, normal = _rusanov(h_l[k], un_l[k], c_l[k], h_r[k], un_r[k], c_r[k], g)
-        f0[k], f1[k], f2[k], f3[k], f4[k], f5[k] = _fv2d_face(mass, normal, wet_side, h_l[k], x_l[k], ut_l[k],
-                                                              h_r[k], x_r[k], ut_r[k])
-
-
+# One pass for both fluxes: ``code`` is the kernel's literal, so ``_flux`` compiles the chosen
+# flux alone into the loop (a flux code tested in the loop kept it from vectorising: measured 19.7
+# against 5.3 ns a face); every array a 1-D view indexed by the loop counter (an index computed
+# from the row, ``r * side + k``, may be negative as far as the compiler knows, and numba's
+# wraparound select on it turns each load into a gather).
 @jit
 def _fv2d_face_pass(code, g, wet_side, h_l, x_l, un_l, ut_l, c_l, h_r, x_r, un_r, ut_r, c_r, f0, f1, f2, f3, f4, f5):
-    if code == HLL:
-        _fv2d_face_pass_hll(g, wet_side, h_l, x_l, un_l, ut_l, c_l, h_r, x_r, un_r, ut_r, c_r, f0, f1, f2, f3, f4, f5)
-    else:
-        _fv2d_face_pass_rusanov(g, wet_side, h_l, x_l, un_l, ut_l, c_l, h_r, x_r, un_r, ut_r, c_r, f0, f1, f2, f3, f4, f5)
+    for k in range(f0.size):
+        mass, normal = _flux(code, h_l[k], un_l[k], c_l[k], h_r[k], un_r[k], c_r[k], g)
+        f0[k], f1[k], f2[k], f3[k], f4[k], f5[k] = _fv2d_face(mass, normal, wet_side, h_l[k], x_l[k], ut_l[k],
+                                                              h_r[k], x_r[k], ut_r[k])
 
 
 @jit
@@ -103,11 +88,11 @@ def _fv2d_faces(code, g, wet_side, n, big_h, fraction, u, v, c, x_faces, y_faces
                         y_faces[2, dst], y_faces[3, dst], y_faces[4, dst], y_faces[5, dst])
 
 
-@jit
-def fv2d_kernel(h, qx, qy, z, dh, dqx, dqy, args):
+@jit_body
+def _fv2d_kernel(code, h, qx, qy, z, dh, dqx, dqy, args):
     """Rates of the interior cells (row by row) and the stability bound, as the numpy operator's
     ``rhs`` and ``max_dt``."""
-    n, dx, dy, datum_offset, g, code, wet_side, workspace = args
+    n, dx, dy, datum_offset, g, wet_side, workspace = args
     points, x_faces, y_faces = workspace
     big_h, fraction, u, v, c = points[0], points[1], points[2], points[3], points[4]
     _fv2d_points(h, qx, qy, z, datum_offset, g, big_h, fraction, u, v, c)
@@ -115,6 +100,16 @@ def fv2d_kernel(h, qx, qy, z, dh, dqx, dqy, args):
     _fv2d_rates(n, dx, dy, 0.5 * g, big_h, fraction, x_faces[1], x_faces[2], x_faces[3], x_faces[4], x_faces[5],
                 y_faces[1], y_faces[2], y_faces[3], y_faces[4], y_faces[5], dh, dqx, dqy)
     return _fv2d_bound(n, dx, dy, big_h, u, v, c, x_faces[0], y_faces[0])
+
+
+def fv2d_kernel(flux_code):
+    """The 2D hydrostatic upwind kernel of one flux (``swbench.solvers.compiled._variant``)."""
+    flux_code = int(flux_code)
+
+    def kernel(h, qx, qy, z, dh, dqx, dqy, args):
+        return _fv2d_kernel(flux_code, h, qx, qy, z, dh, dqx, dqy, args)
+
+    return _variant("fv2d_kernel", (flux_code,), kernel)
 
 
 @jit
@@ -293,20 +288,10 @@ def _band_vector_sum(bands, value, symmetric, out_x, out_y, acc):
 
 
 @jit
-def _band_fluxes_hll(g, n0, n1, wave_i, c_i, u_i, v_i, wave_j, c_j, u_j, v_j, f_mass, mom_x, mom_y):
+def _band_fluxes_pass(code, g, n0, n1, wave_i, c_i, u_i, v_i, wave_j, c_j, u_j, v_j, f_mass, mom_x, mom_y):
     for k in range(wave_i.size):
-        f1, fn = _hll(wave_i[k], u_i[k] * n0[k] + v_i[k] * n1[k], c_i[k], wave_j[k], u_j[k] * n0[k] + v_j[k] * n1[k],
-                      c_j[k], g)
-        f_mass[k] = f1
-        mom_x[k], mom_y[k] = _pair_flux(f1, fn, n0[k], n1[k], -u_i[k] * n1[k] + v_i[k] * n0[k],
-                                        -u_j[k] * n1[k] + v_j[k] * n0[k])
-
-
-@jit
-def _band_fluxes_rusanov(g, n0, n1, wave_i, c_i, u_i, v_i, wave_j, c_j, u_j, v_j, f_mass, mom_x, mom_y):
-    for k in range(wave_i.size):
-        f1, fn = _rusanov(wave_i[k], u_i[k] * n0[k] + v_i[k] * n1[k], c_i[k], wave_j[k], u_j[k] * n0[k] + v_j[k] * n1[k],
-                          c_j[k], g)
+        f1, fn = _flux(code, wave_i[k], u_i[k] * n0[k] + v_i[k] * n1[k], c_i[k], wave_j[k],
+                       u_j[k] * n0[k] + v_j[k] * n1[k], c_j[k], g)
         f_mass[k] = f1
         mom_x[k], mom_y[k] = _pair_flux(f1, fn, n0[k], n1[k], -u_i[k] * n1[k] + v_i[k] * n0[k],
                                         -u_j[k] * n1[k] + v_j[k] * n0[k])
@@ -314,18 +299,14 @@ def _band_fluxes_rusanov(g, n0, n1, wave_i, c_i, u_i, v_i, wave_j, c_j, u_j, v_j
 
 @jit
 def _band_fluxes(code, g, bands, wave, c, u, v, f_mass, mom_x, mom_y):
-    """``PairGeometry2D.pair_fluxes`` band by band (one loop per flux, as the FV faces)."""
+    """``PairGeometry2D.pair_fluxes`` band by band (the flux a literal, as the FV faces')."""
     offsets, normal = bands[0], bands[3]
     for m in range(offsets.size):
         d = offsets[m]
         count = wave.size - d
         n0, n1 = normal[0, m, :count], normal[1, m, :count]
-        if code == HLL:
-            _band_fluxes_hll(g, n0, n1, wave[:count], c[:count], u[:count], v[:count], wave[d:], c[d:], u[d:], v[d:],
-                             f_mass[m, :count], mom_x[m, :count], mom_y[m, :count])
-        else:
-            _band_fluxes_rusanov(g, n0, n1, wave[:count], c[:count], u[:count], v[:count], wave[d:], c[d:], u[d:], v[d:],
-                                 f_mass[m, :count], mom_x[m, :count], mom_y[m, :count])
+        _band_fluxes_pass(code, g, n0, n1, wave[:count], c[:count], u[:count], v[:count], wave[d:], c[d:], u[d:], v[d:],
+                          f_mass[m, :count], mom_x[m, :count], mom_y[m, :count])
 
 
 @jit
@@ -334,10 +315,10 @@ def _band_differences(value_i, value_j, out):
         out[k] = value_j[k] - value_i[k]
 
 
-@jit
-def sph2d_naive_kernel(h, qx, qy, z, dh, dqx, dqy, args):
+@jit_body
+def _sph2d_naive_kernel(code, h, qx, qy, z, dh, dqx, dqy, args):
     """``sph2d.Naive2D.rhs``; returns ``inf`` (no emptying time) and the largest speed of ``max_dt``."""
-    bands, g, code, workspace = args
+    bands, g, workspace = args
     offsets, inner = bands[0], bands[4]
     points, pairs, sums, scratch = workspace
     u, v, c = points[0], points[1], points[2]
@@ -374,22 +355,11 @@ def _wb_pair(f1, tie, wet_side, x_i, x_j, h_i, h_j):
 
 
 @jit
-def _wb_band_hll(g, tie, wet_side, n0, n1, wave_i, c_i, u_i, v_i, x_i, wave_j, c_j, u_j, v_j, x_j,
-                 f_mass, mom_x, mom_y, x_pair, h_pair):
+def _wb_band(code, g, tie, wet_side, n0, n1, wave_i, c_i, u_i, v_i, x_i, wave_j, c_j, u_j, v_j, x_j,
+             f_mass, mom_x, mom_y, x_pair, h_pair):
     for k in range(wave_i.size):
-        f1, fn = _hll(wave_i[k], u_i[k] * n0[k] + v_i[k] * n1[k], c_i[k], wave_j[k], u_j[k] * n0[k] + v_j[k] * n1[k],
-                      c_j[k], g)
-        mom_x[k], mom_y[k] = _pair_flux(f1, fn, n0[k], n1[k], -u_i[k] * n1[k] + v_i[k] * n0[k],
-                                        -u_j[k] * n1[k] + v_j[k] * n0[k])
-        x_pair[k], h_pair[k], f_mass[k] = _wb_pair(f1, tie, wet_side, x_i[k], x_j[k], wave_i[k], wave_j[k])
-
-
-@jit
-def _wb_band_rusanov(g, tie, wet_side, n0, n1, wave_i, c_i, u_i, v_i, x_i, wave_j, c_j, u_j, v_j, x_j,
-                     f_mass, mom_x, mom_y, x_pair, h_pair):
-    for k in range(wave_i.size):
-        f1, fn = _rusanov(wave_i[k], u_i[k] * n0[k] + v_i[k] * n1[k], c_i[k], wave_j[k], u_j[k] * n0[k] + v_j[k] * n1[k],
-                          c_j[k], g)
+        f1, fn = _flux(code, wave_i[k], u_i[k] * n0[k] + v_i[k] * n1[k], c_i[k], wave_j[k],
+                       u_j[k] * n0[k] + v_j[k] * n1[k], c_j[k], g)
         mom_x[k], mom_y[k] = _pair_flux(f1, fn, n0[k], n1[k], -u_i[k] * n1[k] + v_i[k] * n0[k],
                                         -u_j[k] * n1[k] + v_j[k] * n0[k])
         x_pair[k], h_pair[k], f_mass[k] = _wb_pair(f1, tie, wet_side, x_i[k], x_j[k], wave_i[k], wave_j[k])
@@ -398,20 +368,15 @@ def _wb_band_rusanov(g, tie, wet_side, n0, n1, wave_i, c_i, u_i, v_i, x_i, wave_
 @jit
 def _wb_bands(code, g, tie, wet_side, bands, big_h, c, u, v, fraction, f_mass, mom_x, mom_y, x_pair, h_pair):
     """Every band's pair fluxes and pair values in one pass (one loop per flux): the carried mass
-    flux, the momentum fluxes (times ``X_ij`` in the sums), ``X_ij`` and ``H_ij``."""
+    flux, the momentum fluxes (times ``X_ij`` in the sums), ``X_ij`` and ``H_ij`` (the flux a literal)."""
     offsets, normal = bands[0], bands[3]
     for m in range(offsets.size):
         d = offsets[m]
         count = big_h.size - d
         n0, n1 = normal[0, m, :count], normal[1, m, :count]
-        if code == HLL:
-            _wb_band_hll(g, tie, wet_side, n0, n1, big_h[:count], c[:count], u[:count], v[:count], fraction[:count],
-                         big_h[d:], c[d:], u[d:], v[d:], fraction[d:], f_mass[m, :count], mom_x[m, :count],
-                         mom_y[m, :count], x_pair[m, :count], h_pair[m, :count])
-        else:
-            _wb_band_rusanov(g, tie, wet_side, n0, n1, big_h[:count], c[:count], u[:count], v[:count], fraction[:count],
-                             big_h[d:], c[d:], u[d:], v[d:], fraction[d:], f_mass[m, :count], mom_x[m, :count],
-                             mom_y[m, :count], x_pair[m, :count], h_pair[m, :count])
+        _wb_band(code, g, tie, wet_side, n0, n1, big_h[:count], c[:count], u[:count], v[:count], fraction[:count],
+                 big_h[d:], c[d:], u[d:], v[d:], fraction[d:], f_mass[m, :count], mom_x[m, :count],
+                 mom_y[m, :count], x_pair[m, :count], h_pair[m, :count])
 
 
 @jit
@@ -530,10 +495,10 @@ def _emptying_times(inner, big_h, outflow, out):
     return times
 
 
-@jit
-def sph2d_well_balanced_kernel(h, qx, qy, z, dh, dqx, dqy, args):
+@jit_body
+def _sph2d_well_balanced_kernel(code, h, qx, qy, z, dh, dqx, dqy, args):
     """``sph2d.WellBalanced2D.rhs``; returns the emptying time and the largest speed of ``max_dt``."""
-    bands, g, code, tie_factor, wet_side, C, workspace = args
+    bands, g, tie_factor, wet_side, C, workspace = args
     inner = bands[4]
     points, pairs, sums, scratch = workspace
     u, v, c, big_h, fraction = points[0], points[1], points[2], points[3], points[4]
@@ -575,13 +540,13 @@ def sph2d_well_balanced_kernel(h, qx, qy, z, dh, dqx, dqy, args):
 
 
 @jit
-def _renormalised_band_hll(g, weight, m0, m1, h_i, u_i, v_i, c_i, h_j, u_j, v_j, c_j, t0, t1, t2):
+def _renormalised_band(code, g, weight, m0, m1, h_i, u_i, v_i, c_i, h_j, u_j, v_j, c_j, t0, t1, t2):
     """Ordered pairs ``(i, j)`` of one band segment: the flux along ``m_ij`` less ``i``'s own,
     times ``w_j |B_i^{-T} grad W_ij|``, added to ``i``'s sums (``Renormalised2D.rhs``)."""
     for k in range(weight.size):
         n0, n1 = m0[k], m1[k]
         hi, ui, vi = h_i[k], u_i[k], v_i[k]
-        f1, fn = _hll(hi, ui * n0 + vi * n1, c_i[k], h_j[k], u_j[k] * n0 + v_j[k] * n1, c_j[k], g)
+        f1, fn = _flux(code, hi, ui * n0 + vi * n1, c_i[k], h_j[k], u_j[k] * n0 + v_j[k] * n1, c_j[k], g)
         mom_x, mom_y = _pair_flux(f1, fn, n0, n1, -ui * n1 + vi * n0, -u_j[k] * n1 + v_j[k] * n0)
         um = ui * n0 + vi * n1
         own_x = hi * ui * um + 0.5 * g * hi * hi * n0
@@ -592,31 +557,15 @@ def _renormalised_band_hll(g, weight, m0, m1, h_i, u_i, v_i, c_i, h_j, u_j, v_j,
         t2[k] += w * (mom_y - own_y)
 
 
-@jit
-def _renormalised_band_rusanov(g, weight, m0, m1, h_i, u_i, v_i, c_i, h_j, u_j, v_j, c_j, t0, t1, t2):
-    for k in range(weight.size):
-        n0, n1 = m0[k], m1[k]
-        hi, ui, vi = h_i[k], u_i[k], v_i[k]
-        f1, fn = _rusanov(hi, ui * n0 + vi * n1, c_i[k], h_j[k], u_j[k] * n0 + v_j[k] * n1, c_j[k], g)
-        mom_x, mom_y = _pair_flux(f1, fn, n0, n1, -ui * n1 + vi * n0, -u_j[k] * n1 + v_j[k] * n0)
-        um = ui * n0 + vi * n1
-        own_x = hi * ui * um + 0.5 * g * hi * hi * n0
-        own_y = hi * vi * um + 0.5 * g * hi * hi * n1
-        w = weight[k]
-        t0[k] += w * (f1 - hi * um)
-        t1[k] += w * (mom_x - own_x)
-        t2[k] += w * (mom_y - own_y)
-
-
-@jit
-def sph2d_renormalised_kernel(h, qx, qy, z, dh, dqx, dqy, args):
+@jit_body
+def _sph2d_renormalised_kernel(code, h, qx, qy, z, dh, dqx, dqy, args):
     """``sph2d.Renormalised2D.rhs``: the ordered pairs ``(i, j)`` as two sets of bands, ``i = k``
     (forward) and ``i = k + d`` (backward), along the corrected directions ``m_ij`` with weights
     ``w_j |B_i^{-T} grad W_ij|`` (zero where ``i`` is not interior), each added to ``i`` only. The
     reference's bincount over the ordered pairs (the forward ones, then the backward) adds, for a
     point, its forward pairs in ascending d and then its backward ones in descending d: the
     segments' order, into one accumulator."""
-    bands, g, code, forward, backward, inverse_t, workspace = args
+    bands, g, forward, backward, inverse_t, workspace = args
     offsets, inner, segments = bands[0], bands[4], bands[5]
     points, pairs, sums, scratch = workspace
     u, v, c = points[0], points[1], points[2]
@@ -634,15 +583,9 @@ def sph2d_renormalised_kernel(h, qx, qy, z, dh, dqx, dqy, args):
         direction, weight = forward if side == 0 else backward
         # forward: i = the slot's point (at == slot), j = i + d; backward: i = slot + d (at), j = slot
         j = slot + d if side == 0 else slot
-        if code == HLL:
-            _renormalised_band_hll(g, weight[m, slot:end], direction[0, m, slot:end], direction[1, m, slot:end],
-                                   h[at:stop], u[at:stop], v[at:stop], c[at:stop], h[j:j + count], u[j:j + count],
-                                   v[j:j + count], c[j:j + count], t0[at:stop], t1[at:stop], t2[at:stop])
-        else:
-            _renormalised_band_rusanov(g, weight[m, slot:end], direction[0, m, slot:end], direction[1, m, slot:end],
-                                       h[at:stop], u[at:stop], v[at:stop], c[at:stop], h[j:j + count],
-                                       u[j:j + count], v[j:j + count], c[j:j + count], t0[at:stop], t1[at:stop],
-                                       t2[at:stop])
+        _renormalised_band(code, g, weight[m, slot:end], direction[0, m, slot:end], direction[1, m, slot:end],
+                           h[at:stop], u[at:stop], v[at:stop], c[at:stop], h[j:j + count], u[j:j + count],
+                           v[j:j + count], c[j:j + count], t0[at:stop], t1[at:stop], t2[at:stop])
     dz = pairs[0]
     for m in range(offsets.size):
         d = offsets[m]
@@ -657,3 +600,22 @@ def sph2d_renormalised_kernel(h, qx, qy, z, dh, dqx, dqy, args):
         dqx[k] = -2.0 * t1[i] - g * h_i * bed_x
         dqy[k] = -2.0 * t2[i] - g * h_i * bed_y
     return np.inf, _largest_speed(inner, u, v, c, scratch[0])
+
+
+
+def sph2d_kernel(name, flux_code):
+    """The 2D SPH kernel ``name`` (``naive``, ``well-balanced`` or ``renormalised``) of one flux
+    (``swbench.solvers.compiled._variant``: the body a global, the code a closure cell)."""
+    flux_code = int(flux_code)
+    if name == "naive":
+        def kernel(h, qx, qy, z, dh, dqx, dqy, args):
+            return _sph2d_naive_kernel(flux_code, h, qx, qy, z, dh, dqx, dqy, args)
+    elif name == "well-balanced":
+        def kernel(h, qx, qy, z, dh, dqx, dqy, args):
+            return _sph2d_well_balanced_kernel(flux_code, h, qx, qy, z, dh, dqx, dqy, args)
+    elif name == "renormalised":
+        def kernel(h, qx, qy, z, dh, dqx, dqy, args):
+            return _sph2d_renormalised_kernel(flux_code, h, qx, qy, z, dh, dqx, dqy, args)
+    else:
+        raise ValueError(f"no 2D SPH kernel {name!r}")
+    return _variant("sph2d_kernel_" + name.replace("-", "_"), (flux_code,), kernel)

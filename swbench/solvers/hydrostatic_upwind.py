@@ -158,10 +158,9 @@ class HydrostaticUpwind2DOperator:
         if params.backend == "numba":
             from swbench.solvers import compiled2d
 
-            self._kernel = compiled2d.fv2d_kernel
+            self._kernel = compiled2d.fv2d_kernel(compiled.FLUX_CODES[params.flux])
             self._args = (int(grid.n), float(grid.dx), float(grid.dy), float(params.datum_offset), float(g),
-                          compiled.FLUX_CODES[params.flux], params.shoreline == "wet-side",
-                          compiled2d.fv2d_workspace(grid.n))
+                          params.shoreline == "wet-side", compiled2d.fv2d_workspace(grid.n))
             self.rates_and_max_dt = self._compiled_rates_and_max_dt
 
     def _compiled_rates_and_max_dt(self, h, q, z, out=None):

@@ -178,7 +178,7 @@ def _segments(offsets, n_points, block=SUM_BLOCK):
 
 class _Operator2D:
     renormalise = False
-    kernel = None  # the name of the compiled kernel in swbench.solvers.compiled2d
+    kernel = None  # the name of the compiled kernel (``swbench.solvers.compiled2d.sph2d_kernel``)
 
     def __init__(self, grid, params, g):
         if params.jitter and params.h_over_dx < 1.0:
@@ -192,7 +192,7 @@ class _Operator2D:
             self.rates_and_max_dt = self._compiled_rates_and_max_dt
 
     def _static(self, bands):
-        """The kernel's arguments between the flux code and the workspace."""
+        """The kernel's arguments between ``g`` and the workspace."""
         return ()
 
     def _compiled_rhs(self, h, q, z, with_bound=False, out=None):
@@ -200,10 +200,10 @@ class _Operator2D:
             from swbench.solvers import compiled, compiled2d
 
             geo = self.geometry
-            self._kernel = getattr(compiled2d, self.kernel)
+            self._kernel = compiled2d.sph2d_kernel(self.kernel, compiled.FLUX_CODES[self.params.flux])
             bands = geo.banded()
             workspace = compiled2d.sph2d_workspace(geo.n_all, bands[0].size, geo.inner.size)
-            self._args = (bands, float(self.g), compiled.FLUX_CODES[self.params.flux], *self._static(bands), workspace)
+            self._args = (bands, float(self.g), *self._static(bands), workspace)
         size = self.geometry.inner.size
         dh, dq = (np.empty(size), np.empty((2, size))) if out is None else out
         bound = self._kernel(h, q[0], q[1], z, dh, dq[0], dq[1], self._args)
@@ -231,7 +231,7 @@ class _Operator2D:
 
 
 class Naive2D(_Operator2D):
-    kernel = "sph2d_naive_kernel"
+    kernel = "naive"
 
     def rhs(self, h, q, z):
         geo, inner = self.geometry, self.geometry.inner
@@ -251,10 +251,10 @@ class Renormalised2D(_Operator2D):
     """The seed's difference form with corrected gradients ``B_i^{-T} grad W_ij`` (docstring)."""
 
     renormalise = True
-    kernel = "sph2d_renormalised_kernel"
+    kernel = "renormalised"
 
     def _static(self, bands):
-        """The ordered pairs as bands (``compiled2d.sph2d_renormalised_kernel``): per band slot
+        """The ordered pairs as bands (``compiled2d.sph2d_kernel('renormalised', ...)``): per band slot
         ``k`` the direction and weight of ``(k, k + d)`` (forward, from the pairs' a sides) and of
         ``(k + d, k)`` (backward), zero where there is no such pair with an interior first point."""
         geo, offsets = self.geometry, bands[0]
@@ -329,7 +329,7 @@ class Renormalised2D(_Operator2D):
 
 
 class WellBalanced2D(_Operator2D):
-    kernel = "sph2d_well_balanced_kernel"
+    kernel = "well-balanced"
 
     def _static(self, bands):
         return float(_TIE), self.params.shoreline == "wet-side", np.ascontiguousarray(self.geometry.C)
