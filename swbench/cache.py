@@ -52,7 +52,7 @@ TRAJECTORY = "shoreline_history"
 #: and the errors sampled during the run: (k, 7) rows of (t, L1, L2, Linf of h, of q)
 ERROR_SERIES = "error_history"
 #: swbench modules whose code changes a run's numbers (reporting, gating and the CLI do not)
-RUN_MODULES = ("__init__", "boundary", "cache", "cases", "errors", "grid", "matrix", "metrics", "params",
+RUN_MODULES = ("__init__", "boundary", "cache", "cases", "errors", "grid", "jit", "matrix", "metrics", "params",
                "registry", "runner", "status", "stepping", "stepping2d")
 _FORMAT = 6  # bump when the entry layout changes
 

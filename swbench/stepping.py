@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from swbench import boundary
-from swbench.solvers.compiled import JIT_OPTIONS, _largest_magnitudes, _range, _smallest
+from swbench.jit import JIT_OPTIONS, largest_magnitudes, smallest, value_range
 
 try:
     import numba
@@ -121,8 +121,8 @@ if AVAILABLE:
         bad = 0
         for i in range(h.size):
             bad += 0 if (h[i] - h[i]) + (q[i] - q[i]) == 0.0 else 1
-        lowest, highest = _range(h)
-        scale, largest = _largest_magnitudes(q, dq)
+        lowest, highest = value_range(h)
+        scale, largest = largest_magnitudes(q, dq)
         return float(bad), lowest, highest, scale, largest
 
 
@@ -166,7 +166,7 @@ def _advance(kernel, args, h, q, z, ng, left_code, left_value, right_code, right
             _copy_ghosts(h, q, ng, h1, q1)
             _euler_step(h_in, dh, dt, h1_in)
             _euler_step(q_in, dq, dt, q1_in)
-            if _smallest(h1_in, np.inf) < 0:
+            if smallest(h1_in, np.inf) < 0:
                 # the state is left at the failed stage, as the numpy loop leaves it
                 _copy(h1, h)
                 _copy(q1, q)

@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from swbench.solvers.compiled import jit
+from swbench.jit import jit
 
 
 @jit

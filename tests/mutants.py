@@ -19,9 +19,10 @@ import numpy as np
 
 from swbench import boundary, cases
 from swbench.reference import bump, dambreak, thacker
-from swbench.solvers import fluxes, muscl_hydrostatic
-from swbench.solvers.hydrostatic_upwind import HydrostaticUpwindOperator
-from swbench.solvers.sph import NaiveOperator, RenormalisedOperator, SPHNaive, WellBalancedOperator
+from swbench.solvers import fluxes
+from swbench.solvers.muscl_hydrostatic import operators as muscl_hydrostatic
+from swbench.solvers.hydrostatic_upwind.operators import HydrostaticUpwindOperator
+from swbench.solvers.sph.operators import NaiveOperator, RenormalisedOperator, SPHNaive, WellBalancedOperator
 
 
 @dataclass(frozen=True)
@@ -282,7 +283,7 @@ MUTANTS = (
 
 # --- two dimensions (the quick-2d matrix, swbench/reference/gates-2d.toml) -------------------
 def _xbar_one_component(mp):
-    from swbench.solvers.sph2d import WellBalanced2D
+    from swbench.solvers.sph.operators2d import WellBalanced2D
 
     x_bar = WellBalanced2D.x_bar
 
@@ -294,7 +295,7 @@ def _xbar_one_component(mp):
 
 
 def _fv_2d_rhs(y_source_sign=1.0, wet_side=None):
-    from swbench.solvers.hydrostatic_upwind import HydrostaticUpwind2DOperator
+    from swbench.solvers.hydrostatic_upwind.operators import HydrostaticUpwind2DOperator
 
     rhs = HydrostaticUpwind2DOperator.rhs
 
@@ -321,25 +322,25 @@ def _fv_2d_rhs(y_source_sign=1.0, wet_side=None):
 
 
 def _fv_2d_y_source_sign(mp):
-    from swbench.solvers.hydrostatic_upwind import HydrostaticUpwind2DOperator
+    from swbench.solvers.hydrostatic_upwind.operators import HydrostaticUpwind2DOperator
 
     mp.setattr(HydrostaticUpwind2DOperator, "rhs", _fv_2d_rhs(y_source_sign=-1.0))
 
 
 def _fv_2d_wet_side_ignored(mp):
-    from swbench.solvers.hydrostatic_upwind import HydrostaticUpwind2DOperator
+    from swbench.solvers.hydrostatic_upwind.operators import HydrostaticUpwind2DOperator
 
     mp.setattr(HydrostaticUpwind2DOperator, "rhs", _fv_2d_rhs(wet_side="as-written"))
 
 
 def _fv_2d_wet_side_always(mp):
-    from swbench.solvers.hydrostatic_upwind import HydrostaticUpwind2DOperator
+    from swbench.solvers.hydrostatic_upwind.operators import HydrostaticUpwind2DOperator
 
     mp.setattr(HydrostaticUpwind2DOperator, "rhs", _fv_2d_rhs(wet_side="wet-side"))
 
 
 def _naive_2d_stub(mp):
-    from swbench.solvers.sph2d import Naive2D
+    from swbench.solvers.sph.operators2d import Naive2D
 
     # the defect: a stub operator wired in, whose rates are zero
     mp.setattr(Naive2D, "rhs", lambda self, h, q, z: (np.zeros(self.geometry.inner.size),
@@ -360,7 +361,7 @@ def _wall_2d_wrong_component(mp):
 
 
 def _kernel_2d_1d_normalisation(mp):
-    from swbench.solvers import kernels
+    from swbench.solvers.sph import kernels
 
     # the defect: the 2D kernels keep their 1D normalisation (the planar factor forgotten)
     for name in kernels.PLANAR_FACTOR:
@@ -368,7 +369,7 @@ def _kernel_2d_1d_normalisation(mp):
 
 
 def _sph_2d_pair_factor(mp):
-    from swbench.solvers.sph2d import Naive2D
+    from swbench.solvers.sph.operators2d import Naive2D
 
     rhs = Naive2D.rhs
 
@@ -419,21 +420,21 @@ def _rotated_window_dropped(mp):
 
 
 def _ties_carry_water(mp):
-    from swbench.solvers.sph2d import WellBalanced2D
+    from swbench.solvers.sph.operators2d import WellBalanced2D
 
     # the defect: a round-off mass flux (a tie, centred X_ij) carries water, as in 1D
     mp.setattr(WellBalanced2D, "_carried", staticmethod(lambda f_mass, tie: f_mass))
 
 
 def _renormalisation_2d_removed(mp):
-    from swbench.solvers.sph2d import Renormalised2D
+    from swbench.solvers.sph.operators2d import Renormalised2D
 
     # the defect: the correction B_i^-T left out (identities): the difference form of naive SPH
     mp.setattr(Renormalised2D, "_corrections", lambda self: np.broadcast_to(np.eye(2), (self.geometry.inner.size, 2, 2)))
 
 
 def _naive_2d_renormalised(mp):
-    from swbench.solvers.sph2d import Naive2D
+    from swbench.solvers.sph.operators2d import Naive2D
 
     rhs = Naive2D.rhs
 

@@ -195,7 +195,7 @@ def test_a_1d_solver_on_a_2d_case_is_refused_in_one_line():
 def test_2d_kernels_integrate_to_one(name):
     from scipy.integrate import quad
 
-    from swbench.solvers.kernels import kernel
+    from swbench.solvers.sph.kernels import kernel
 
     value, derivative = kernel(name, dim=2)
     for h in (0.1, 1.7):
@@ -522,7 +522,7 @@ _SPEEDS = st.one_of(st.floats(-1e3, 1e3), st.floats(-1e-150, 1e-150), st.floats(
 def test_the_compiled_largest_speed_is_numpy_s_hypot_maximum_bit_for_bit(points, data):
     # it takes hypot only where a vectorised estimate says the maximum can be (its docstring's
     # bound): ties, near ties, under- and overflowing squares, infinities and NaN give numpy's bits
-    from swbench.solvers import compiled2d
+    from swbench.solvers.sph import compiled2d
 
     u, v, c = (np.array(column, dtype=float) for column in zip(*points))
     if data.draw(st.booleans()):  # near ties: copies of one point's speed a few ulps apart
@@ -540,7 +540,7 @@ def test_the_compiled_largest_speed_is_numpy_s_hypot_maximum_bit_for_bit(points,
 def test_the_largest_speed_survives_an_estimate_that_orders_two_points_the_other_way():
     # sqrt(u^2 + v^2) puts a above b and hypot b above a (found by search): the largest is b's,
     # which only the slack of the estimate's threshold keeps among the points taken exactly
-    from swbench.solvers import compiled2d
+    from swbench.solvers.sph import compiled2d
 
     u = np.array([float.fromhex("0x1.ac51433ebe8f8p+0"), float.fromhex("0x1.ac51433ebe8f9p+0")])
     v = np.array([float.fromhex("-0x1.4a6ee15c84375p+0"), float.fromhex("-0x1.4a6ee15c84374p+0")])

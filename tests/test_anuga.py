@@ -41,7 +41,7 @@ def test_the_vertex_bed_averages_to_the_cell_centre_bed(case_name, n):
 def test_a_linear_bed_is_given_to_anuga_exactly():
     """On a linear bed the construction reproduces the bed itself at every vertex (corners by
     interpolation and extrapolation, the centre from the mean), so nothing is smoothed."""
-    from swbench.solvers import anuga_de
+    from swbench.solvers.peers import anuga_de
 
     cols = np.arange(7.0)
     z = 0.3 + 0.25 * cols[None, :] - 0.1 * np.arange(5.0)[:, None]
@@ -100,7 +100,7 @@ def test_the_case_boundary_gives_a_free_outflow_to_supercritical_flow():
     supercritical) ANUGA reaches the transcritical steady state (ANUGA's set-stage outlet ends
     "ok" with L1(h) 1.77 there, issue #31). The outside state the boundary gives for a
     supercritical inner state is that state itself."""
-    from swbench.solvers import anuga_de
+    from swbench.solvers.peers import anuga_de
 
     _, _, _, _, _, op = _bound("bump-tf", 20)
     outlet = anuga_de.CaseBoundary(op.domain, boundary.OutletHeight(0.66), boundary.RIGHT, 9.81)

@@ -8,10 +8,9 @@ import numpy as np
 import pytest
 from conftest import run_case
 
-from swbench.solvers import compiled
-from swbench import cases, registry, runner
+from swbench import cases, jit, registry, runner
 
-pytestmark = pytest.mark.skipif(not compiled.AVAILABLE, reason="numba is not installed")
+pytestmark = pytest.mark.skipif(not jit.AVAILABLE, reason="numba is not installed")
 
 SOLVERS = {
     "hydrostatic-upwind": [{}, {"flux": "rusanov", "shoreline": "wet-side"}, {"datum_offset": 0.01}, {"jitter": 0.3}],
@@ -106,11 +105,11 @@ def test_the_bound_compiled_loop_refuses_arrays_of_another_type():
                                           ("hydrostatic-upwind", {}), ("hydrostatic-upwind", {"jitter": 0.3})])
 def test_the_kernels_blocks_are_bit_identical(name, params):
     # the compiled SPH and first-order FV kernels work block by block of points
-    # (compiled._BLOCK); the runs above are one block: here three, the last one shorter, on a
+    # (swbench.jit.BLOCK); the runs above are one block: here three, the last one shorter, on a
     # moving state
     from swbench.boundary import fill_ghosts
 
-    n = 2 * compiled._BLOCK + 317
+    n = 2 * jit.BLOCK + 317
     case = cases.get_case("bump-sf")
     values = {}
     for backend in ("numpy", "numba"):
@@ -137,7 +136,7 @@ def test_a_literal_switch_compiles_the_chosen_function_alone(tmp_path):
     # compiles the choice alone into its caller (a fresh process and cache: nothing compiled before)
     script = """
 from numba import njit
-from swbench.solvers import compiled
+from swbench.solvers.muscl_hydrostatic import compiled
 
 code = compiled.MINMOD  # a constant, as the kernels' codes (closure cells): numba types it as a literal
 
@@ -175,12 +174,13 @@ print("ok")
 @pytest.mark.slow
 def test_a_kernel_body_compiles_into_its_variant_alone(tmp_path):
     # compiled on its own, a body called by its variant's closure was optimised and code-generated
-    # twice with all it calls (compiled.jit_body); a fresh process and cache: nothing compiled before
+    # twice with all it calls (swbench.jit.jit_body); a fresh process and cache: nothing compiled before
     script = """
 import numpy as np
-from swbench.solvers import compiled
+from swbench.solvers.fluxes import FLUX_CODES
+from swbench.solvers.muscl_hydrostatic import compiled
 
-kernel = compiled.muscl_kernel(compiled.FLUX_CODES["hll"], compiled.MINMOD, True)
+kernel = compiled.muscl_kernel(FLUX_CODES["hll"], compiled.MINMOD, True)
 n = 12
 args = (np.ones(n - 4), 1.0, 9.81, np.ones(0), compiled.muscl_workspace(n))
 dh, dq = np.full(n - 4, np.nan), np.full(n - 4, np.nan)

@@ -169,7 +169,7 @@ def test_a_matrix_does_not_replace_results_of_solvers_it_cannot_run_without_forc
     with_peer.write_text(base + '[[matrix.solver]]\nname = "hydrostatic-upwind"\n'
                          '[[matrix.solver]]\nname = "absent-peer"\nlabel = "peer"\n')
     out = tmp_path / "out"
-    from swbench.solvers.sph import SPHNaive
+    from swbench.solvers.sph.operators import SPHNaive
 
     # the peer, installed for the first matrix (a solver is matched by its registry name)
     registry.register(type("AbsentPeer", (SPHNaive,), {"name": "absent-peer"}))

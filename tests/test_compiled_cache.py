@@ -13,8 +13,13 @@ import pytest
 import xarray as xr
 
 import swbench
-from swbench import cache, compiled_cache, stepping, stepping2d
-from swbench.solvers import compiled, compiled2d
+from swbench import cache, compiled_cache, jit, stepping, stepping2d
+from swbench.solvers import fluxes
+from swbench.solvers.hydrostatic_upwind import compiled as upwind_compiled
+from swbench.solvers.hydrostatic_upwind import compiled2d as upwind_compiled2d
+from swbench.solvers.muscl_hydrostatic import compiled as muscl_compiled
+from swbench.solvers.sph import compiled as sph_compiled
+from swbench.solvers.sph import compiled2d as sph_compiled2d
 
 numba = pytest.importorskip("numba")
 
@@ -59,9 +64,10 @@ def _dispatchers(module):
     return [f for f in vars(module).values() if isinstance(f, numba.core.dispatcher.Dispatcher)]
 
 
-@pytest.mark.parametrize("module", [compiled, compiled2d, stepping, stepping2d], ids=lambda m: m.__name__)
+@pytest.mark.parametrize("module", [jit, fluxes, upwind_compiled, upwind_compiled2d, muscl_compiled, sph_compiled,
+                                    sph_compiled2d, stepping, stepping2d], ids=lambda m: m.__name__)
 def test_every_cached_function_is_located_by_the_source_fingerprint(module):
-    """Each compiled function of swbench (the 2D kernels, which call compiled.py's fluxes,
+    """Each compiled function of swbench (the kernels, which call the fluxes' compiled forms,
     included) is cached in the folder of the whole source's fingerprint, with it as stamp."""
     assert compiled_cache.enabled()
     dispatchers = _dispatchers(module)
@@ -80,8 +86,8 @@ def test_functions_outside_swbench_keep_numbas_locator(tmp_path):
     assert compiled_cache.SourceFingerprintLocator.from_function(lambda x: x, str(source)) is None
 
 
-@pytest.mark.parametrize("name", ["boundary.py", "solvers/fluxes.py", "solvers/compiled.py", "reference/bump.py",
-                                  "stepping.py"])
+@pytest.mark.parametrize("name", ["boundary.py", "solvers/fluxes.py", "solvers/sph/compiled.py", "reference/bump.py",
+                                  "stepping.py", "jit.py"])
 def test_the_fingerprint_changes_with_every_file_compiled_code_can_execute(tmp_path, monkeypatch, name):
     package = _copy_package(tmp_path)
     monkeypatch.setattr(cache, "_HERE", package)

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from swbench.solvers.hydrostatic_upwind import HydrostaticUpwind, HydrostaticUpwindOperator
+from swbench.solvers.hydrostatic_upwind.operators import HydrostaticUpwind, HydrostaticUpwindOperator
 from swbench import cli, gates, matrix, registry, results
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from swbench.solvers import fluxes, sph
-from swbench.solvers.kernels import KERNELS
+from swbench.solvers.sph.kernels import KERNELS
 from swbench.grid import with_ghosts
 
 
@@ -96,7 +96,7 @@ def test_the_kernels_powers_are_ieee_products_the_same_on_every_machine():
     """W and dW/dr are products, sums and quotients of IEEE doubles, so Python's float arithmetic
     gives them to the last bit; numpy's ``x ** 3`` would take the CPU build target's ``pow``
     (SVML's on AVX-512, libm's on AVX2), whose last bits differ between machines (module docstring)."""
-    from swbench.solvers.kernels import cubic_spline, cubic_spline_derivative, wendland, wendland_derivative
+    from swbench.solvers.sph.kernels import cubic_spline, cubic_spline_derivative, wendland, wendland_derivative
 
     h = 0.37
     r = np.random.default_rng(5).uniform(-2.0 * h, 2.0 * h, 2000)

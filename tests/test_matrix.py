@@ -253,7 +253,7 @@ def test_results_file_has_the_schema_with_units(quick):
                     "solver_code"):
             assert key in ds.attrs
         code = json.loads(ds.attrs["solver_code"])
-        assert code["sph-wb"]["distribution"] == "swbench" and code["sph-wb"]["module"] == "swbench.solvers.sph"
+        assert code["sph-wb"]["distribution"] == "swbench" and code["sph-wb"]["module"] == "swbench.solvers.sph.operators"
         # unconverged exactly where the scheme cannot keep the lake at rest: the schemes that are
         # not well balanced, and at the emerged lake's shoreline the as-written FV scheme and sph-wb
         for label in ds.solver.values:

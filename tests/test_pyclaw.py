@@ -59,7 +59,7 @@ def test_geoclaws_dry_cell_rule_is_what_carries_thacker_up_the_banks():
     """GeoClaw empties cells shallower than dry_tolerance before each step (its b4step); PyClaw's
     driver does not. With the rule the 1D Thacker runs to its end (reports/peers at n = 100:
     L1(h) 0.0217); without it (planted: the same operator, rule off) the depth goes negative."""
-    from swbench.solvers import pyclaw_fwave
+    from swbench.solvers.peers import pyclaw_fwave
 
     class WithoutRule(pyclaw_fwave.GeoClawAug):
         def bind(self, grid, g=pyclaw_fwave.GRAVITY):
@@ -91,7 +91,7 @@ def test_importing_the_plugin_leaves_the_hosts_logging_as_it_was(tmp_path):
     import subprocess
     import sys
 
-    probe = ("import logging; host = logging.getLogger('host'); import swbench.solvers.pyclaw_fwave; "
+    probe = ("import logging; host = logging.getLogger('host'); import swbench.solvers.peers.pyclaw_fwave; "
              "root = logging.getLogger(); print(root.level, len(root.handlers), host.disabled)")
     done = subprocess.run([sys.executable, "-c", probe], cwd=tmp_path, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr

@@ -21,7 +21,7 @@ needs_pysph = pytest.mark.skipif(not HAVE_PYSPH, reason="pysph is not installed 
 def test_particles_on_the_points_are_read_back_exactly_and_nothing_beyond_their_water():
     """Particles sitting on swbench's points give their own depth and discharge there; points
     beyond the water the outermost particles cover (half a particle's length) are dry."""
-    from swbench.solvers.pysph_swe import points_state
+    from swbench.solvers.peers.pysph_swe import points_state
 
     points = (np.arange(10) + 0.5) * 0.1
     rng = np.random.default_rng(1)
@@ -37,7 +37,7 @@ def test_particles_on_the_points_are_read_back_exactly_and_nothing_beyond_their_
 def test_every_group_has_a_fixed_name_so_a_second_run_reuses_the_compiled_equations():
     """PySPH numbers unnamed groups by a process-wide counter that enters the generated source:
     the plugin's groups must be named the same in every run, or each run recompiles (~1 min)."""
-    from swbench.solvers.pysph_swe import step_equations
+    from swbench.solvers.peers.pysph_swe import step_equations
 
     def names(groups):
         return [(g.name, names(g.equations)) for g in groups if hasattr(g, "equations")]

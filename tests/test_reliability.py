@@ -10,7 +10,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from swbench.solvers.hydrostatic_upwind import HydrostaticUpwind, HydrostaticUpwindOperator
+from swbench.solvers.hydrostatic_upwind.operators import HydrostaticUpwind, HydrostaticUpwindOperator
 from swbench import cli, matrix, registry, results, runner
 from swbench.errors import SpecError
 

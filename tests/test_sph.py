@@ -8,7 +8,7 @@ from conftest import run_case
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from swbench.solvers import sph
+from swbench.solvers.sph import operators as sph
 from swbench import cases, registry
 from swbench.boundary import Wall, fill_ghosts
 from swbench.grid import with_ghosts

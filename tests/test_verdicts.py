@@ -49,7 +49,7 @@ def spec_file(path, cases, resolutions, solvers, run=None):
 PLUGIN = '''
 """A plugin solver in a folder of its own (an in-tree or editable plugin): the FV scheme with a
 tunable numerical diffusion."""
-from swbench.solvers.hydrostatic_upwind import HydrostaticUpwind, HydrostaticUpwindOperator
+from swbench.solvers.hydrostatic_upwind.operators import HydrostaticUpwind, HydrostaticUpwindOperator
 
 DIFFUSION = {diffusion}
 
@@ -168,7 +168,7 @@ def test_a_gate_on_results_of_another_version_of_a_peers_library_fails_naming_it
     version is installed is not "ok". Planted: a solver declaring that it runs numpy's code,
     then another numpy version reported as installed."""
     from swbench import api, cache, gates
-    from swbench.solvers.hydrostatic_upwind import HydrostaticUpwind
+    from swbench.solvers.hydrostatic_upwind.operators import HydrostaticUpwind
 
     monkeypatch.setattr(HydrostaticUpwind, "depends_on", ("numpy",), raising=False)
     spec = spec_file(tmp_path / "fv.toml", ["dam-break-wet"], [40], [("hydrostatic-upwind", "")])

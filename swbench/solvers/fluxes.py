@@ -17,7 +17,11 @@ mass flux times the upwind ``u_t`` (Toro 2001, § 10.4.4; ``normal_fluxes``).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+
+from swbench.jit import jit, literal_switch
 
 
 def physical_flux(h, u, g):
@@ -88,3 +92,93 @@ def desingularised_velocity(h, q, depth=DESINGULARISATION_DEPTH):
     wet = h >= depth
     damped = np.sqrt(2.0) * h * q / np.sqrt((h * h) * (h * h) + depth ** 4)
     return np.where(wet, q / np.where(wet, h, 1.0), damped)
+
+
+# --- the same fluxes and velocities on scalars, compiled: the kernels' forms --------------------
+#: the flux codes of the compiled kernels (a kernel's literal: ``scalar_flux``)
+HLL, RUSANOV = 0, 1
+FLUX_CODES = {"hll": HLL, "rusanov": RUSANOV}
+DRY = 1e-12  # as swbench.solvers.fluxes.velocity
+_DESINGULARISATION_DEPTH4 = DESINGULARISATION_DEPTH ** 4
+
+
+
+@jit
+def scalar_velocity(h, q):
+    """``swbench.solvers.fluxes.velocity``: both sides of the select computed (the division
+    guarded), so that a loop of it vectorises."""
+    wet = h > DRY
+    ratio = q / (h if wet else 1.0)
+    return ratio if wet else 0.0
+
+
+@jit
+def scalar_desingularised_velocity(h, q):
+    """``swbench.solvers.fluxes.desingularised_velocity``, the same operations in the same order."""
+    wet = h >= DESINGULARISATION_DEPTH
+    damped = math.sqrt(2.0) * h * q / math.sqrt((h * h) * (h * h) + _DESINGULARISATION_DEPTH4)
+    ratio = q / (h if wet else 1.0)
+    return ratio if wet else damped
+
+
+@jit
+def desingularised_velocities_into(h, q, u):
+    """``u = scalar_desingularised_velocity(h, q)`` at every point: ``q / h`` in one loop, then the
+    damped value at the points below the desingularisation depth, if there are any. Computed
+    for every point, as a select, the damped branch's square root and division cost 3x the
+    whole of the usual case. The points below are counted in the loop (an integer sum
+    vectorises; a float minimum in a pass of its own was a tenth of the MUSCL kernel), and a NaN
+    depth cannot hide one as it could hide behind a minimum."""
+    shallow = 0
+    for k in range(h.size):
+        h_k = h[k]
+        wet = h_k >= DESINGULARISATION_DEPTH
+        u[k] = q[k] / (h_k if wet else 1.0)
+        shallow += 0 if wet | (h_k != h_k) else 1
+    if shallow:
+        for k in range(h.size):
+            u[k] = scalar_desingularised_velocity(h[k], q[k])
+
+
+@jit
+def scalar_hll(h_l, u_l, c_l, h_r, u_r, c_r, g):
+    """``swbench.solvers.fluxes.hll`` operation for operation, its ``np.where`` as selects
+    (every branch computed, the division guarded): no branch, so that a loop of it vectorises."""
+    s_l = min(u_l - c_l, u_r - c_r)
+    s_r = max(u_l + c_l, u_r + c_r)
+    dry_l, dry_r = h_l <= 0, h_r <= 0
+    s_l = u_r - 2.0 * c_r if dry_l else s_l
+    s_r = u_l + 2.0 * c_l if dry_r else s_r
+    hu_l = h_l * u_l
+    hu_r = h_r * u_r
+    f1_l, f2_l = hu_l, hu_l * u_l + 0.5 * g * h_l * h_l
+    f1_r, f2_r = hu_r, hu_r * u_r + 0.5 * g * h_r * h_r
+    width = s_r - s_l
+    safe = width if width > 0 else 1.0
+    star1 = (s_r * f1_l - s_l * f1_r + s_l * s_r * (h_r - h_l)) / safe
+    star2 = (s_r * f2_l - s_l * f2_r + s_l * s_r * (h_r * u_r - h_l * u_l)) / safe
+    # flat selects, the left state's taking precedence as in the numpy reference's nesting
+    from_right, from_left = s_r <= 0, s_l >= 0
+    f1 = f1_r if from_right else star1
+    f2 = f2_r if from_right else star2
+    f1 = f1_l if from_left else f1
+    f2 = f2_l if from_left else f2
+    both_dry = dry_l & dry_r
+    return (0.0 if both_dry else f1), (0.0 if both_dry else f2)
+
+
+@jit
+def scalar_rusanov(h_l, u_l, c_l, h_r, u_r, c_r, g):
+    speed = max(abs(u_l) + c_l, abs(u_r) + c_r)
+    hu_l = h_l * u_l
+    hu_r = h_r * u_r
+    f2_l = hu_l * u_l + 0.5 * g * h_l * h_l
+    f2_r = hu_r * u_r + 0.5 * g * h_r * h_r
+    f1 = 0.5 * (hu_l + hu_r) - 0.5 * speed * (h_r - h_l)
+    f2 = 0.5 * (f2_l + f2_r) - 0.5 * speed * (h_r * u_r - h_l * u_l)
+    return f1, f2
+
+
+#: ``scalar_flux(code, h_l, u_l, c_l, h_r, u_r, c_r, g)``: the flux ``code`` (HLL, RUSANOV) between two
+#: states with their celerities ``c = sqrt(g h)`` computed once per point
+scalar_flux = literal_switch("scalar_flux", {HLL: scalar_hll, RUSANOV: scalar_rusanov})

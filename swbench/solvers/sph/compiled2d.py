@@ -1,163 +1,20 @@
-"""Compiled (numba) 2D operators: the ``numba`` backend of the 2D schemes.
-
-Each kernel repeats the arithmetic of its numpy reference (``HydrostaticUpwind2DOperator`` in
-``swbench.solvers.hydrostatic_upwind``, the operators of ``swbench.solvers.sph2d``) operation
-for operation, and the pair sums accumulate the ``a`` and ``b`` sides separately in pair order,
-as ``numpy.bincount`` does, so both backends give bit-identical results
-(``tests/test_2d.py`` checks every 2D solver on every 2D case). The rules of
-``swbench.solvers.compiled`` apply: passes over work arrays allocated once per bound operator,
-selects instead of branches, loop counters as indices.
-
-The FV kernel computes the rates and the stability bound from one evaluation of the faces
-(``rates_and_max_dt``, which the runner's loop uses where an operator has it).
+"""The compiled (numba) 2D SPH kernels (naive, renormalised, sph-wb): the operators of
+``operators2d`` operation for operation, the pair sums accumulating the ``a`` and ``b`` sides
+separately in pair order as ``numpy.bincount`` does, so both backends give bit-identical results
+(``tests/test_2d.py`` checks every 2D solver on every 2D case). The rules of ``swbench.jit``
+apply.
 """
-
 from __future__ import annotations
 
 import math
 
 import numpy as np
 
-from swbench.solvers.compiled import (_desingularised_velocities, _desingularised_velocity, _flux, _largest, _smallest,
-                                      _upwind, _variant, _velocity, jit, jit_body)
+from swbench.jit import compiled_variant, jit, jit_body, largest, smallest
+from swbench.solvers.fluxes import desingularised_velocities_into, scalar_flux, scalar_velocity
+from swbench.solvers.sph.compiled import upwind
 
 
-# --- hydrostatic upwind FV in 2D -------------------------------------------------------------
-def fv2d_workspace(n):
-    """Per lattice slot H, X, u, v, c; per x face and per y face the mass flux, X F^H, X F_n,
-    X F_t, X, H (``n (n + 1)`` faces each)."""
-    side = n + 2
-    return np.empty((5, side * side)), np.empty((6, n * (n + 1))), np.empty((6, n * (n + 1)))
-
-
-@jit
-def _fv2d_points(h, qx, qy, z, datum_offset, g, big_h, fraction, u, v, c):
-    for k in range(h.size):
-        h_k = h[k]
-        total = h_k + z[k] + datum_offset
-        positive = total > 0
-        ratio = h_k / (total if positive else 1.0)
-        big_h[k] = total
-        fraction[k] = ratio if positive else 0.0
-        u[k] = _desingularised_velocity(h_k, qx[k])
-        v[k] = _desingularised_velocity(h_k, qy[k])
-        c[k] = math.sqrt(g * total)
-
-
-@jit
-def _fv2d_face(f1, f2, wet_side, h_l, x_l, ut_l, h_r, x_r, ut_r):
-    """One face's mass flux and X F^H, X F_n, X F_t, X, H from its flux (scalars in and out:
-    arrays passed to a function called in a loop cost reference counting at every call)."""
-    ft = f1 * (ut_l if f1 > 0 else ut_r)
-    from_left = f1 > 0
-    xf = x_l if from_left else x_r
-    hf = h_l if from_left else h_r
-    upwind_dry = wet_side & (xf == 0)
-    hf = h_l if upwind_dry & (x_l > 0) else hf
-    hf = h_r if upwind_dry & (x_r > 0) else hf
-    return f1, xf * f1, xf * f2, xf * ft, xf, hf
-
-
-# One pass for both fluxes: ``code`` is the kernel's literal, so ``_flux`` compiles the chosen
-# flux alone into the loop (a flux code tested in the loop kept it from vectorising: measured 19.7
-# against 5.3 ns a face); every array a 1-D view indexed by the loop counter (an index computed
-# from the row, ``r * side + k``, may be negative as far as the compiler knows, and numba's
-# wraparound select on it turns each load into a gather).
-@jit
-def _fv2d_face_pass(code, g, wet_side, h_l, x_l, un_l, ut_l, c_l, h_r, x_r, un_r, ut_r, c_r, f0, f1, f2, f3, f4, f5):
-    for k in range(f0.size):
-        mass, normal = _flux(code, h_l[k], un_l[k], c_l[k], h_r[k], un_r[k], c_r[k], g)
-        f0[k], f1[k], f2[k], f3[k], f4[k], f5[k] = _fv2d_face(mass, normal, wet_side, h_l[k], x_l[k], ut_l[k],
-                                                              h_r[k], x_r[k], ut_r[k])
-
-
-@jit
-def _fv2d_faces(code, g, wet_side, n, big_h, fraction, u, v, c, x_faces, y_faces):
-    side = n + 2
-    for r in range(1, n + 1):  # x faces of the interior rows: between columns k and k + 1
-        lo, out = r * side, (r - 1) * (n + 1)
-        lft, rgt, dst = slice(lo, lo + n + 1), slice(lo + 1, lo + n + 2), slice(out, out + n + 1)
-        _fv2d_face_pass(code, g, wet_side, big_h[lft], fraction[lft], u[lft], v[lft], c[lft],
-                        big_h[rgt], fraction[rgt], u[rgt], v[rgt], c[rgt], x_faces[0, dst], x_faces[1, dst],
-                        x_faces[2, dst], x_faces[3, dst], x_faces[4, dst], x_faces[5, dst])
-    for r in range(n + 1):  # y faces of the interior columns: between rows r and r + 1
-        lo, out = r * side + 1, r * n
-        low, up, dst = slice(lo, lo + n), slice(lo + side, lo + side + n), slice(out, out + n)
-        _fv2d_face_pass(code, g, wet_side, big_h[low], fraction[low], v[low], u[low], c[low],
-                        big_h[up], fraction[up], v[up], u[up], c[up], y_faces[0, dst], y_faces[1, dst],
-                        y_faces[2, dst], y_faces[3, dst], y_faces[4, dst], y_faces[5, dst])
-
-
-@jit_body
-def _fv2d_kernel(code, h, qx, qy, z, dh, dqx, dqy, args):
-    """Rates of the interior cells (row by row) and the stability bound, as the numpy operator's
-    ``rhs`` and ``max_dt``."""
-    n, dx, dy, datum_offset, g, wet_side, workspace = args
-    points, x_faces, y_faces = workspace
-    big_h, fraction, u, v, c = points[0], points[1], points[2], points[3], points[4]
-    _fv2d_points(h, qx, qy, z, datum_offset, g, big_h, fraction, u, v, c)
-    _fv2d_faces(code, g, wet_side, n, big_h, fraction, u, v, c, x_faces, y_faces)
-    _fv2d_rates(n, dx, dy, 0.5 * g, big_h, fraction, x_faces[1], x_faces[2], x_faces[3], x_faces[4], x_faces[5],
-                y_faces[1], y_faces[2], y_faces[3], y_faces[4], y_faces[5], dh, dqx, dqy)
-    return _fv2d_bound(n, dx, dy, big_h, u, v, c, x_faces[0], y_faces[0])
-
-
-def fv2d_kernel(flux_code):
-    """The 2D hydrostatic upwind kernel of one flux (``swbench.solvers.compiled._variant``)."""
-    flux_code = int(flux_code)
-
-    def kernel(h, qx, qy, z, dh, dqx, dqy, args):
-        return _fv2d_kernel(flux_code, h, qx, qy, z, dh, dqx, dqy, args)
-
-    return _variant("fv2d_kernel", (flux_code,), kernel)
-
-
-@jit
-def _fv2d_rates(n, dx, dy, half_g, big_h, fraction, mx, nx, tx, xx, hx, my, ny, ty, xy, hy, dh, dqx, dqy):
-    """The rates of the interior cells, row by row, from the faces' values (row views)."""
-    side = n + 2
-    for i in range(n):
-        p, o, w, s = (i + 1) * side + 1, i * n, i * (n + 1), i * n
-        _fv2d_rate_row(dx, dy, half_g, big_h[p:p + n], fraction[p:p + n], mx[w:w + n + 1], nx[w:w + n + 1],
-                       tx[w:w + n + 1], xx[w:w + n + 1], hx[w:w + n + 1], my[s:s + 2 * n], ny[s:s + 2 * n],
-                       ty[s:s + 2 * n], xy[s:s + 2 * n], hy[s:s + 2 * n], dh[o:o + n], dqx[o:o + n], dqy[o:o + n])
-
-
-@jit
-def _fv2d_rate_row(dx, dy, half_g, big_h, fraction, mx, nx, tx, xx, hx, my, ny, ty, xy, hy, dh, dqx, dqy):
-    n = dh.size
-    for j in range(n):
-        inner_h, inner_x = big_h[j], fraction[j]
-        source_x = half_g * inner_h * (hx[j + 1] * (xx[j + 1] - inner_x) - hx[j] * (xx[j] - inner_x))
-        source_y = half_g * inner_h * (hy[j + n] * (xy[j + n] - inner_x) - hy[j] * (xy[j] - inner_x))
-        dh[j] = -(mx[j + 1] - mx[j]) / dx - (my[j + n] - my[j]) / dy
-        dqx[j] = (source_x - (nx[j + 1] - nx[j])) / dx - (ty[j + n] - ty[j]) / dy
-        dqy[j] = -(tx[j + 1] - tx[j]) / dx + (source_y - (ny[j + n] - ny[j])) / dy
-
-
-@jit
-def _fv2d_bound(n, dx, dy, big_h, u, v, c, mass_x, mass_y):
-    """``max_dt``: the wave bound and the time for a cell's outflow to empty it (reductions apart)."""
-    side = n + 2
-    rate, emptying = 0.0, np.inf
-    for i in range(n):
-        for j in range(n):
-            p = (i + 1) * side + j + 1
-            rate = max(rate, (abs(u[p]) + c[p]) / dx + (abs(v[p]) + c[p]) / dy)
-    for i in range(n):
-        for j in range(n):
-            p = (i + 1) * side + j + 1
-            west = i * (n + 1) + j
-            south = i * n + j
-            outflow = ((max(0.0, mass_x[west + 1]) - min(0.0, mass_x[west])) / dx
-                       + (max(0.0, mass_y[south + n]) - min(0.0, mass_y[south])) / dy)
-            active = outflow > 0
-            emptying = min(emptying, big_h[p] / (outflow if active else 1.0) if active else np.inf)
-    dt = 1.0 / rate if rate > 0 else np.inf
-    return min(dt, emptying)
-
-
-# --- SPH in 2D -----------------------------------------------------------------------------
 @jit
 def _finish(inner, total_a, total_b, out):
     for k in range(inner.size):
@@ -220,19 +77,19 @@ def _largest_speed(inner, u, v, c, work):
     n = inner.size
     estimate = work[:n]
     _speed_estimates(inner, u, v, c, estimate)
-    top = _largest(estimate, 0.0)
+    top = largest(estimate, 0.0)
     # an infinite (or NaN) estimate bounds nothing (an overflowed u^2 beside a finite c_j above
     # its hypot): every point is then taken exactly
     threshold = top - (_SPEED_SLACK * top + _SPEED_FLOOR) if top < np.inf else -np.inf
-    largest, invalid = -np.inf, False
+    exact_top, invalid = -np.inf, False
     for k in range(n):
         t = estimate[k]
         if t >= threshold or t != t:
             i = inner[k]
             s = math.hypot(u[i], v[i]) + c[i]
             invalid |= s != s
-            largest = max(largest, s)
-    return np.nan if invalid else largest
+            exact_top = max(exact_top, s)
+    return np.nan if invalid else exact_top
 
 
 @jit
@@ -290,7 +147,7 @@ def _band_vector_sum(bands, value, symmetric, out_x, out_y, acc):
 @jit
 def _band_fluxes_pass(code, g, n0, n1, wave_i, c_i, u_i, v_i, wave_j, c_j, u_j, v_j, f_mass, mom_x, mom_y):
     for k in range(wave_i.size):
-        f1, fn = _flux(code, wave_i[k], u_i[k] * n0[k] + v_i[k] * n1[k], c_i[k], wave_j[k],
+        f1, fn = scalar_flux(code, wave_i[k], u_i[k] * n0[k] + v_i[k] * n1[k], c_i[k], wave_j[k],
                        u_j[k] * n0[k] + v_j[k] * n1[k], c_j[k], g)
         f_mass[k] = f1
         mom_x[k], mom_y[k] = _pair_flux(f1, fn, n0[k], n1[k], -u_i[k] * n1[k] + v_i[k] * n0[k],
@@ -323,8 +180,8 @@ def _sph2d_naive_kernel(code, h, qx, qy, z, dh, dqx, dqy, args):
     points, pairs, sums, scratch = workspace
     u, v, c = points[0], points[1], points[2]
     for k in range(h.size):
-        u[k] = _velocity(h[k], qx[k])
-        v[k] = _velocity(h[k], qy[k])
+        u[k] = scalar_velocity(h[k], qx[k])
+        v[k] = scalar_velocity(h[k], qy[k])
         c[k] = math.sqrt(g * h[k])
     f_mass, mom_x, mom_y, dz = pairs[0], pairs[1], pairs[2], pairs[3]
     _band_fluxes(code, g, bands, h, c, u, v, f_mass, mom_x, mom_y)
@@ -346,8 +203,8 @@ def _wb_pair(f1, tie, wet_side, x_i, x_j, h_i, h_j):
     """``WellBalanced2D._pairs`` for one pair: ``X_ij``, ``H_ij`` upwinded by the mass flux (the
     wet side's ``H`` across a dry upwind particle with ``wet_side``) and the carried mass flux
     (a tie carries none: module docstring of sph2d)."""
-    xp = _upwind(f1, tie, x_i, x_j)
-    hp = _upwind(f1, tie, h_i, h_j)
+    xp = upwind(f1, tie, x_i, x_j)
+    hp = upwind(f1, tie, h_i, h_j)
     upwind_dry = wet_side & (xp == 0)
     hp = h_i if upwind_dry & (x_i > 0) else hp
     hp = h_j if upwind_dry & (x_j > 0) else hp
@@ -358,7 +215,7 @@ def _wb_pair(f1, tie, wet_side, x_i, x_j, h_i, h_j):
 def _wb_band(code, g, tie, wet_side, n0, n1, wave_i, c_i, u_i, v_i, x_i, wave_j, c_j, u_j, v_j, x_j,
              f_mass, mom_x, mom_y, x_pair, h_pair):
     for k in range(wave_i.size):
-        f1, fn = _flux(code, wave_i[k], u_i[k] * n0[k] + v_i[k] * n1[k], c_i[k], wave_j[k],
+        f1, fn = scalar_flux(code, wave_i[k], u_i[k] * n0[k] + v_i[k] * n1[k], c_i[k], wave_j[k],
                        u_j[k] * n0[k] + v_j[k] * n1[k], c_j[k], g)
         mom_x[k], mom_y[k] = _pair_flux(f1, fn, n0[k], n1[k], -u_i[k] * n1[k] + v_i[k] * n0[k],
                                         -u_j[k] * n1[k] + v_j[k] * n0[k])
@@ -485,7 +342,7 @@ def _wb_vector_sums(bands, x_pair, h_pair, out, acc):
 @jit
 def _emptying_times(inner, big_h, outflow, out):
     """``H_i / (2 outflow_i)`` where a particle loses water, else inf, into ``out[:inner.size]``: a
-    pass of its own, so that it vectorises, its minimum taken apart (``_smallest``)."""
+    pass of its own, so that it vectorises, its minimum taken apart (``smallest``)."""
     times = out[:inner.size]
     for k in range(inner.size):
         loss = 2.0 * outflow[k]
@@ -515,13 +372,13 @@ def _sph2d_well_balanced_kernel(code, h, qx, qy, z, dh, dqx, dqy, args):
         fraction[k] = ratio if positive else 0.0
         c[k] = celerity
         scale[k] = total * celerity
-    _desingularised_velocities(h, qx, u)
-    _desingularised_velocities(h, qy, v)
-    tie = tie_factor * _largest(scale, -np.inf)
+    desingularised_velocities_into(h, qx, u)
+    desingularised_velocities_into(h, qy, v)
+    tie = tie_factor * largest(scale, -np.inf)
     f_mass, mom_x, mom_y, x_pair, h_pair = pairs[0], pairs[1], pairs[2], pairs[3], pairs[4]
     _wb_bands(code, g, tie, wet_side, bands, big_h, c, u, v, fraction, f_mass, mom_x, mom_y, x_pair, h_pair)
     _wb_scalar_sums(bands, f_mass, x_pair, mom_x, mom_y, sums[0:4], scratch)
-    emptying = _smallest(_emptying_times(inner, big_h, sums[3], scratch[0]), np.inf)
+    emptying = smallest(_emptying_times(inner, big_h, sums[3], scratch[0]), np.inf)
     _wb_vector_sums(bands, x_pair, h_pair, sums[4:12], scratch)
     for k in range(inner.size):
         x_i, h_i = fraction[inner[k]], big_h[inner[k]]
@@ -546,7 +403,7 @@ def _renormalised_band(code, g, weight, m0, m1, h_i, u_i, v_i, c_i, h_j, u_j, v_
     for k in range(weight.size):
         n0, n1 = m0[k], m1[k]
         hi, ui, vi = h_i[k], u_i[k], v_i[k]
-        f1, fn = _flux(code, hi, ui * n0 + vi * n1, c_i[k], h_j[k], u_j[k] * n0 + v_j[k] * n1, c_j[k], g)
+        f1, fn = scalar_flux(code, hi, ui * n0 + vi * n1, c_i[k], h_j[k], u_j[k] * n0 + v_j[k] * n1, c_j[k], g)
         mom_x, mom_y = _pair_flux(f1, fn, n0, n1, -ui * n1 + vi * n0, -u_j[k] * n1 + v_j[k] * n0)
         um = ui * n0 + vi * n1
         own_x = hi * ui * um + 0.5 * g * hi * hi * n0
@@ -570,8 +427,8 @@ def _sph2d_renormalised_kernel(code, h, qx, qy, z, dh, dqx, dqy, args):
     points, pairs, sums, scratch = workspace
     u, v, c = points[0], points[1], points[2]
     for k in range(h.size):
-        u[k] = _velocity(h[k], qx[k])
-        v[k] = _velocity(h[k], qy[k])
+        u[k] = scalar_velocity(h[k], qx[k])
+        v[k] = scalar_velocity(h[k], qy[k])
         c[k] = math.sqrt(g * h[k])
     n = h.size
     for r in range(3):
@@ -605,7 +462,7 @@ def _sph2d_renormalised_kernel(code, h, qx, qy, z, dh, dqx, dqy, args):
 
 def sph2d_kernel(name, flux_code):
     """The 2D SPH kernel ``name`` (``naive``, ``well-balanced`` or ``renormalised``) of one flux
-    (``swbench.solvers.compiled._variant``: the body a global, the code a closure cell)."""
+    (``swbench.jit.compiled_variant``: the body a global, the code a closure cell)."""
     flux_code = int(flux_code)
     if name == "naive":
         def kernel(h, qx, qy, z, dh, dqx, dqy, args):
@@ -618,4 +475,4 @@ def sph2d_kernel(name, flux_code):
             return _sph2d_renormalised_kernel(flux_code, h, qx, qy, z, dh, dqx, dqy, args)
     else:
         raise ValueError(f"no 2D SPH kernel {name!r}")
-    return _variant("sph2d_kernel_" + name.replace("-", "_"), (flux_code,), kernel)
+    return compiled_variant("sph2d_kernel_" + name.replace("-", "_"), (flux_code,), kernel)

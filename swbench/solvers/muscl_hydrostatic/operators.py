@@ -46,8 +46,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from swbench.solvers import compiled
-from swbench.solvers.fluxes import FLUXES, desingularised_velocity
+from swbench.jit import BACKEND_FIELD, DEFAULT_BACKEND
+from swbench.solvers.fluxes import FLUX_CODES, FLUXES, desingularised_velocity
+from swbench.solvers.muscl_hydrostatic import compiled
 from swbench.solvers.layout import JITTER_FIELD, SEED_FIELD, jittered_layout
 
 GRAVITY = 9.81
@@ -59,7 +60,7 @@ class MUSCLParams:
     flux: str = field(default="hll", metadata={"choices": ("hll", "rusanov")})
     jitter: float = field(default=0.0, metadata=JITTER_FIELD)
     seed: int = field(default=0, metadata=SEED_FIELD)
-    backend: str = field(default=compiled.DEFAULT_BACKEND, metadata=compiled.BACKEND_FIELD)
+    backend: str = field(default=DEFAULT_BACKEND, metadata=BACKEND_FIELD)
 
 
 def minmod(a, b):
@@ -141,7 +142,7 @@ class MUSCLOperator:
         spacing = np.ones(0) if uniform else self.spacing
         args = (self.w, float(np.min(self.w)), float(self.g), spacing,
                 compiled.muscl_workspace(self.w.size + 2 * MUSCLHydrostatic.ghost_layers))
-        kernel = compiled.muscl_kernel(compiled.FLUX_CODES[self.params.flux],
+        kernel = compiled.muscl_kernel(FLUX_CODES[self.params.flux],
                                        compiled.LIMITER_CODES[self.params.limiter], uniform)
         return kernel, args
 

@@ -12,7 +12,7 @@ t``, ``t = (-n_y, n_x)``). ``G(Phi_b, Phi_a; -n) = -G(Phi_a, Phi_b; n)``, so a p
 ``w_b G_ab |grad W|`` to ``a`` and ``-w_a G_ab |grad W|`` to ``b``: conservative as in 1D. On the
 lattice with ``h = dx`` the pairs are the four nearest neighbours and the diagonals.
 
-Variants (as in ``swbench.solvers.sph``):
+Variants (as in 1D, ``operators``):
 
 - ``sph-naive``: the hybrid sum on ``(h, hu, hv)``, source ``-g h_i sum_j w_j (Z_j - Z_i) grad W_ij``;
 - ``sph-renormalised`` (the seed's difference form): with ``B_i = sum_j w_j (x_j - x_i) (x)
@@ -67,8 +67,8 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from swbench.errors import InputError
-from swbench.solvers.fluxes import FLUXES, desingularised_velocity, normal_fluxes, velocity
-from swbench.solvers.kernels import SUPPORT, kernel
+from swbench.solvers.fluxes import FLUX_CODES, FLUXES, desingularised_velocity, normal_fluxes, velocity
+from swbench.solvers.sph.kernels import SUPPORT, kernel
 
 _TIE = 64 * np.finfo(float).eps
 
@@ -155,7 +155,7 @@ SUM_BLOCK = 1024
 
 
 def _segments(offsets, n_points, block=SUM_BLOCK):
-    """The banded sums' order (``swbench.solvers.compiled2d``), rows ``(band, side, first point,
+    """The banded sums' order (``compiled2d``), rows ``(band, side, first point,
     first slot, count, block start, block stop)``: block by block of points, the a side's bands
     ascending (pair ``(k, k + d)`` adds to point ``k`` from slot ``k``) then the b side's
     descending (to point ``k + d``), which for every point is the order of its pairs in the list
@@ -178,7 +178,7 @@ def _segments(offsets, n_points, block=SUM_BLOCK):
 
 class _Operator2D:
     renormalise = False
-    kernel = None  # the name of the compiled kernel (``swbench.solvers.compiled2d.sph2d_kernel``)
+    kernel = None  # the name of the compiled kernel (``compiled2d.sph2d_kernel``)
 
     def __init__(self, grid, params, g):
         if params.jitter and params.h_over_dx < 1.0:
@@ -197,10 +197,10 @@ class _Operator2D:
 
     def _compiled_rhs(self, h, q, z, with_bound=False, out=None):
         if self._args is None:  # built at the first call, once the subclass's static data exist
-            from swbench.solvers import compiled, compiled2d
+            from swbench.solvers.sph import compiled2d
 
             geo = self.geometry
-            self._kernel = compiled2d.sph2d_kernel(self.kernel, compiled.FLUX_CODES[self.params.flux])
+            self._kernel = compiled2d.sph2d_kernel(self.kernel, FLUX_CODES[self.params.flux])
             bands = geo.banded()
             workspace = compiled2d.sph2d_workspace(geo.n_all, bands[0].size, geo.inner.size)
             self._args = (bands, float(self.g), *self._static(bands), workspace)

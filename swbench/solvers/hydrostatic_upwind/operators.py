@@ -73,8 +73,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from swbench.errors import InputError
-from swbench.solvers import compiled
-from swbench.solvers.fluxes import FLUXES, desingularised_velocity, normal_fluxes, velocity
+from swbench.jit import BACKEND_FIELD, DEFAULT_BACKEND
+from swbench.solvers.fluxes import FLUX_CODES, FLUXES, desingularised_velocity, normal_fluxes, velocity
+from swbench.solvers.hydrostatic_upwind import compiled
 from swbench.solvers.layout import JITTER_FIELD, SEED_FIELD, jittered_layout
 
 GRAVITY = 9.81
@@ -88,7 +89,7 @@ class HydrostaticUpwindParams:
     # the Voronoi cells of jittered points as a non-uniform mesh (swbench.solvers.layout), 0: uniform
     jitter: float = field(default=0.0, metadata=JITTER_FIELD)
     seed: int = field(default=0, metadata=SEED_FIELD)
-    backend: str = field(default=compiled.DEFAULT_BACKEND, metadata=compiled.BACKEND_FIELD)
+    backend: str = field(default=DEFAULT_BACKEND, metadata=BACKEND_FIELD)
 
 
 def interface_state(h, q, z, datum_offset):
@@ -134,7 +135,7 @@ class HydrostaticUpwindOperator:
         p = self.params
         args = (self.w, float(np.min(self.w)), float(p.datum_offset), float(self.g),
                 compiled.hydrostatic_upwind_workspace(self.w.size + 2))
-        return compiled.hydrostatic_upwind_kernel(compiled.FLUX_CODES[p.flux], p.shoreline == "wet-side"), args
+        return compiled.hydrostatic_upwind_kernel(FLUX_CODES[p.flux], p.shoreline == "wet-side"), args
 
     def max_dt(self, h, q, z):
         big_h, _, u, f_mass, *_ = self._interfaces(h, q, z)
@@ -156,9 +157,9 @@ class HydrostaticUpwind2DOperator:
         self.shape, self.dx, self.dy = grid.shape, grid.dx, grid.dy
         self.n = grid.n
         if params.backend == "numba":
-            from swbench.solvers import compiled2d
+            from swbench.solvers.hydrostatic_upwind import compiled2d
 
-            self._kernel = compiled2d.fv2d_kernel(compiled.FLUX_CODES[params.flux])
+            self._kernel = compiled2d.fv2d_kernel(FLUX_CODES[params.flux])
             self._args = (int(grid.n), float(grid.dx), float(grid.dy), float(params.datum_offset), float(g),
                           params.shoreline == "wet-side", compiled2d.fv2d_workspace(grid.n))
             self.rates_and_max_dt = self._compiled_rates_and_max_dt

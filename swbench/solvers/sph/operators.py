@@ -149,9 +149,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from swbench.solvers import compiled
-from swbench.solvers.fluxes import FLUXES, desingularised_velocity, physical_flux, velocity
-from swbench.solvers.kernels import SUPPORT, kernel
+from swbench.jit import BACKEND_FIELD, DEFAULT_BACKEND
+from swbench.solvers.fluxes import FLUX_CODES, FLUXES, desingularised_velocity, physical_flux, velocity
+from swbench.solvers.sph import compiled
+from swbench.solvers.sph.kernels import SUPPORT, kernel
 from swbench.solvers.layout import JITTER_FIELD, SEED_FIELD, jittered_lattice, jittered_layout
 
 GRAVITY = 9.81
@@ -167,7 +168,7 @@ class SPHParams:
     flux: str = field(default="hll", metadata=_FLUX)
     jitter: float = field(default=0.0, metadata=JITTER_FIELD)
     seed: int = field(default=0, metadata=SEED_FIELD)
-    backend: str = field(default=compiled.DEFAULT_BACKEND, metadata=compiled.BACKEND_FIELD)
+    backend: str = field(default=DEFAULT_BACKEND, metadata=BACKEND_FIELD)
 
 
 @dataclass(frozen=True)
@@ -307,7 +308,7 @@ class _SPHOperator:
             compiled.sph_workspace(geo.n_all, geo.a.size, stop - start, bands.shape[0]),
         )
         # one band (h = dx on uniform particles): the kernel that forms the sums in the rates' pass
-        return compiled.sph_kernel(self.variant, compiled.FLUX_CODES[self.params.flux], bands.shape[0] == 1), args
+        return compiled.sph_kernel(self.variant, FLUX_CODES[self.params.flux], bands.shape[0] == 1), args
 
     def _stable_dt(self, speed):
         s = float(np.max(speed))
@@ -442,7 +443,7 @@ class _SPHSolver:
     operator = NaiveOperator
     #: the space dimensions of these parameters (a subclass narrows it where 2D lacks a variant)
     dims = (1, 2)
-    #: the 2D operator class's name in swbench.solvers.sph2d
+    #: the 2D operator class's name in swbench.solvers.sph.operators2d
     operator_2d = "Naive2D"
 
     def __init__(self, params=None):
@@ -462,7 +463,7 @@ class _SPHSolver:
 
     def bind(self, grid, g=GRAVITY):
         if grid.dim == 2:
-            from swbench.solvers import sph2d
+            from swbench.solvers.sph import operators2d as sph2d
 
             return getattr(sph2d, self.operator_2d)(grid, self.params, g)
         return self.operator(grid, self.params, g)
@@ -505,5 +506,5 @@ class SPHWellBalanced(_SPHSolver):
         # -A + 2 Xbar_i (B + (1 - X_i) C) = 0 when C_i != 0. Jittered, the seed's form claims
         # nothing; the difference form balances on any particle set (module docstring).
         self.well_balanced = self.params.jitter == 0 or self.params.form == "difference"
-        # 2D has the seed's conservative form without renormalisation (swbench.solvers.sph2d)
+        # 2D has the seed's conservative form without renormalisation (swbench.solvers.sph.operators2d)
         self.dims = (1, 2) if not self.params.renormalise and self.params.form == "conservative" else (1,)
