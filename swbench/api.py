@@ -65,6 +65,7 @@ def run(case, solver, n, *, params=None, case_params=None, out=None, **settings)
     n = _count(n, "n")
     the_case, the_solver = _case(case, case_params), _solver(solver, params)
     matrix.check_size(n, "n", the_case.dim)
+    the_case.check_resolution(n, "n")
     result = runner.run(the_case, the_solver, n, _params.build(runner.RunSettings, settings, "run"))
     ds = results.run_dataset(result, the_case, the_solver, n)
     if out is not None:
@@ -86,10 +87,10 @@ def run_matrix(spec="paper", *, out=None, jobs=1, fresh=False, **settings):
     jobs = _count(jobs, "jobs")
     if out is None:
         records, profiles, _ = matrix.execute(the_spec, None, jobs, fresh=fresh)
-        return results.matrix_dataset(records, the_spec)
+        return matrix.dataset(records, the_spec)
     # the command line's rules for an output folder: probed before any run, locked, a manifest
     with outdir.writing(Path(out), report.OUTPUT_FILES, report.output_folders()) as folder:
         records, profiles, _ = matrix.execute(the_spec, Path(out), jobs, fresh=fresh)
-        ds = results.matrix_dataset(records, the_spec)
+        ds = matrix.dataset(records, the_spec)
         folder.record(report.write_all(ds, results.profiles_dataset(records, profiles), out, jobs))
     return ds

@@ -43,6 +43,7 @@ from pathlib import Path
 
 import numpy as np
 
+from swbench.files import write_atomic
 from swbench.status import REUSABLE
 
 PROFILE_FIELDS = ("x", "h", "q", "z", "h_exact", "q_exact")
@@ -365,8 +366,6 @@ def store(cache_dir, digest, payload, record, profile):
     """Write the entry atomically (a reader never sees half of it); no-op without a digest."""
     if digest is None:
         return None
-    from swbench.results import write_atomic
-
     def write(tmp):
         with open(tmp, "wb") as handle:
             np.savez(handle, key=np.array(json.dumps(payload, sort_keys=True)),

@@ -29,6 +29,14 @@ from swbench.errors import InputError
 _POSITIVE = {"exclusive_minimum": 0.0}
 
 
+#: the fewest points across a case's smallest feature for a run of it to be evidence: three
+#: sample a bump's rise, crest and fall, one more puts a crest between two slopes, so that a
+#: scheme's imbalance or error on it can show (with one or two a bump is a step or a spike, and
+#: on the coarsest grids none: ``--n 3`` puts no point on the Goutal–Maurel bump, so every
+#: scheme keeps the lake at rest)
+POINTS_ACROSS_FEATURE = 4
+
+
 @dataclass(frozen=True, kw_only=True)
 class Case:
     """Common fields; subclasses define the physics."""
@@ -51,6 +59,41 @@ class Case:
 
     def topography(self, x):
         return np.zeros_like(np.asarray(x, dtype=float))
+
+    @property
+    def feature(self):
+        """``(name, length)`` of the smallest feature a grid must resolve (a bump's width, the
+        wet region of a basin), or None: a Riemann problem has none, every ``n`` resolves its data."""
+        if self.shorelines is None or self.shoreline_times is None:
+            return None
+        times = np.linspace(0.0, self.period, 65)
+        if self.dim == 1:
+            width = min(right - left for left, right in (self.shorelines(t) for t in times))
+        else:
+            width = 2.0 * min(self.shorelines(t)[2] for t in times)
+        return "wet region", float(width)
+
+    @property
+    def _extent(self):
+        """The domain's length (its shorter side in 2D)."""
+        return self.domain[1] - self.domain[0] if self.dim == 1 else min(b - a for a, b in self.domain)
+
+    def resolving_n(self):
+        """The smallest ``n`` (per side in 2D) putting ``POINTS_ACROSS_FEATURE`` points across
+        ``feature``: ``n >= P L / l`` for a feature of length ``l`` in a domain of side ``L``."""
+        if self.feature is None:
+            return 1
+        return math.ceil(POINTS_ACROSS_FEATURE * self._extent / self.feature[1] - 1e-9)
+
+    def check_resolution(self, n, what):
+        """An InputError naming ``n`` when it puts fewer than ``POINTS_ACROSS_FEATURE`` points
+        across the case's feature: such a run is no evidence, and it could look like it is."""
+        least = self.resolving_n()
+        if n < least:
+            name, length = self.feature
+            raise InputError(f"{what}: n={n} puts {n * length / self._extent:.2g} points across {self.name}'s "
+                             f"{name} ({length:.3g} m of {self._extent:.3g} m); it needs n >= {least} for "
+                             f"{POINTS_ACROSS_FEATURE} points across it")
 
     @property
     def closed(self):
@@ -160,6 +203,7 @@ class LakeAtRest(Case):
     steady = True
     at_rest = True
     domain = bump.DOMAIN
+    feature = ("bump", bump.WIDTH)
     left = right = Wall()
 
     def topography(self, x):
@@ -183,6 +227,7 @@ class BumpFlow(Case):
     steady = True
     stop_when_steady = True
     domain = bump.DOMAIN
+    feature = ("bump", bump.WIDTH)
 
     @property
     def depth_scale(self):
@@ -344,6 +389,7 @@ class LakeAtRest2D(Case2D):
     steady = True
     at_rest = True
     domain = bump2d.DOMAIN
+    feature = ("bump", bump2d.WIDTH)
 
     def topography(self, x, y):
         return bump2d.topography(x, y)

@@ -23,6 +23,7 @@ import sys
 from pathlib import Path
 
 from swbench import __version__
+from swbench import files
 from swbench.errors import GateFailure, InputError, SwbenchError
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
@@ -212,10 +213,11 @@ def _cmd_run_one(args, out):
     solver_params, case_params = _key_values(args.param, "--param")
     case = cases.with_overrides(cases.get_case(args.case), case_params)
     check_size(n, "--n", case.dim)
+    case.check_resolution(n, "--n")
     solver = registry.make_solver(args.solver, solver_params)
     settings = _settings(args)
     if args.out:
-        results.check_writable(args.out, "--out")
+        files.check_writable(args.out, "--out")
     result = runner.run(case, solver, n, settings)
     out.write(
         f"{solver.name} on {case.name}, n={n}: status {result.status} ({result.stop_reason})"
@@ -380,10 +382,10 @@ def _run_matrix(args, out, err, spec, default_out=None):
     jobs = _jobs(args.jobs)
     rules = gates.load_rules(args.gate or None) if args.gate is not None else None
     if rules is not None and args.gate:  # a user's rules file: each rule must select runs of this matrix
-        gates.check_rules_select(results.matrix_dataset([], spec), rules)
+        gates.check_rules_select(matrix.dataset([], spec), rules)
     baseline = results.read_matrix_dataset(args.baseline, "--baseline") if getattr(args, "baseline", None) else None
     if getattr(args, "junit", None):
-        results.check_writable(args.junit, "--junit")
+        files.check_writable(args.junit, "--junit")
     out_dir = Path(args.out) if args.out else (default_out or matrix.default_out_dir(args.matrix))
     lost = _solvers_it_would_lose(out_dir, spec)
     if lost and not args.force:
@@ -405,7 +407,7 @@ def _run_matrix(args, out, err, spec, default_out=None):
         show = _progress_printer(err, not args.quiet)
         records, profiles, computed = matrix.execute(spec, out_dir, jobs, args.executor or "local", args.scheduler,
                                                      args.fresh, show, isolate=True)
-        dataset = results.matrix_dataset(records, spec)
+        dataset = matrix.dataset(records, spec)
         profile_set = results.profiles_dataset(records, profiles)
         written = folder.record(report.write_all(dataset, profile_set, out_dir, jobs, figures=figures))
     removed = folder.removed
@@ -458,7 +460,7 @@ def _cmd_gate(args, out):
     from swbench import gates, results
 
     if args.junit:
-        results.check_writable(args.junit, "--junit")
+        files.check_writable(args.junit, "--junit")
     verdicts = gates.gate_file(args.results, args.rules, args.baseline, check_code=not args.any_code)
     out.write(gates.verdict_table(verdicts))
     if args.junit:

@@ -65,6 +65,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 
 from swbench import params, results
+from swbench.files import write_text
 from swbench.errors import SpecError
 from swbench.status import FAILED, INCOMPLETE, MISSING, REUSABLE, SKIPPED, STATUSES
 
@@ -577,7 +578,7 @@ def code_verdict(ds, check=True):
 
 def check_rules_select(ds, rules):
     """Before a matrix runs: ``NothingMatched`` for the first rule that selects no solver, case or
-    resolution of ``ds``, the matrix's results before any run (``results.matrix_dataset([], spec)``),
+    resolution of ``ds``, the matrix's results before any run (``matrix.dataset([], spec)``),
     so that a user's rules file that misses the matrix is bad input found first, not after it ran."""
     ds = ds if isinstance(ds, results.Cells) else results.Cells(ds)
     for rule in rules:
@@ -697,4 +698,4 @@ def junit_xml(verdicts):
 
 
 def write_junit(verdicts, path):
-    results.write_text(path, junit_xml(verdicts))
+    write_text(path, junit_xml(verdicts))

@@ -41,7 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
-from swbench import cache, cases, metrics, params, registry, runner, stepping
+from swbench import cache, cases, metrics, params, registry, results, runner, stepping
 from swbench.errors import InputError, SpecError
 from swbench.workers import WorkerPool
 
@@ -132,6 +132,8 @@ def parse_spec(text, source="<matrix>"):
         _require(resolutions.count(n) == 1, source, f"resolution {n} appears twice in matrix.resolutions")
         try:
             check_size(n, "matrix.resolutions", largest_dim)
+            for name in case_names:
+                cases.get_case(name).check_resolution(n, "matrix.resolutions")
         except InputError as exc:
             raise SpecError(f"{source}: {exc}") from None
     entries = top.get("solver")
@@ -273,6 +275,39 @@ def pair_skips(spec):
             if reason is not None:
                 skips.append((entry.label, name, reason))
     return skips
+
+
+def facts(spec):
+    """The ``results.MatrixFacts`` of ``spec``: what each solver label and case is, the pairs it
+    skips, and the provenance of its numbers (each label's parameters and runner settings, its
+    code: ``cache.solver_code``; the harness's: ``cache.harness_fingerprint``)."""
+    solvers = [registry.make_solver(entry.name, entry.params) for entry in spec.solvers]
+    case_list = [cases.get_case(name) for name in spec.cases]
+    return results.MatrixFacts(
+        labels=tuple(entry.label for entry in spec.solvers),
+        solver_names=tuple(entry.name for entry in spec.solvers),
+        families=tuple(registry.get_solver_class(entry.name).family for entry in spec.solvers),
+        well_balanced=tuple(bool(solver.well_balanced) for solver in solvers),
+        cases=tuple(spec.cases),
+        closed=tuple(bool(case.closed) for case in case_list),
+        at_rest=tuple(bool(case.at_rest) for case in case_list),
+        moving_shoreline=tuple(case.shorelines is not None for case in case_list),
+        resolutions=tuple(spec.resolutions),
+        skips=tuple(pair_skips(spec)),
+        solver_parameters={entry.label: {"name": entry.name, **params.as_dict(solver.params)}
+                           for entry, solver in zip(spec.solvers, solvers)},
+        run_settings={entry.label: params.as_dict(params.build(runner.RunSettings,
+                                                               {**spec.run, **entry.run, **spec.overrides}, "run"))
+                      for entry in spec.solvers},
+        solver_code={entry.label: cache.solver_code(registry.get_solver_class(entry.name)) for entry in spec.solvers},
+        harness_code=cache.harness_fingerprint(),
+        case_parameters={name: case.parameters() for name, case in zip(spec.cases, case_list)},
+        source=spec.source, text=spec.text, overrides=spec.overrides)
+
+
+def dataset(records, spec):
+    """The matrix's results Dataset (``results.matrix_dataset``) from its run records."""
+    return results.matrix_dataset(records, facts(spec))
 
 
 def expand(spec):

@@ -5,7 +5,7 @@ one matrix.
 - ``lock(folder)`` takes an exclusive ``fcntl`` lock on ``folder/.swbench.lock`` (the file holds
   the holder's pid; opened without following links, and only a regular file); a second matrix into the same folder gets an ``InputError`` at once naming
   that pid. The lock dies with its process, so a killed matrix leaves no stale lock.
-- Temporary files are named ``.swbench.<pid>.<target>.<random>.tmp`` (``temporary_prefix``);
+- Temporary files are named ``.swbench.<pid>.<target>.<random>.tmp`` (``swbench.files.temporary_prefix``);
   ``remove_stale_temporaries`` deletes only such files whose writer is no longer alive.
 - ``MANIFEST`` lists the outputs of the last matrix written here; ``replace_outputs`` removes the
   ones the new matrix did not write again (an old figure beside a new results file would show
@@ -25,15 +25,11 @@ import stat
 from pathlib import Path
 
 from swbench.errors import InputError
+from swbench.files import temporary_prefix, write_text
 
 LOCK = ".swbench.lock"
 MANIFEST = ".swbench-manifest.json"
 _TEMPORARY = re.compile(r"^\.swbench\.(\d+)\..*\.tmp$")
-
-
-def temporary_prefix(target_name):
-    """Prefix of a temporary file for ``target_name`` written by this process."""
-    return f".swbench.{os.getpid()}.{target_name}."
 
 
 def _alive(pid):
@@ -126,8 +122,6 @@ def _manifest(folder):
 def replace_outputs(folder, written):
     """Record ``written`` (paths inside ``folder``) as this folder's outputs and remove the
     earlier matrix's outputs that are not among them. Returns the removed paths."""
-    from swbench.results import write_text
-
     folder = Path(folder).resolve()
     now = sorted({str(Path(p).resolve().relative_to(folder)) for p in written})
     removed = []
@@ -164,8 +158,6 @@ def _own_file(folder, name):
 def _add_outputs(folder, written):
     """Add ``written`` to the folder's manifest, removing nothing (a report drawn again from the
     folder's results belongs with them)."""
-    from swbench.results import write_text
-
     folder = Path(folder).resolve()
     now = sorted(set(_manifest(folder)) | {str(Path(p).resolve().relative_to(folder)) for p in written})
     write_text(folder / MANIFEST, json.dumps(now, indent=1) + "\n")

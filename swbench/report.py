@@ -1,6 +1,6 @@
 """Writes a matrix's outputs: results.nc, profiles.nc, the tables and the figures.
 
-Every file goes through ``results.write_atomic``: a reader never sees half a file.
+Every file goes through ``swbench.files.write_atomic``: a reader never sees half a file.
 """
 
 from __future__ import annotations
@@ -8,7 +8,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from swbench import results, tables
+from swbench import files, results, tables
 from swbench.errors import InputError
 from swbench.workers import die_with_parent
 
@@ -38,7 +38,7 @@ def write_tables(ds, out_dir):
     codes = tables.peer_codes(ds)
     if codes and set(map(str, ds.solver.values)) - set(codes):  # the codes people use beside swbench's own
         texts["peers.md"] = tables.peers_markdown(ds)
-    return [results.write_text(out_dir / name, text) for name, text in texts.items()]
+    return [files.write_text(out_dir / name, text) for name, text in texts.items()]
 
 
 def _write_figure(name, ds, profiles, folder):
@@ -51,8 +51,8 @@ def _write_figure(name, ds, profiles, folder):
         if fig is None:
             return []
         try:
-            return [results.write_atomic(folder / name, lambda tmp: fig.savefig(tmp, format="png", dpi=200)),
-                    results.write_atomic(folder / f"{Path(name).stem}.pdf",
+            return [files.write_atomic(folder / name, lambda tmp: fig.savefig(tmp, format="png", dpi=200)),
+                    files.write_atomic(folder / f"{Path(name).stem}.pdf",
                                          lambda tmp: fig.savefig(tmp, format="pdf", metadata={"CreationDate": None}))]
         finally:
             plots.close(fig)
@@ -107,7 +107,7 @@ def write_figures(ds, profiles, out_dir, jobs=1, meanwhile=None):
 def write_csv(ds, out_dir):
     """``summary.csv``: one row per run, the columns of ``summary.md`` (pandas ``to_csv``)."""
     frame = tables.summary_frame(ds)
-    return results.write_atomic(Path(out_dir) / "summary.csv", lambda tmp: frame.to_csv(tmp, index=False))
+    return files.write_atomic(Path(out_dir) / "summary.csv", lambda tmp: frame.to_csv(tmp, index=False))
 
 
 def write_all(ds, profiles, out_dir, jobs=1, figures=True):
@@ -142,14 +142,14 @@ def report_single_run(run_path, out_dir=None, csv=False):
 
     fig = plots.single_run(ds)
     try:
-        written = [results.write_atomic(out_dir / f"{run_path.stem}.png",
+        written = [files.write_atomic(out_dir / f"{run_path.stem}.png",
                                         lambda tmp: fig.savefig(tmp, format="png", dpi=110))]
     finally:
         plots.close(fig)
     if csv:
         names = ["h", "q", "z", "h_exact", "q_exact"] + (["qy", "qy_exact"] if "qy" in ds else [])
         frame = ds[names].to_dataframe().reset_index()
-        written.append(results.write_atomic(out_dir / f"{run_path.stem}.csv", lambda tmp: frame.to_csv(tmp, index=False)))
+        written.append(files.write_atomic(out_dir / f"{run_path.stem}.csv", lambda tmp: frame.to_csv(tmp, index=False)))
     return written
 
 

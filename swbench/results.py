@@ -1,13 +1,16 @@
-"""The results schema: xarray Datasets for one run and for a matrix, written atomically.
+"""The results schema: xarray Datasets for one run and for a matrix, and their files on disk
+(through ``swbench.files.write_atomic``: a reader never sees half a file).
 
-Every file is written to a temporary file in the target folder and renamed over the target
-(``os.replace`` is atomic on POSIX), so a reader never sees half a file.
+Below the executor: the matrix hands its facts over (``MatrixFacts``: what each solver and case
+is, the code and settings that ran), so this module imports nothing that runs.
 """
 
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import datetime
+import json
 import os
 import platform
 import subprocess
@@ -21,7 +24,7 @@ import xarray as xr
 import swbench
 from swbench import metrics
 from swbench.errors import InputError
-from swbench.outdir import temporary_prefix
+from swbench.files import write_atomic
 from swbench.status import FAILED, INCOMPLETE
 
 VARIABLES = ("h", "q")
@@ -194,51 +197,6 @@ def provenance():
     }
 
 
-def write_atomic(path, write, same=None):
-    """Call ``write(temporary_path)``, then rename the temporary file onto ``path``; with
-    ``same(temporary_path, path)`` true of an existing ``path``, keep that file instead."""
-    path = Path(path)
-    if path.is_dir():
-        raise InputError(f"cannot write {str(path)!r}: it is a directory, not a file")
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=temporary_prefix(path.name), suffix=".tmp", dir=path.parent)
-        os.close(fd)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp's 0600 would make the reports private
-    except OSError as exc:
-        raise InputError(f"cannot write to {str(path.parent)!r}: {exc.strerror or exc}") from None
-    try:
-        write(tmp)
-        if same is not None and path.is_file() and same(tmp, path):
-            Path(tmp).unlink()
-        else:
-            os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
-
-
-def check_writable(path, what):
-    """An InputError, before any work, when ``path`` cannot be written as a file."""
-    path = Path(path)
-    if path.is_dir():
-        raise InputError(f"{what} {str(path)!r} is a directory; name a file")
-    folder = path.parent
-    while not folder.exists() and folder != folder.parent:
-        folder = folder.parent
-    if not folder.is_dir():
-        raise InputError(f"{what} {str(path)!r}: {str(folder)!r} is not a folder")
-    if not os.access(folder, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
-        raise InputError(f"{what} {str(path)!r} is not writable")
-
-
-def write_text(path, text):
-    return write_atomic(path, lambda tmp: Path(tmp).write_text(text))
-
-
 #: what differs between two runs of the same matrix by the same code: wall-clock times and when,
 #: by which command line and at which commit (of the same run code) the file was written
 VOLATILE_VARIABLES = ("wall_time", "setup_time")
@@ -363,15 +321,37 @@ def _orders(errors, resolutions):
     return orders
 
 
-def matrix_dataset(records, spec):
-    """The matrix results (schema of DESIGN.md) from run records."""
-    import json
+@dataclasses.dataclass(frozen=True)
+class MatrixFacts:
+    """What a matrix ran, as its executor knows it (``swbench.matrix.facts``): per solver label
+    its registry name, family and claimed well-balance, per case its flags, the pairs it skips
+    and why, and the provenance of every number (parameters, runner settings, the code)."""
 
-    from swbench import registry
+    labels: tuple
+    solver_names: tuple
+    families: tuple
+    well_balanced: tuple
+    cases: tuple
+    closed: tuple
+    at_rest: tuple
+    moving_shoreline: tuple
+    resolutions: tuple
+    skips: tuple  # (label, case, why) of the pairs not run
+    solver_parameters: dict  # label -> {"name": ..., every parameter}
+    run_settings: dict  # label -> the runner's settings
+    solver_code: dict  # label -> swbench.cache.solver_code
+    harness_code: str
+    case_parameters: dict  # case -> its parameters
+    source: str
+    text: str
+    overrides: dict
 
-    labels = [entry.label for entry in spec.solvers]
-    case_names = list(spec.cases)
-    resolutions = list(spec.resolutions)
+
+def matrix_dataset(records, facts):
+    """The matrix results (schema of DESIGN.md) from run records and the matrix's ``MatrixFacts``."""
+    labels = list(facts.labels)
+    case_names = list(facts.cases)
+    resolutions = list(facts.resolutions)
     shape = (len(labels), len(case_names), len(resolutions))
     error = np.full(shape + (len(VARIABLES), len(NORMS)), np.nan)
     spacetime = np.full(shape + (len(VARIABLES), len(NORMS), len(STATISTICS)), np.nan)
@@ -383,7 +363,7 @@ def matrix_dataset(records, spec):
     stop_reason = np.full(shape, "", dtype=object)
     message = np.full(shape, "", dtype=object)
     work = {k: np.full(shape, np.nan) for k in ("stages", "cell_steps", "pair_steps")}
-    for label, case, why in _pair_skips(spec):
+    for label, case, why in facts.skips:
         status[labels.index(label), case_names.index(case)] = "skipped"
         message[labels.index(label), case_names.index(case)] = why
     for r in records:
@@ -424,17 +404,16 @@ def matrix_dataset(records, spec):
         data,
         coords={
             "solver": ("solver", labels, {"long_name": "solver label"}),
-            "solver_name": ("solver", [e.name for e in spec.solvers], {"long_name": "registry name"}),
-            "family": ("solver", [registry.get_solver_class(e.name).family for e in spec.solvers]),
-            "well_balanced": ("solver", np.array([int(registry.make_solver(e.name, e.params).well_balanced)
-                                                  for e in spec.solvers]),
+            "solver_name": ("solver", list(facts.solver_names), {"long_name": "registry name"}),
+            "family": ("solver", list(facts.families)),
+            "well_balanced": ("solver", np.array([int(claim) for claim in facts.well_balanced]),
                               {"long_name": "solver claims well-balance (1) or not (0) with these parameters"}),
             "case": ("case", case_names),
-            "closed_domain": ("case", np.array([int(_case(c).closed) for c in case_names]),
+            "closed_domain": ("case", np.array([int(flag) for flag in facts.closed]),
                               {"long_name": "both boundaries are walls (1): mass_drift applies"}),
-            "at_rest": ("case", np.array([int(_case(c).at_rest) for c in case_names]),
+            "at_rest": ("case", np.array([int(flag) for flag in facts.at_rest]),
                         {"long_name": "the exact solution is water at rest (1): well_balance applies"}),
-            "moving_shoreline": ("case", np.array([int(_case(c).shorelines is not None) for c in case_names]),
+            "moving_shoreline": ("case", np.array([int(flag) for flag in facts.moving_shoreline]),
                                  {"long_name": "the case has moving shorelines (1): shoreline_error applies"}),
             "n": ("n", np.array(resolutions), {"long_name": "number of cells or particles (per side in 2D)", "units": "1"}),
             "variable": ("variable", list(VARIABLES), {"long_name": "h: depth (m), q: discharge (m2 s-1)"}),
@@ -455,66 +434,26 @@ def matrix_dataset(records, spec):
     ds["error_spacetime"].attrs["units_variable"] = "error_units"
     ds["error_unweighted_l2"].attrs["units_variable"] = "error_unweighted_l2_units"
     ds["message"].attrs["long_name"] = "why a run failed, stalled, is unconverged or incomplete"
-    solver_params = {}
-    for entry in spec.solvers:
-        solver = registry.make_solver(entry.name, entry.params)
-        from swbench.params import as_dict
-
-        solver_params[entry.label] = {"name": entry.name, **as_dict(solver.params)}
     ds.attrs.update(provenance())
     ds.attrs.update({
         "title": MATRIX_TITLE,
-        "matrix_source": spec.source,
-        "matrix_spec": spec.text,
-        "runner_overrides": json.dumps(spec.overrides, sort_keys=True),
-        "run_settings": json.dumps(_run_settings(spec), sort_keys=True),
-        "solver_parameters": json.dumps(solver_params, sort_keys=True, default=str),
-        "solver_code": json.dumps(_solver_code(spec), sort_keys=True),
-        "harness_code": _harness_code(),
-        "case_parameters": json.dumps({c: _case_params(c) for c in case_names}, sort_keys=True),
+        "matrix_source": facts.source,
+        "matrix_spec": facts.text,
+        "runner_overrides": json.dumps(facts.overrides, sort_keys=True),
+        "run_settings": json.dumps(facts.run_settings, sort_keys=True),
+        "solver_parameters": json.dumps(facts.solver_parameters, sort_keys=True, default=str),
+        "solver_code": json.dumps(facts.solver_code, sort_keys=True),
+        "harness_code": facts.harness_code,
+        "case_parameters": json.dumps(facts.case_parameters, sort_keys=True),
         "norms": "L1 = sum dx|e|, L2 = sqrt(sum dx e^2), Linf = max|e| (SWASHES); error_unweighted_l2 = sqrt(sum e^2)",
     })
     return ds
-
-
-def _pair_skips(spec):
-    from swbench import matrix
-
-    return matrix.pair_skips(spec)
-
-
-def _solver_code(spec):
-    """Every solver label's code: module, class, distribution and version, the sha256 of its
-    package's source (``swbench.cache.plugin_fingerprint``; None where it cannot be read) and the
-    versions of the third-party codes it runs (``depends_on``: clawpack, anuga)."""
-    from swbench import cache, registry
-
-    return {entry.label: cache.solver_code(registry.get_solver_class(entry.name)) for entry in spec.solvers}
-
-
-def _harness_code():
-    """The sha256 of swbench's run modules and exact solutions (``swbench.cache.harness_fingerprint``)."""
-    from swbench import cache
-
-    return cache.harness_fingerprint()
-
-
-def _run_settings(spec):
-    """Every solver label's full runner settings (spec, solver table, CLI overrides, defaults)."""
-    from swbench import params, runner
-
-    return {entry.label: params.as_dict(params.build(runner.RunSettings, {**spec.run, **entry.run, **spec.overrides}, "run"))
-            for entry in spec.solvers}
 
 
 def _case(name):
     from swbench import cases
 
     return cases.get_case(name)
-
-
-def _case_params(name):
-    return _case(name).parameters()
 
 
 def profiles_dataset(records, profiles):

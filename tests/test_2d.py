@@ -606,7 +606,7 @@ def test_the_2d_lake_figure_gives_each_run_its_own_time_and_status():
 
     spec = matrix.parse_spec("""[matrix]
 cases = ["lake-at-rest-2d", "lake-at-rest-2d-emerged"]
-resolutions = [12]
+resolutions = [18]
 [[matrix.solver]]
 name = "hydrostatic-upwind"
 [[matrix.solver]]
@@ -614,15 +614,15 @@ name = "sph-wb"
 run = { max_steps = 20 }
 """, "<test>")
     records, profiles, _ = matrix.execute(spec, None, 1)
-    ds, profile_set = results.matrix_dataset(records, spec), results.profiles_dataset(records, profiles)
+    ds, profile_set = matrix.dataset(records, spec), results.profiles_dataset(records, profiles)
     with plots.style():
         fig = plots.lake_at_rest_2d(ds, profile_set)
     try:
         shown = sorted(text.get_text() for ax in fig.axes for text in ax.texts)
         expected = sorted(
-            f"t = {float(ds.t_final.sel(solver=s, case=c, n=12)):.3g} s"
-            + ("" if str(ds.status.sel(solver=s, case=c, n=12).values) == "ok"
-               else f", {ds.status.sel(solver=s, case=c, n=12).values}")
+            f"t = {float(ds.t_final.sel(solver=s, case=c, n=18)):.3g} s"
+            + ("" if str(ds.status.sel(solver=s, case=c, n=18).values) == "ok"
+               else f", {ds.status.sel(solver=s, case=c, n=18).values}")
             for s in ("hydrostatic-upwind", "sph-wb") for c in spec.cases)
         assert shown == expected
         assert any(", unconverged" in text for text in shown) and "after t =" not in fig.get_suptitle()

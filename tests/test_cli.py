@@ -63,15 +63,19 @@ def test_param_overrides_reach_solver_and_case(tmp_path):
 @pytest.mark.parametrize(
     "args, named",
     [
-        (["--case", "bump-tff", "--solver", "hydrostatic-upwind", "--n", "10"], "bump-tff"),
-        (["--case", "bump-tf", "--solver", "sph-wbb", "--n", "10"], "sph-wbb"),
+        (["--case", "bump-tff", "--solver", "hydrostatic-upwind", "--n", "50"], "bump-tff"),
+        (["--case", "bump-tf", "--solver", "sph-wbb", "--n", "50"], "sph-wbb"),
         (["--case", "bump-tf", "--solver", "hydrostatic-upwind", "--n", "0"], "'0'"),
         (["--case", "bump-tf", "--solver", "hydrostatic-upwind", "--n", "abc"], "'abc'"),
-        (["--case", "bump-tf", "--solver", "hydrostatic-upwind", "--n", "10", "--param", "fluxx=hll"], "fluxx"),
-        (["--case", "bump-tf", "--solver", "hydrostatic-upwind", "--n", "10", "--param", "flux=roe"], "roe"),
-        (["--case", "bump-tf", "--solver", "hydrostatic-upwind", "--n", "10", "--param", "case.q_in=-1"], "-1"),
-        (["--case", "bump-tf", "--solver", "hydrostatic-upwind", "--n", "10", "--cfl", "-1"], "-1"),
-        (["--case", "bump-tf", "--solver", "hydrostatic-upwind", "--n", "10", "--param", "novalue"], "novalue"),
+        (["--case", "bump-tf", "--solver", "hydrostatic-upwind", "--n", "50", "--param", "fluxx=hll"], "fluxx"),
+        (["--case", "bump-tf", "--solver", "hydrostatic-upwind", "--n", "50", "--param", "flux=roe"], "roe"),
+        (["--case", "bump-tf", "--solver", "hydrostatic-upwind", "--n", "50", "--param", "case.q_in=-1"], "-1"),
+        (["--case", "bump-tf", "--solver", "hydrostatic-upwind", "--n", "50", "--cfl", "-1"], "-1"),
+        (["--case", "bump-tf", "--solver", "hydrostatic-upwind", "--n", "50", "--param", "novalue"], "novalue"),
+        # a resolution that cannot show the case's feature (the bump, the basin's water) is refused
+        (["--case", "lake-at-rest", "--solver", "sph-naive", "--n", "3"], "n=3"),
+        (["--case", "bump-sf", "--solver", "muscl-hydrostatic", "--n", "2"], "n=2"),
+        (["--case", "thacker", "--solver", "sph-wb", "--n", "4,100"], "n=4"),
     ],
 )
 def test_bad_input_exits_2_with_one_line_naming_the_value(args, named):
@@ -79,6 +83,40 @@ def test_bad_input_exits_2_with_one_line_naming_the_value(args, named):
     assert done.returncode == 2
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and named in lines[0] and "Traceback" not in done.stderr
+
+
+@pytest.mark.parametrize("args, named", [
+    (["--case", "lake-at-rest", "--solver", "sph-naive", "--n", "3"], "n=3 puts 0.48 points across lake-at-rest's bump"),
+    (["--case", "bump-sf", "--solver", "muscl-hydrostatic", "--n", "24"], "n >= 25"),
+    (["--case", "lake-at-rest-2d", "--solver", "sph-wb", "--n", "16"], "lake-at-rest-2d's bump"),
+    (["--case", "thacker", "--solver", "hydrostatic-upwind", "--n", "7"], "thacker's wet region"),
+])
+def test_a_resolution_below_the_cases_feature_is_refused_before_any_run(args, named, capsys, tmp_path):
+    """The newcomer's ``--n 3`` on the lake gave sph-naive (not well balanced) "ok, L1(h) 9.3e-16":
+    no point fell on the bump. Below ``cases.POINTS_ACROSS_FEATURE`` points across the feature
+    the run is refused with exit 2 and one line naming the value; one n more is run."""
+    code = cli.main(["run", *args, "--out", str(tmp_path / "r.nc")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and named in err[0] and not (tmp_path / "r.nc").exists()
+
+
+def test_the_resolving_n_puts_the_points_it_names_on_each_feature():
+    """At ``resolving_n`` the uniform cell centres put at least ``POINTS_ACROSS_FEATURE`` points on
+    the 1D bump (8 < x < 12), one n fewer puts fewer on average (n l / L), and the issue's n = 3
+    puts none: the lake at rest over a flat bed, which any scheme keeps."""
+    from swbench import cases
+
+    for name in ("lake-at-rest", "bump-sf", "bump-tf", "bump-tfs", "lake-at-rest-emerged"):
+        case = cases.get_case(name)
+        n = case.resolving_n()
+        centres = lambda n: (np.arange(n) + 0.5) * 25.0 / n
+        assert np.count_nonzero((centres(n) > 8) & (centres(n) < 12)) >= cases.POINTS_ACROSS_FEATURE
+        assert (n - 1) * case.feature[1] / 25.0 < cases.POINTS_ACROSS_FEATURE
+        assert np.count_nonzero((centres(3) > 8) & (centres(3) < 12)) == 0
+    for name in ("dam-break-wet", "dam-break-dry", "dam-break-wet-2d"):
+        assert cases.get_case(name).feature is None and cases.get_case(name).resolving_n() == 1
+    # Thacker's water is 2a wide at every time; the 2D radial lake's narrowest disc is its feature
+    assert cases.get_case("thacker").feature == ("wet region", pytest.approx(2.0, rel=1e-12))
 
 
 @pytest.mark.slow
@@ -120,7 +158,7 @@ def test_a_registered_plugin_runs_through_swbench_run_unchanged(tmp_path, capsys
     registry.register(FrozenSolver)
     try:
         out = tmp_path / "plugin.nc"
-        code = cli.main(["run", "--case", "lake-at-rest", "--solver", "test-frozen", "--n", "20",
+        code = cli.main(["run", "--case", "lake-at-rest", "--solver", "test-frozen", "--n", "25",
                          "--max-steps", "5", "--param", "speed=2", "--out", str(out)])
         assert code == 0
         assert "test-frozen on lake-at-rest" in capsys.readouterr().out

@@ -110,12 +110,12 @@ def _swbench_imports(path):
 
 def test_the_fingerprint_covers_every_swbench_module_the_run_code_imports():
     """A module the run modules, solvers or references import is fingerprinted, or on the short
-    list of modules that change no number (the API's writers, results' file writing, where
+    list of modules that change no number (the API's writers, the results schema, file writing, where
     compiled code is cached, the worker processes that carry a run's record back): a new helper module outside the fingerprint would turn stale."""
     fingerprinted = {Path(p).stem for p in cache._harness_sources()} | {"solvers", "reference"}
     files = cache._harness_sources() + cache._package_sources(PACKAGE / "solvers")
     imported = set().union(*(_swbench_imports(Path(f)) for f in files))
-    assert imported - fingerprinted <= {"api", "results", "compiled_cache", "workers", "GRAVITY"}
+    assert imported - fingerprinted <= {"api", "results", "files", "compiled_cache", "workers", "GRAVITY"}
 
 
 def test_old_fingerprint_folders_are_pruned_beyond_keep(tmp_path):

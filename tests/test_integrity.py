@@ -31,7 +31,7 @@ def hostile_cli(*args, cwd=None, timeout=300):
                           timeout=timeout)
 
 
-def hostile_spec_text(modes, cases=("lake-at-rest",), resolutions=(12,), run="max_steps = 20"):
+def hostile_spec_text(modes, cases=("lake-at-rest",), resolutions=(25,), run="max_steps = 20"):
     solvers = "".join(f'[[matrix.solver]]\nname = "hostile"\nlabel = "h-{m}"\nparams = {{ mode = "{m}" }}\n'
                       for m in modes)
     return f"[matrix]\ncases = {json.dumps(list(cases))}\nresolutions = {list(resolutions)}\n[matrix.run]\n{run}\n{solvers}"
@@ -42,7 +42,7 @@ def hostile_spec(path, modes, **kwargs):
     return path
 
 
-TINY = '[matrix]\ncases = ["lake-at-rest"]\nresolutions = [10]\n[matrix.run]\nmax_steps = 2\n' \
+TINY = '[matrix]\ncases = ["lake-at-rest"]\nresolutions = [25]\n[matrix.run]\nmax_steps = 2\n' \
        '[[matrix.solver]]\nname = "hostile"\n'
 
 
@@ -135,7 +135,7 @@ def test_rates_of_the_wrong_shape_or_dtype_are_the_runs_error(hostile, mode, nam
 
 def test_the_well_behaved_hostile_plugin_is_ok(hostile):
     """The premise of the tests above: the plugin in mode ``ok`` keeps the lake at rest."""
-    assert swbench.run("lake-at-rest", "hostile", 20).attrs["status"] == "ok"
+    assert swbench.run("lake-at-rest", "hostile", 25).attrs["status"] == "ok"
 
 
 def test_a_diverged_runs_errors_give_no_order(hostile):
@@ -152,7 +152,7 @@ def test_a_diverged_runs_errors_give_no_order(hostile):
 @pytest.fixture(scope="module")
 def small_results(tmp_path_factory):
     out = tmp_path_factory.mktemp("small") / "out"
-    spec = '[matrix]\ncases = ["lake-at-rest", "dam-break-wet"]\nresolutions = [12]\n[matrix.run]\nmax_steps = 5\n' \
+    spec = '[matrix]\ncases = ["lake-at-rest", "dam-break-wet"]\nresolutions = [25]\n[matrix.run]\nmax_steps = 5\n' \
            '[[matrix.solver]]\nname = "hydrostatic-upwind"\nparams = { backend = "numpy" }\n'
     swbench.run_matrix(spec, out=out)
     return out
@@ -306,7 +306,7 @@ def _started(process, path, seconds=120):
 def test_ctrl_c_stops_a_pooled_matrix_at_once_and_keeps_what_finished(tmp_path):
     # 8 runs of ~1 s of sleeps each (100 steps of 0.01 s), on two workers
     spec = hostile_spec(tmp_path / "s.toml", ["slow"], cases=("lake-at-rest", "dam-break-wet"),
-                        resolutions=(10, 12, 14, 16), run="max_steps = 100")
+                        resolutions=(25, 26, 27, 28), run="max_steps = 100")
     spec.write_text(spec.read_text().replace('mode = "slow"', 'mode = "slow", pause = 0.01'))
     out = tmp_path / "out"
     process = subprocess.Popen([sys.executable, str(RUNNER), "run", "--matrix", str(spec), "--out", str(out),
@@ -379,7 +379,7 @@ def test_the_api_refuses_a_file_as_its_output_folder(tmp_path):
 def bad_files(tmp_path):
     (tmp_path / "one-d.toml").write_text(TINY.replace('name = "hostile"', 'name = "hydrostatic-upwind"'))
     (tmp_path / "nothing-runs.toml").write_text(
-        '[matrix]\ncases = ["lake-at-rest-2d"]\nresolutions = [10]\n[[matrix.solver]]\nname = "muscl-hydrostatic"\n')
+        '[matrix]\ncases = ["lake-at-rest-2d"]\nresolutions = [20]\n[[matrix.solver]]\nname = "muscl-hydrostatic"\n')
     (tmp_path / "misses.toml").write_text('[[rule]]\nsolver = "sph-*"\ncase = "lake-at-rest"\nquantity = "well_balance"\n'
                                           'max = 1e-12\nwhy = "a test"\n')
     (tmp_path / "newline.toml").write_text('[[rule]]\nname = "two\\nlines"\nsolver = "*"\nstatus = "ok"\nwhy = "a test"\n')
@@ -391,7 +391,7 @@ BAD_INPUTS = [
     (["run", "--matrix", "{tmp}/one-d.toml", "--out", "{tmp}/o", "--gate", "{tmp}/misses.toml"], "matches nothing"),
     (["run", "--matrix", "{tmp}/one-d.toml", "--out", "{tmp}/o", "--gate", "{tmp}/newline.toml"], "name"),
     (["run", "--matrix", "{tmp}/nothing-runs.toml", "--out", "{tmp}/o"], "lake-at-rest-2d"),
-    (["run", "--case", "lake-at-rest-2d", "--solver", "muscl-hydrostatic", "--n", "10,20", "--out", "{tmp}/o"],
+    (["run", "--case", "lake-at-rest-2d", "--solver", "muscl-hydrostatic", "--n", "20,40", "--out", "{tmp}/o"],
      "lake-at-rest-2d"),
     (["run", "--matrix", "{tmp}/one-d.toml", "--out", "{tmp}/o", "--scheduler", "tcp://127.0.0.1:1"], "--executor dask"),
 ]

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from swbench.solvers import fluxes, sph
+from swbench.solvers import fluxes
+from swbench.solvers.sph import operators as sph
 from swbench.solvers.sph.kernels import KERNELS
 from swbench.grid import with_ghosts
 

@@ -42,7 +42,7 @@ def baseline():
 
 
 def _gate(spec, records, baseline):
-    return gates.gate_dataset(results.matrix_dataset(records, spec), gates.load_rules(), baseline)
+    return gates.gate_dataset(matrix.dataset(records, spec), gates.load_rules(), baseline)
 
 
 def _mutant_records(mutant, spec, clean, tmp_path):

@@ -30,7 +30,7 @@ def clean_2d(spec_2d, tmp_path_factory):
 
 
 def _gate(spec, records):
-    return gates.gate_dataset(results.matrix_dataset(records, spec), gates.load_rules(RULES_2D), None)
+    return gates.gate_dataset(matrix.dataset(records, spec), gates.load_rules(RULES_2D), None)
 
 
 def test_the_clean_quick_2d_matrix_passes_every_2d_rule(spec_2d, clean_2d):

@@ -70,7 +70,7 @@ resolutions = [100, 200]
 name = "pysph-swe"
 """, "<test>")
     records, _, _ = matrix.execute(spec, None, 1)
-    ds = results.matrix_dataset(records, spec)
+    ds = matrix.dataset(records, spec)
     assert list(ds.status.values.ravel()) == ["ok", "ok"]
     assert np.all(ds.mass_drift.values == 0.0)
     errors = ds.error.sel(variable="h", norm="L1").values.ravel()
@@ -116,7 +116,7 @@ name = "pysph-swe"
     assert [(label, case) for label, case, _ in matrix.pair_skips(spec)] == [("pysph-swe", "bump-tf")]
     assert [run.case for run in matrix.expand(spec)] == ["dam-break-dry"]
     records, _, _ = matrix.execute(spec, None, 1)
-    ds = results.matrix_dataset(records, spec)
+    ds = matrix.dataset(records, spec)
     assert str(ds.status.sel(solver="pysph-swe", case="bump-tf", n=50).values) == "skipped"
     assert "open boundaries" in str(ds.message.sel(solver="pysph-swe", case="bump-tf", n=50).values)
 

@@ -21,7 +21,7 @@ def swbench(*args, cwd=None):
 
 
 GOOD_RUN = ["run", "--case", "bump-tf", "--solver", "sph-wb", "--n", "10", "--max-steps", "2"]
-GOOD_SPEC = '[matrix]\ncases = ["lake-at-rest"]\nresolutions = [10]\n[[matrix.solver]]\nname = "sph-wb"\n'
+GOOD_SPEC = '[matrix]\ncases = ["lake-at-rest"]\nresolutions = [25]\n[[matrix.solver]]\nname = "sph-wb"\n'
 
 
 def _files(tmp_path):
@@ -29,7 +29,7 @@ def _files(tmp_path):
     (tmp_path / "broken.toml").write_text('[matrix]\ncases = ["lake-at-rest"\nresolutions = [10]\n')
     (tmp_path / "unknown-key.toml").write_text(GOOD_SPEC + "colour = 'red'\n")
     (tmp_path / "bad-label.toml").write_text(GOOD_SPEC + 'label = "../../x"\n')
-    (tmp_path / "bad-n.toml").write_text(GOOD_SPEC.replace("[10]", "[0]"))
+    (tmp_path / "bad-n.toml").write_text(GOOD_SPEC.replace("[25]", "[0]"))
     (tmp_path / "bad-run.toml").write_text(GOOD_SPEC + "[matrix.run]\ncfl = -1\n")
     (tmp_path / "rules.toml").write_text('[[rule]]\nsolver = "*"\nstatus = "ok"\nseverity = "high"\n')
     (tmp_path / "results.nc").write_text("not netcdf")

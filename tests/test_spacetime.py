@@ -102,7 +102,7 @@ resolutions = [50, 100, 200]
 name = "hydrostatic-upwind"
 """, "<test>")
     records, _, _ = matrix.execute(spec, None, 1)
-    ds = results.matrix_dataset(records, spec)
+    ds = matrix.dataset(records, spec)
     mean_order = ds.order_spacetime.sel(solver="hydrostatic-upwind", case="thacker", variable="q", norm="L1",
                                         statistic="mean").values[1:]
     end_order = ds.order.sel(solver="hydrostatic-upwind", case="thacker", variable="q", norm="L1").values[1:]

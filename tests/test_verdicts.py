@@ -419,7 +419,7 @@ def test_a_param_value_never_switches_debug_mode(capsys):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["..toml", ".toml"])
 def test_a_spec_name_that_is_no_folder_label_asks_for_out(name, tmp_path):
-    spec_file(tmp_path / name, ["bump-tf"], [20], [("hydrostatic-upwind", "")])
+    spec_file(tmp_path / name, ["bump-tf"], [25], [("hydrostatic-upwind", "")])
     done = swbench("run", "--matrix", name, "--max-steps", "2", cwd=tmp_path)
     one_line_exit_2(done, "--out")
     assert sorted(p.name for p in tmp_path.iterdir()) == [name]  # nothing written
@@ -518,7 +518,7 @@ def test_temporaries_of_others_and_user_files_are_left_alone(tmp_path):
 @pytest.mark.slow
 def test_outputs_of_an_earlier_matrix_are_removed(tmp_path):
     out = tmp_path / "out"
-    bumps = spec_file(tmp_path / "bumps.toml", ["bump-tf"], [20], [("hydrostatic-upwind", "")], run={"max_steps": 5})
+    bumps = spec_file(tmp_path / "bumps.toml", ["bump-tf"], [25], [("hydrostatic-upwind", "")], run={"max_steps": 5})
     assert swbench("run", "--matrix", str(bumps), "--out", str(out), "--quiet").returncode == 0
     assert (out / "figures" / "bump-profiles.png").is_file()
     (out / "mine.txt").write_text("a user's file")
@@ -536,6 +536,7 @@ def _bad_files(tmp_path):
     (tmp_path / "dup-n.toml").write_text(good.replace("[20]", "[20, 20]"))
     (tmp_path / "tiny-n.toml").write_text(good.replace("[20]", "[1]").replace("hydrostatic-upwind", "sph-wb"))
     (tmp_path / "huge-n.toml").write_text(good.replace("[20]", "[1000000000]"))
+    (tmp_path / "coarse-n.toml").write_text(good.replace('["dam-break-wet"]', '["dam-break-wet", "lake-at-rest"]'))
     (tmp_path / "good.toml").write_text(good)
     rule = '[[rule]]\nsolver = "*"\nstatus = "ok"\n'
     for name, text in {
@@ -555,8 +556,9 @@ BAD = [
     (["run", "--matrix", "{tmp}/tiny-n.toml", "--out", "{tmp}/o"], "ghost layers"),
     (["run", "--matrix", "{tmp}/huge-n.toml", "--out", "{tmp}/o"], "GiB"),
     (["run", "--case", "bump-tf", "--solver", "sph-wb", "--n", "1000000000"], "GiB"),
-    (["run", "--case", "bump-tf", "--solver", "sph-wb", "--n", "1"], "ghost layers"),
-    (["run", "--case", "bump-tf", "--solver", "sph-wb", "--n", "10", "--out", "{tmp}/folder"], "folder"),
+    (["run", "--case", "dam-break-wet", "--solver", "sph-wb", "--n", "1"], "ghost layers"),
+    (["run", "--matrix", "{tmp}/coarse-n.toml", "--out", "{tmp}/o"], "n=20 puts 3.2 points across lake-at-rest's bump"),
+    (["run", "--case", "bump-tf", "--solver", "sph-wb", "--n", "50", "--out", "{tmp}/folder"], "folder"),
     (["run", "--matrix", "{tmp}/good.toml", "--out", "{tmp}/o", "--gate", "{tmp}/missing.toml"], "missing.toml"),
     (["run", "--matrix", "{tmp}/good.toml", "--out", "{tmp}/o", "--gate", "--baseline", "{tmp}/single.nc"], "--baseline"),
     (["run", "--matrix", "{tmp}/good.toml", "--out", "{tmp}/o", "--gate", "--junit", "{tmp}/folder"], "folder"),

@@ -36,6 +36,8 @@ from swbench.errors import InputError
 
 GRAVITY = 9.81
 DOMAIN = (0.0, 25.0)
+#: the bump's width: ``Z > 0`` on ``8 < x < 12``
+WIDTH = 4.0
 
 #: The Goutal–Maurel regimes, as ``regime`` names them.
 SUBCRITICAL = "subcritical"

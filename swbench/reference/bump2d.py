@@ -8,12 +8,16 @@ immersed; under ``H < 0.8`` its crest is dry (emerged) and the lake has a circul
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from swbench.errors import InputError
 
 DOMAIN = ((0.0, 1.0), (0.0, 1.0))
 HEIGHT, SHARPNESS, CENTRE = 0.8, 50.0, (0.5, 0.5)
+#: the bump's width at half its height, ``2 sqrt(ln 2 / SHARPNESS)``
+WIDTH = 2.0 * math.sqrt(math.log(2.0) / SHARPNESS)
 
 
 def topography(x, y):

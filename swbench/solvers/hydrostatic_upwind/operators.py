@@ -59,9 +59,10 @@ is ``dt max_i((|u| + c) / dx + (|v| + c) / dy) <= 1``. Only uniform cells (``jit
 Velocities at drying fronts in 2D: ``u`` and ``v`` are each desingularised from their discharge
 (``fluxes.desingularised_velocity``, Kurganov & Petrova 2007), as MUSCL's and sph-wb's 1D
 velocities are. With ``q / h`` above 1e-12 m instead, the round-off water that a dry bank's cells
-hold (``0 < h < 1e-6`` m, in most cells of Thacker's basin half a period in) moved at up to
-11 m/s, and the wave bound of those films, not of the water, set the time step: the step count on
-Thacker grew faster than ``n`` (the README gives the counts before and after). Where ``h >= 1e-6``
+hold (``0 < h < 1e-6`` m, in most cells of Thacker's basin half a period in) moved faster than
+the water (a round-off discharge over a round-off depth), and the wave bound of those films, not
+of the water, set the time step: the step count on Thacker grew faster than ``n``; now a doubling
+of ``n`` at most doubles it (``tests/test_2d.py``; the counts are reports/2d's ``steps``). Where ``h >= 1e-6``
 m the velocity is ``q / h`` bit for bit, so a flow wet everywhere is unchanged, and so is the 1D
 scheme (``q / h`` above 1e-12 m, as Berthon & Foucher write it).
 """
