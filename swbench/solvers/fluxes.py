@@ -182,3 +182,17 @@ def scalar_rusanov(h_l, u_l, c_l, h_r, u_r, c_r, g):
 #: ``scalar_flux(code, h_l, u_l, c_l, h_r, u_r, c_r, g)``: the flux ``code`` (HLL, RUSANOV) between two
 #: states with their celerities ``c = sqrt(g h)`` computed once per point
 scalar_flux = literal_switch("scalar_flux", {HLL: scalar_hll, RUSANOV: scalar_rusanov})
+
+
+@jit
+def upwind_face_values(f1, wet_side, h_l, x_l, h_r, x_r):
+    """``(X_f, H_f)`` at a face of the hydrostatic upwind schemes (Berthon & Foucher 2012), 1D and
+    2D: ``X`` and ``H`` of the side the mass flux ``f1`` comes from; with ``wet_side``, a dry
+    upwind side takes the wet side's ``H``."""
+    from_left = f1 > 0
+    xf = x_l if from_left else x_r
+    hf = h_l if from_left else h_r
+    upwind_dry = wet_side & (xf == 0)
+    hf = h_l if upwind_dry & (x_l > 0) else hf
+    hf = h_r if upwind_dry & (x_r > 0) else hf
+    return xf, hf

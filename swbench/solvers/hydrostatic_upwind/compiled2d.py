@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from swbench.jit import compiled_variant, jit, jit_body
-from swbench.solvers.fluxes import scalar_desingularised_velocity, scalar_flux
+from swbench.solvers.fluxes import scalar_desingularised_velocity, scalar_flux, upwind_face_values
 
 
 def fv2d_workspace(n):
@@ -42,12 +42,7 @@ def _fv2d_face(f1, f2, wet_side, h_l, x_l, ut_l, h_r, x_r, ut_r):
     """One face's mass flux and X F^H, X F_n, X F_t, X, H from its flux (scalars in and out:
     arrays passed to a function called in a loop cost reference counting at every call)."""
     ft = f1 * (ut_l if f1 > 0 else ut_r)
-    from_left = f1 > 0
-    xf = x_l if from_left else x_r
-    hf = h_l if from_left else h_r
-    upwind_dry = wet_side & (xf == 0)
-    hf = h_l if upwind_dry & (x_l > 0) else hf
-    hf = h_r if upwind_dry & (x_r > 0) else hf
+    xf, hf = upwind_face_values(f1, wet_side, h_l, x_l, h_r, x_r)
     return f1, xf * f1, xf * f2, xf * ft, xf, hf
 
 

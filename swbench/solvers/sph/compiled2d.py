@@ -172,6 +172,15 @@ def _band_differences(value_i, value_j, out):
         out[k] = value_j[k] - value_i[k]
 
 
+@jit
+def _velocities_and_celerities(h, qx, qy, g, u, v, c):
+    """The point pass of the naive and renormalised kernels: ``u``, ``v`` (``q / h``) and ``c = sqrt(g h)``."""
+    for k in range(h.size):
+        u[k] = scalar_velocity(h[k], qx[k])
+        v[k] = scalar_velocity(h[k], qy[k])
+        c[k] = math.sqrt(g * h[k])
+
+
 @jit_body
 def _sph2d_naive_kernel(code, h, qx, qy, z, dh, dqx, dqy, args):
     """``sph2d.Naive2D.rhs``; returns ``inf`` (no emptying time) and the largest speed of ``max_dt``."""
@@ -179,10 +188,7 @@ def _sph2d_naive_kernel(code, h, qx, qy, z, dh, dqx, dqy, args):
     offsets, inner = bands[0], bands[4]
     points, pairs, sums, scratch = workspace
     u, v, c = points[0], points[1], points[2]
-    for k in range(h.size):
-        u[k] = scalar_velocity(h[k], qx[k])
-        v[k] = scalar_velocity(h[k], qy[k])
-        c[k] = math.sqrt(g * h[k])
+    _velocities_and_celerities(h, qx, qy, g, u, v, c)
     f_mass, mom_x, mom_y, dz = pairs[0], pairs[1], pairs[2], pairs[3]
     _band_fluxes(code, g, bands, h, c, u, v, f_mass, mom_x, mom_y)
     for m in range(offsets.size):
@@ -426,10 +432,7 @@ def _sph2d_renormalised_kernel(code, h, qx, qy, z, dh, dqx, dqy, args):
     offsets, inner, segments = bands[0], bands[4], bands[5]
     points, pairs, sums, scratch = workspace
     u, v, c = points[0], points[1], points[2]
-    for k in range(h.size):
-        u[k] = scalar_velocity(h[k], qx[k])
-        v[k] = scalar_velocity(h[k], qy[k])
-        c[k] = math.sqrt(g * h[k])
+    _velocities_and_celerities(h, qx, qy, g, u, v, c)
     n = h.size
     for r in range(3):
         scratch[r, :] = 0.0
