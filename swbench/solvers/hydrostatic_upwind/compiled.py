@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from swbench.jit import BLOCK, compiled_variant, jit, jit_body, largest, smallest
-from swbench.solvers.fluxes import scalar_flux, scalar_velocity, upwind_face_values
+from swbench.solvers.fluxes import scalar_flux, scalar_velocity
 
 
 def hydrostatic_upwind_workspace(n_points):
@@ -105,7 +105,14 @@ def _upwind_faces(code, g, wet_side, big_h, fraction, u, c, f_mass, mass, mom, x
     for k in range(f_mass.size):
         h_l, h_r, x_l, x_r = big_h[k], big_h[k + 1], fraction[k], fraction[k + 1]
         f1, f2 = scalar_flux(code, h_l, u[k], c[k], h_r, u[k + 1], c[k + 1], g)
-        xf, hf = upwind_face_values(f1, wet_side, h_l, x_l, h_r, x_r)
+        # fluxes.upwind_face_values written out: called here it kept this loop from vectorising
+        # (the kernel 1.5x slower at n = 10^5, three interleaved pairs of runs); the 2D faces call it
+        from_left = f1 > 0
+        xf = x_l if from_left else x_r
+        hf = h_l if from_left else h_r
+        upwind_dry = wet_side & (xf == 0)
+        hf = h_l if upwind_dry & (x_l > 0) else hf
+        hf = h_r if upwind_dry & (x_r > 0) else hf
         f_mass[k] = f1
         mass[k] = xf * f1
         mom[k] = xf * f2
