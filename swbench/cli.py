@@ -193,11 +193,14 @@ def _cmd_list(args, out):
         out.write(f"  {name:<22} {cls.family:<4} {wb:<18} {dims:<6} {params.describe(cls.Params)}\n")
     for name, reason in sorted(registry.unavailable.items()):
         out.write(f"  {name:<22} unavailable: {reason}\n")
-    out.write("Cases (runs: the simulated time a run covers; t_end=0.0: derived, here from the periods):\n")
+    out.write("Cases (runs: the simulated time a run covers; t_end=0.0: derived, here from the periods; "
+              f"n >=: the fewest points per side that put {cases.POINTS_ACROSS_FEATURE} across its feature):\n")
     for name, case in cases.CATALOGUE.items():
         settings = " ".join(f"{k}={v}" for k, v in case.parameters().items())
         runs = f"runs {case.duration:.4g} s"
-        out.write(f"  {name:<24} {case.dim}D {'steady' if case.steady else 'transient':<9} {runs:<14} {settings}\n")
+        least = f"n >= {case.resolving_n()}"
+        out.write(f"  {name:<24} {case.dim}D {'steady' if case.steady else 'transient':<9} {runs:<14} {least:<8} "
+                  f"{settings}\n")
     return EXIT_OK
 
 
@@ -409,6 +412,7 @@ def _run_matrix(args, out, err, spec, default_out=None):
                                                      args.fresh, show, isolate=True)
         dataset = matrix.dataset(records, spec)
         profile_set = results.profiles_dataset(records, profiles)
+        before = _file_identities(out_dir)
         written = folder.record(report.write_all(dataset, profile_set, out_dir, jobs, figures=figures))
     removed = folder.removed
     failed = [r for r in records if r["status"] in runner.FAILED]
@@ -427,8 +431,9 @@ def _run_matrix(args, out, err, spec, default_out=None):
     for status in (runner.UNCONVERGED, runner.INCOMPLETE):
         for r in (r for r in records if r["status"] == status):
             out.write(f"  {status}: {r['label']} on {r['case']} n={r['n']}: {r['message']}\n")
-    for path in written:
-        out.write(f"  written {path}\n")
+    for path in written:  # a file that holds the same numbers by the same code is kept, not written
+        kept = before.get(Path(path).resolve()) == _identity(path)
+        out.write(f"  {'kept' if kept else 'written'} {path}{' (the same numbers: unchanged)' if kept else ''}\n")
     for path in removed:
         out.write(f"  removed {path} (an earlier matrix's output)\n")
     if rules is None:
@@ -454,6 +459,22 @@ def _cmd_report(args, out):
     for path in written:
         out.write(f"written {path}\n")
     return EXIT_OK
+
+
+def _identity(path):
+    """(inode, mtime) of a file, None when it does not exist: a file written again is another inode."""
+    try:
+        stat = os.stat(path)
+    except OSError:
+        return None
+    return stat.st_ino, stat.st_mtime_ns
+
+
+def _file_identities(folder):
+    """``_identity`` of every file in ``folder`` and its figures (not the run cache)."""
+    folder = Path(folder)
+    paths = [p for sub in (folder, folder / "figures") if sub.is_dir() for p in sub.iterdir() if p.is_file()]
+    return {p.resolve(): _identity(p) for p in paths}
 
 
 def _cmd_gate(args, out):

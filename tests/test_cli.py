@@ -30,6 +30,11 @@ def test_list_names_solvers_and_cases():
         line = next(line for line in done.stdout.splitlines() if line.split()[:1] == [name])
         assert f"runs {cases.get_case(name).duration:.4g} s" in line
     assert "runs 10.03 s" in done.stdout
+    # and the fewest points that resolve it, the bound a run below is refused at
+    for name in ("lake-at-rest", "thacker", "lake-at-rest-2d", "dam-break-wet"):
+        line = next(line for line in done.stdout.splitlines() if line.split()[:1] == [name])
+        assert f"n >= {cases.get_case(name).resolving_n()} " in line
+    assert "n >= 25 " in next(line for line in done.stdout.splitlines() if line.split()[:1] == ["bump-sf"])
 
 
 @pytest.mark.slow

@@ -326,7 +326,7 @@ def test_a_rerun_computes_nothing_and_fresh_recomputes(tmp_path, capsys):
 
 
 @pytest.mark.slow
-def test_a_rerun_that_changes_no_number_leaves_every_output_as_it_was(tmp_path):
+def test_a_rerun_that_changes_no_number_leaves_every_output_as_it_was(tmp_path, capsys):
     """Recomputed (``--fresh``: new wall times, a new time of writing), the same numbers by the
     same code leave results.nc, profiles.nc, the tables and the figures byte for byte as they
     were, so a committed report stays clean; a matrix whose numbers differ rewrites them."""
@@ -337,15 +337,21 @@ def test_a_rerun_that_changes_no_number_leaves_every_output_as_it_was(tmp_path):
     assert {"results.nc", "profiles.nc", "summary.md"} <= {str(p) for p in before}
     with results.read_dataset(out / "results.nc") as ds:
         first = ds.load()
+    capsys.readouterr()
     _run_tiny(tmp_path, "--jobs", "1")
+    said = capsys.readouterr().out  # the terminal says which files it kept
+    assert f"kept {out / 'results.nc'} (the same numbers: unchanged)" in said
+    assert f"kept {out / 'profiles.nc'} (the same numbers: unchanged)" in said
     after = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file() and ".cache" not in p.parts
              and not p.name.startswith(".swbench")}
     assert after.keys() == before.keys() and [p for p in before if before[p] != after[p]] == []
     with results.read_dataset(out / "results.nc") as ds:
         assert np.array_equal(ds.wall_time.values, first.wall_time.values, equal_nan=True)
     (tmp_path / "tiny.toml").write_text(TINY.replace("max_steps = 2000", "max_steps = 1000"))
+    capsys.readouterr()
     assert cli.main(["run", "--matrix", str(tmp_path / "tiny.toml"), "--out", str(out), "--quiet"]) == 0
     assert (out / "results.nc").read_bytes() != before[Path("results.nc")]
+    assert f"written {out / 'results.nc'}\n" in capsys.readouterr().out
 
 
 SLOW = """
