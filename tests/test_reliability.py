@@ -20,7 +20,7 @@ def swbench(*args, cwd=None):
                           timeout=600, cwd=cwd)
 
 
-GOOD_RUN = ["run", "--case", "bump-tf", "--solver", "sph-wb", "--n", "10", "--max-steps", "2"]
+GOOD_RUN = ["run", "--case", "bump-tf", "--solver", "sph-wb", "--n", "25", "--max-steps", "2"]
 GOOD_SPEC = '[matrix]\ncases = ["lake-at-rest"]\nresolutions = [25]\n[[matrix.solver]]\nname = "sph-wb"\n'
 
 
@@ -37,7 +37,7 @@ def _files(tmp_path):
 
 BAD_INPUTS = [
     (["run", "--case", "lake", "--solver", "sph-wb", "--n", "10"], "'lake'"),
-    (["run", "--case", "bump-tf", "--solver", "sph-wbb", "--n", "10"], "did you mean 'sph-wb'"),
+    (["run", "--case", "bump-tf", "--solver", "sph-wbb", "--n", "25"], "did you mean 'sph-wb'"),
     ([*GOOD_RUN, "--param", "kernel=gauss"], "'gauss'"),
     ([*GOOD_RUN, "--param", "h_over_dx=big"], "'big'"),
     ([*GOOD_RUN, "--param", "h_over_dx=0.1"], "0.1"),

@@ -406,12 +406,12 @@ def test_single_run_flags_and_bad_runner_flags_with_matrix_exit_2(flags, named, 
 
 @pytest.mark.parametrize("flags", [["--jobs", "2"], ["--gate"], ["--fresh"], ["--executor", "dask"], ["--quiet"]])
 def test_matrix_flags_without_matrix_exit_2(flags):
-    done = swbench("run", "--case", "bump-tf", "--solver", "hydrostatic-upwind", "--n", "10", *flags)
+    done = swbench("run", "--case", "bump-tf", "--solver", "hydrostatic-upwind", "--n", "50", *flags)
     one_line_exit_2(done, flags[0])
 
 
 def test_a_param_value_never_switches_debug_mode(capsys):
-    code = cli.main(["run", "--case", "bump-tf", "--solver", "sph-wb", "--n", "10", "--param=--debug"])
+    code = cli.main(["run", "--case", "bump-tf", "--solver", "sph-wb", "--n", "50", "--param=--debug"])
     assert code == 2 and "not KEY=VALUE" in capsys.readouterr().err
 
 
