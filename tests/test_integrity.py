@@ -129,7 +129,7 @@ def test_the_entry_point_fingerprint_of_a_namespace_package_equals_the_imported_
 
 @pytest.mark.parametrize("mode, named", [("shape", "shape (1,)"), ("int-rates", "int64"), ("bad-dt", "max_dt")])
 def test_rates_of_the_wrong_shape_or_dtype_are_the_runs_error(hostile, mode, named):
-    ds = swbench.run("lake-at-rest", "hostile", 20, params={"mode": mode}, max_steps=5)
+    ds = swbench.run("lake-at-rest", "hostile", 25, params={"mode": mode}, max_steps=5)
     assert ds.attrs["status"] == "error" and named in ds.attrs["message"], ds.attrs["message"]
 
 
