@@ -329,7 +329,7 @@ def test_ctrl_c_stops_a_pooled_matrix_at_once_and_keeps_what_finished(tmp_path):
 
 @pytest.mark.slow
 def test_a_plugin_stuck_in_rhs_is_a_timeout_in_a_single_run(hostile):
-    ds = swbench.run("lake-at-rest", "hostile", 12, params={"mode": "sleep"}, max_wall=0.5)
+    ds = swbench.run("lake-at-rest", "hostile", 25, params={"mode": "sleep"}, max_wall=0.5)
     assert ds.attrs["status"] == "timeout" and "inside the solver" in ds.attrs["message"]
 
 
@@ -419,7 +419,7 @@ def test_the_api_refuses_a_bad_n_by_name(n):
 def test_the_api_refuses_bad_arguments_by_name(arguments, named):
     call = {"case": "lake-at-rest", "solver": "hydrostatic-upwind", **arguments}
     with pytest.raises(InputError, match=named):
-        swbench.run(call.pop("case"), call.pop("solver"), 10, **call)
+        swbench.run(call.pop("case"), call.pop("solver"), 25, **call)
 
 
 def test_the_api_refuses_zero_jobs():

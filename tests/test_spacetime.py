@@ -166,5 +166,5 @@ def test_a_single_run_s_file_holds_its_space_time_errors(tmp_path):
     direct = _run(cases.get_case("dam-break-wet"), "hydrostatic-upwind", 60).spacetime_errors()
     with results.read_dataset(path) as back:
         assert back.attrs["error_spacetime_h_L1_mean"] == ds.attrs["error_spacetime_h_L1_mean"] == direct["h"]["L1"]["mean"]
-    lake = swbench.run("lake-at-rest", "hydrostatic-upwind", 20, t_end=1.0)
+    lake = swbench.run("lake-at-rest", "hydrostatic-upwind", 25, t_end=1.0)
     assert not any(key.startswith("error_spacetime") for key in lake.attrs)
