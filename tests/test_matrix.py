@@ -555,7 +555,7 @@ def test_latex_cells_are_typeset_numbers_and_escaped_text():
 MIXED = """
 [matrix]
 cases = ["lake-at-rest", "lake-at-rest-2d", "thacker-2d"]
-resolutions = [12, 24]
+resolutions = [25, 30]
 [[matrix.solver]]
 name = "hydrostatic-upwind"
 [[matrix.solver]]
@@ -580,13 +580,13 @@ def test_a_matrix_of_1d_and_2d_cases_skips_what_a_solver_cannot_run(tmp_path, ca
     ds = results.read_matrix_dataset(out / "results.nc")
     assert set(ds.status.sel(solver="muscl-hydrostatic", case=["lake-at-rest-2d", "thacker-2d"]).values.ravel()) == {"skipped"}
     # 2D work: steps x n^2 points
-    sel = ds.sel(solver="sph-wb", case="thacker-2d", n=24)
-    assert int(sel.cell_steps) == int(sel.steps) * 24 * 24
+    sel = ds.sel(solver="sph-wb", case="thacker-2d", n=30)
+    assert int(sel.cell_steps) == int(sel.steps) * 30 * 30
     summary = (out / "summary.md").read_text()
     assert "| muscl-hydrostatic  | thacker-2d" not in summary and "14 runs:" in summary
     profiles = results.read_dataset(out / "profiles.nc")
-    one = profiles.sel(solver="sph-wb", case="thacker-2d", n=24).dropna("point")
-    assert one.x.size == 24 * 24 and "qy" in one and float(abs(one.qy).max()) > 0
+    one = profiles.sel(solver="sph-wb", case="thacker-2d", n=30).dropna("point")
+    assert one.x.size == 30 * 30 and "qy" in one and float(abs(one.qy).max()) > 0
     # a 2D run comes back from the cache (its profile's shapes check out)
     assert cli.main(["run", "--matrix", str(spec), "--out", str(out), "--quiet", "--jobs", "1"]) == 0
     assert "(0 computed, 14 from cache)" in capsys.readouterr().out
