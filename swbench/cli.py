@@ -377,7 +377,7 @@ def _run_matrix(args, out, err, spec, default_out=None):
     ``--gate`` a failed run exits 1; with it the gate decides: 1 when a verdict failed or a failed
     run is one no status rule of the rules judges (``gates.unjudged``), else 0, so that a rules
     file's ``except`` (a run known to diverge) is the one way a failed run passes."""
-    from swbench import cases, gates, matrix, outdir, report, results, runner
+    from swbench import gates, matrix, outdir, report, results, runner
 
     if getattr(args, "scheduler", None) is not None and args.executor != "dask":
         raise InputError(f"--scheduler {args.scheduler!r} is the Dask executor's: it needs --executor dask")
@@ -478,7 +478,7 @@ def _file_identities(folder):
 
 
 def _cmd_gate(args, out):
-    from swbench import gates, results
+    from swbench import gates
 
     if args.junit:
         files.check_writable(args.junit, "--junit")

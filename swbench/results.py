@@ -11,11 +11,9 @@ import contextlib
 import dataclasses
 import datetime
 import json
-import os
 import platform
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np
