@@ -1,0 +1,152 @@
+"""Hybrid (Riemann-solver) SPH for the 1D Euler equations with gravity: three variants.
+
+Particles at fixed positions ``x_i`` with volumes ``w_i`` (uniform cell centres, or jittered with
+Voronoi volumes), mirrored across the walls at both ends into ghost particles. With
+``W'_ij = dW/dr (x_i - x_j, h)`` and ``F_ij`` the HLLC flux between the pair's two states, the
+left one the particle with the smaller ``x`` (Vila 1999; the flux difference of a uniform set
+with the cubic spline at ``h = dx`` is the FV one: ``2 w_j W'_ij = +-1 / dx``):
+
+- ``naive``: ``dU_i/dt = -sum_j 2 w_j F(U_i, U_j) W'_ij + (0, -rho_i, -m_i) phi'(x_i)``; ghosts the
+  mirror states ``(rho, -u, p)``;
+- ``renormalised``: ``-B_i^{-1} sum_j 2 w_j (F_ij - F_i) W'_ij`` with ``B_i = sum_j w_j (x_j - x_i)
+  W'_ij``, the body force as above: exact for a uniform state on any particle set, not
+  conservative where ``C_i = sum_j w_j W'_ij != 0``;
+- ``well-balanced`` (ours): a hydrostatic reconstruction in each pair. ``phi_ij = phi((x_i + x_j)
+  / 2)``; ``U_{i->ij}`` the local equilibrium through particle ``i`` (isothermal or polytropic, as
+  ``swbench.solvers.euler_fv.operators.extrapolate``) carried to ``phi_ij``, with ``i``'s
+  velocity; then
+
+      d_t U_i = -sum_j 2 w_j F(U_{i->ij}, U_{j->ij}) W'_ij + S_i,
+      S^m_i = sum_j 2 w_j p_{i->ij} W'_ij,
+      S^E_i = -sum_j 2 w_j F^rho_ij (phi_ij - phi_i) W'_ij .
+
+  *Balance, on any particle set*: on particles holding the point values of an equilibrium of the
+  chosen family, ``U_{i->ij}`` and ``U_{j->ij}`` are that equilibrium at ``phi_ij``, equal to
+  round-off, so ``F_ij = (0, p_ij, 0)`` and each pair's momentum terms ``-p_ij + p_{i->ij}`` cancel
+  one by one: no condition on ``C_i`` (the seed's shallow-water scheme needs ``C_i = 0`` because its
+  balancing average is one number per particle; here the balance is pair by pair). Ghosts carry
+  the mirrored particle's equilibrium extrapolated to their own potential, so pairs across a wall
+  balance too. *Consistency*: ``p_{i->ij} = p_i - rho_i (phi_ij - phi_i) + O(dphi^2)``, so ``S^m_i
+  = 2 p_i C_i - rho_i sum_j w_j (phi_j - phi_i) W'_ij + ...``: on uniform particles (``C_i = 0``)
+  the body force to first order; on irregular ones the ``2 p_i C_i`` it adds is the zeroth-order
+  error the conservative flux sum makes on a uniform pressure (``2 F_i C_i``), which it cancels.
+  *Conservation*: mass exactly (the flux sum is antisymmetric in the pairs); total energy
+  ``E + rho phi`` exactly: ``sum_i w_i S^E_i = -sum_pairs 2 w_a w_b F^rho_ab W'_ab (phi_b - phi_a)``,
+  which is minus the change of ``sum_i w_i rho_i phi_i``; momentum up to the external force.
+  In the FV limit (uniform, cubic spline, ``h = dx``) the scheme is Käppeli & Mishra's (2014)
+  first-order well-balanced finite volumes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from swbench.errors import InputError
+from swbench.solvers.euler_fv.operators import extrapolate, hllc, primitive
+from swbench.solvers.sph.kernels import SUPPORT, kernel
+
+VARIANTS = ("naive", "renormalised", "well-balanced")
+
+
+@dataclass
+class EulerSPH:
+    """The operator on ``n`` particles of ``[x0, x1]`` between walls (module docstring)."""
+
+    x0: float
+    x1: float
+    n: int
+    phi: object
+    dphi: object
+    gamma: float = 1.4
+    variant: str = "well-balanced"
+    equilibrium: str = "isothermal"
+    gamma_poly: float = 1.4
+    kernel_name: str = "cubic-spline"
+    h_over_dx: float = 1.0
+    jitter: float = 0.0
+    seed: int = 0
+    pairs: tuple = field(init=False, repr=False)
+
+    def __post_init__(self):
+        if self.variant not in VARIANTS:
+            raise InputError(f"variant={self.variant!r}: one of {', '.join(VARIANTS)}")
+        dx = (self.x1 - self.x0) / self.n
+        x = self.x0 + (np.arange(self.n) + 0.5) * dx
+        if self.jitter:
+            x = x + self.jitter * dx * np.random.default_rng(self.seed).uniform(-0.5, 0.5, self.n)
+        edges = np.concatenate(([self.x0], 0.5 * (x[1:] + x[:-1]), [self.x1]))
+        w = np.diff(edges)
+        h = self.h_over_dx * dx
+        reach = SUPPORT * h
+        left, right = np.flatnonzero(x - self.x0 < reach), np.flatnonzero(self.x1 - x < reach)
+        self.parent = np.concatenate((np.arange(self.n), left, right))  # the particle each point mirrors
+        self.x = np.concatenate((x, 2 * self.x0 - x[left], 2 * self.x1 - x[right]))
+        self.w = w[self.parent]
+        self.interior_count, self.dx, self.h = self.n, dx, h
+        a, b = np.triu_indices(self.x.size, 1)
+        keep = (np.abs(self.x[a] - self.x[b]) < reach) & ((a < self.n) | (b < self.n))
+        a, b = a[keep], b[keep]
+        swap = self.x[a] > self.x[b]  # a is the left particle of every pair
+        a, b = np.where(swap, b, a), np.where(swap, a, b)
+        w_kernel, dw_kernel = kernel(self.kernel_name)
+        self.a, self.b = a, b
+        self.dw = dw_kernel(self.x[a] - self.x[b], h)
+        self.phi_pair = self.phi(0.5 * (self.x[a] + self.x[b]))
+        self.phi_point = self.phi(self.x)
+        ones = np.ones_like(self.dw)
+        self.C = self._sum(ones)
+        self.B = self._sum(self.x[b] - self.x[a], self.x[a] - self.x[b])
+        self.rate = np.bincount(a, self.w[b] * np.abs(self.dw), self.x.size)[:self.n] + \
+            np.bincount(b, self.w[a] * np.abs(self.dw), self.x.size)[:self.n]
+
+    def _sum(self, value_ab, value_ba=None):
+        """``sum_j w_j v_ij W'_ij`` at the interior particles from pair values: ``value_ab`` as
+        ``a`` sees it, ``value_ba`` as ``b`` does (by default the same: a symmetric value)."""
+        value_ba = value_ab if value_ba is None else value_ba
+        to_a = self.w[self.b] * value_ab * self.dw
+        to_b = -self.w[self.a] * value_ba * self.dw  # W'_ba = -W'_ab
+        total = np.bincount(self.a, to_a, self.x.size) + np.bincount(self.b, to_b, self.x.size)
+        return total[:self.n]
+
+    def _points(self, U):
+        """Primitive states of every point (interior and ghost)."""
+        rho, u, p = primitive(U, self.gamma)
+        rho, u, p = rho[self.parent], u[self.parent], p[self.parent]
+        ghost = np.arange(self.x.size) >= self.n
+        u = np.where(ghost, -u, u)
+        if self.variant == "well-balanced":
+            phi_parent = self.phi_point[self.parent]
+            rho_g, p_g = extrapolate(rho, p, phi_parent, self.phi_point, self.equilibrium, self.gamma_poly)
+            rho, p = np.where(ghost, rho_g, rho), np.where(ghost, p_g, p)
+        return rho, u, p
+
+    def rhs(self, U):
+        rho, u, p = self._points(U)
+        a, b = self.a, self.b
+        if self.variant == "well-balanced":
+            rho_a, p_a = extrapolate(rho[a], p[a], self.phi_point[a], self.phi_pair, self.equilibrium, self.gamma_poly)
+            rho_b, p_b = extrapolate(rho[b], p[b], self.phi_point[b], self.phi_pair, self.equilibrium, self.gamma_poly)
+        else:
+            rho_a, p_a, rho_b, p_b = rho[a], p[a], rho[b], p[b]
+        flux = hllc((rho_a, u[a], p_a), (rho_b, u[b], p_b), self.gamma)
+        dU = -2.0 * np.array([self._sum(f) for f in flux])
+        interior = slice(0, self.n)
+        if self.variant == "renormalised":
+            own = np.array([rho * u, rho * u * u + p, (p / (self.gamma - 1) + 0.5 * rho * u * u + p) * u])[:, interior]
+            dU = (dU + 2.0 * own * self.C) / self.B
+        if self.variant == "well-balanced":
+            dU[1] += 2.0 * self._sum(p_a, p_b)
+            dU[2] -= 2.0 * self._sum(flux[0] * (self.phi_pair - self.phi_point[a]),
+                                     flux[0] * (self.phi_pair - self.phi_point[b]))
+        else:
+            slope = self.dphi(self.x[interior])
+            dU[1] -= rho[interior] * slope
+            dU[2] -= rho[interior] * u[interior] * slope
+        return dU
+
+    def max_dt(self, U):
+        """``1 / (max (|u| + a) max_i sum_j w_j |W'_ij|)``: the FV bound ``dx / max(|u| + a)`` in the FV limit."""
+        rho, u, p = primitive(U, self.gamma)
+        return 1.0 / (np.max(np.abs(u) + np.sqrt(self.gamma * p / rho)) * np.max(self.rate))
