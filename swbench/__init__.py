@@ -1,4 +1,5 @@
-"""swbench: a benchmark and validation harness for shallow-water schemes (SPH and FV) in 1D and 2D.
+"""swbench: a benchmark and validation harness for shallow-water schemes (SPH and FV) in 1D and 2D,
+and for the Euler equations with gravity in 1D.
 
 The package's modules form layers, listed bottom first. A module imports only from its own layer
 or the ones below it, function-level imports included, and no imports go round in a circle
@@ -6,7 +7,7 @@ or the ones below it, function-level imports included, and no imports go round i
 never reaches up to what writes or reports, file writing is at the bottom, and the results
 schema sits below the executor that fills it::
 
-    layer  0  swbench errors status metrics netcdf_form boundary
+    layer  0  swbench errors status systems metrics netcdf_form boundary
     layer  1  files params grid
     layer  2  reference outdir
     layer  3  cases registry
@@ -19,9 +20,11 @@ schema sits below the executor that fills it::
     layer 10  api
     layer 11  cli __main__
 
-``swbench`` is this file, ``reference`` and ``solvers`` are the subpackages (each one unit). The
-one import that goes up is this file's: ``swbench.run`` and ``swbench.run_matrix`` are looked up
-in ``swbench.api`` on first use (``__getattr__``), so that ``import swbench`` stays light.
+``swbench`` is this file, ``reference`` and ``solvers`` are the subpackages (each one unit). Two
+imports go up, each inside a function: this file's, ``swbench.run`` and ``swbench.run_matrix``
+looked up in ``swbench.api`` on first use (``__getattr__``), so that ``import swbench`` stays
+light; and the fine references of the Euler cases, which are by design the output of one of the
+solvers (``swbench.reference.euler_fine`` runs ``swbench.solvers.euler_fv`` on a fine grid).
 """
 
 from importlib.metadata import PackageNotFoundError, version

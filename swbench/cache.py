@@ -6,7 +6,8 @@ its parameters, ``n``, the full runner settings, and a fingerprint of the code t
 the run:
 
 - the source of swbench's own modules that take part in a run (``RUN_MODULES``) and of the
-  ``reference`` package (exact solutions enter every error);
+  ``reference`` package (exact solutions enter every error), with the committed fine references
+  of the Euler cases and the FV scheme that computes them;
 - for the solver plugin: the distribution that provides its top-level package, with its version,
   and the hash of that package's source (every ``.py`` under it; under every folder of a
   namespace package's ``__path__``), so an editable or in-tree plugin changes its key on every
@@ -30,6 +31,7 @@ mismatched, torn or foreign entry is ignored and overwritten.
 
 from __future__ import annotations
 
+import ast
 import functools
 import hashlib
 import importlib.metadata
@@ -45,8 +47,8 @@ import numpy as np
 
 from swbench.files import write_atomic
 from swbench.status import REUSABLE
+from swbench.systems import EULER_GRAVITY, SHALLOW_WATER, system_of
 
-PROFILE_FIELDS = ("x", "h", "q", "z", "h_exact", "q_exact")
 BUILT_IN_SOLVERS = "swbench.solvers"
 #: the profile's time series beside the fields on the points: (k, 3) rows of (t, left, right)
 TRAJECTORY = "shoreline_history"
@@ -54,7 +56,7 @@ TRAJECTORY = "shoreline_history"
 ERROR_SERIES = "error_history"
 #: swbench modules whose code changes a run's numbers (reporting, gating and the CLI do not)
 RUN_MODULES = ("__init__", "boundary", "cache", "cases", "errors", "grid", "jit", "matrix", "metrics", "params",
-               "registry", "runner", "status", "stepping", "stepping2d")
+               "registry", "runner", "status", "stepping", "stepping2d", "systems")
 _FORMAT = 6  # bump when the entry layout changes
 
 
@@ -102,20 +104,63 @@ def _versions():
 _HERE = Path(__file__).parent
 
 
-def _harness_sources():
-    return [_HERE / f"{name}.py" for name in RUN_MODULES] + _package_sources(_HERE / "reference")
+def _harness_sources(system=SHALLOW_WATER):
+    sources = [_HERE / f"{name}.py" for name in RUN_MODULES] + _package_sources(_HERE / "reference")
+    if system is not SHALLOW_WATER:
+        # the Euler cases' fine references: the committed data and the FV scheme that computes
+        # them where they do not match (``swbench.reference.euler_fine``); no shallow-water
+        # result depends on either
+        sources += [_HERE / "solvers" / "euler_fv" / "operators.py"] \
+            + sorted((_HERE / "reference" / "euler_fine").glob("*.npz"))
+    return sources
 
 
-def harness_fingerprint():
-    """Hash of swbench's run modules and of the reference package."""
-    return source_digest(_harness_sources())
+def harness_fingerprint(system=SHALLOW_WATER):
+    """Hash of swbench's run modules and of the reference package (with, for the Euler system,
+    its fine references and the code that computes them)."""
+    return source_digest(_harness_sources(system))
 
 
 def compiled_code_fingerprint():
     """Hash of every source file a compiled function of swbench can execute: the harness
     fingerprint's files and the built-in solvers' package (``swbench.compiled_cache`` keys numba's
     disk cache by it, so compiled code is of the source the run keys name)."""
-    return source_digest(_harness_sources() + _package_sources(_HERE / "solvers"))
+    return source_digest(_harness_sources(EULER_GRAVITY) + _package_sources(_HERE / "solvers"))
+
+
+def built_in_sources(module_name):
+    """The files of ``swbench.solvers`` a built-in solver's module runs: its own, those of the
+    modules of ``swbench.solvers`` it imports (at any level of the file: function-level imports
+    included), transitively, and the ``__init__`` of every package on the way. A built-in
+    solver's source hash is of these, so that an edit of one solver's folder leaves the run keys
+    of the others as they are (the peers matrix takes half an hour); swbench's modules outside
+    ``swbench.solvers`` are the harness's. The imports are read from the files (``ast``), so a
+    module is found without importing it, as ``entry_point_fingerprint`` needs."""
+    root = _HERE / "solvers"
+    todo, seen, files = [module_name], set(), set()
+    while todo:
+        name = todo.pop()
+        if name in seen or not (name == BUILT_IN_SOLVERS or name.startswith(BUILT_IN_SOLVERS + ".")):
+            continue
+        seen.add(name)
+        parts = name.split(".")[2:]
+        todo += [".".join(name.split(".")[:k]) for k in range(2, len(name.split(".")))]  # its packages
+        path = root.joinpath(*parts).with_suffix(".py") if parts else None
+        if path is None or not path.is_file():
+            path = root.joinpath(*parts, "__init__.py")
+            if not path.is_file():
+                continue  # a name imported from a module (a function, a constant)
+        files.add(path)
+        package = name if path.name == "__init__.py" else ".".join(name.split(".")[:-1])
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            if isinstance(node, ast.Import):
+                todo += [alias.name for alias in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                base = node.module or ""
+                if node.level:  # a relative import, from the module's package
+                    base = ".".join(package.split(".")[:len(package.split(".")) - node.level + 1] + ([base] if base else []))
+                todo += [base] + [f"{base}.{alias.name}" for alias in node.names]
+    return sorted(files)
 
 
 def _top_level_names(dist):
@@ -183,6 +228,8 @@ def plugin_fingerprint(cls):
         except (OSError, TypeError):
             return None
         digest = hashlib.sha256(text.encode()).hexdigest()
+    elif package == BUILT_IN_SOLVERS:
+        digest = source_digest(built_in_sources(cls.__module__))
     else:
         digest = _package_digest(path, locations)
     from swbench import registry
@@ -215,8 +262,10 @@ def entry_point_fingerprint(module_name, qualname, distribution):
             version = importlib.metadata.version(distribution)
         except importlib.metadata.PackageNotFoundError:
             version = None
+    digest = source_digest(built_in_sources(module_name)) if package == BUILT_IN_SOLVERS \
+        else _package_digest(spec.origin, locations)
     return {"module": module_name, "class": qualname, "distribution": distribution, "version": version,
-            "source": _package_digest(spec.origin, locations)}
+            "source": digest}
 
 
 def run_key(run_spec, settings):
@@ -233,12 +282,15 @@ def run_keys(runs):
     the paper matrix's 256), so every key is of the code on disk at one moment."""
     from swbench import registry
 
-    harness, plugins, keys = harness_fingerprint(), {}, []
+    harness, plugins, keys = {}, {}, []
     for run_spec, settings in runs:
         cls = registry.get_solver_class(run_spec.solver)
         if cls not in plugins:
             plugins[cls] = _with_dependencies(plugin_fingerprint(cls), cls)
-        keys.append(_run_key(run_spec, settings, harness, plugins[cls]))
+        system = _system(run_spec)
+        if system.name not in harness:
+            harness[system.name] = harness_fingerprint(system)
+        keys.append(_run_key(run_spec, settings, harness[system.name], plugins[cls]))
     return keys
 
 
@@ -299,8 +351,7 @@ def _run_key(run_spec, settings, harness, plugin):
 
 # --- entries --------------------------------------------------------------------------------
 _NUMBER_FIELDS = ("steps", "stages", "pairs", "points", "wall_time", "setup_time", "t_final", "steady_residual", "mass_drift", "well_balance",
-                  "shoreline_error", "shoreline_trajectory_error", "error_unweighted_h", "error_unweighted_q",
-                  "film_mass", "film_discharge")
+                  "shoreline_error", "shoreline_trajectory_error", "film_mass", "film_discharge")
 _TEXT_FIELDS = ("label", "case", "status", "message", "stop_reason")
 
 
@@ -309,8 +360,10 @@ def _record_is_sound(record, run_spec):
         return False
     if any(not isinstance(record.get(k), str) for k in _TEXT_FIELDS):
         return False
-    numbers = list(_NUMBER_FIELDS) + [f"error_{v}_{m}" for v in ("h", "q") for m in ("L1", "L2", "Linf")] \
-        + [f"error_spacetime_{v}_{m}_{s}" for v in ("h", "q") for m in ("L1", "L2", "Linf") for s in ("max", "mean")]
+    variables = _system(run_spec).variables
+    numbers = list(_NUMBER_FIELDS) + [f"error_unweighted_{v}" for v in variables] \
+        + [f"error_{v}_{m}" for v in variables for m in ("L1", "L2", "Linf")] \
+        + [f"error_spacetime_{v}_{m}_{s}" for v in variables for m in ("L1", "L2", "Linf") for s in ("max", "mean")]
     for k in numbers:
         value = record.get(k)
         if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -326,13 +379,19 @@ def _dim(run_spec):
     return cases.get_case(run_spec.case).dim
 
 
+def _system(run_spec):
+    from swbench import cases
+
+    return system_of(cases.get_case(run_spec.case))
+
+
 def _profile_shapes(run_spec):
-    """The shapes of ``PROFILE_FIELDS`` of a run: ``(n,)`` in 1D; in 2D ``(n^2,)`` for ``h``, ``z``,
-    ``h_exact`` and ``(2, n^2)`` for the points and discharges."""
-    n = run_spec.n
+    """The shapes of the system's profile fields of a run (``System.profile_fields``): ``(n,)`` in
+    1D; in 2D ``(n^2,)`` for ``h``, ``z``, ``h_exact`` and ``(2, n^2)`` for the points and discharges."""
+    n, fields = run_spec.n, _system(run_spec).profile_fields
     if _dim(run_spec) == 1:
-        return [(n,)] * len(PROFILE_FIELDS)
-    return [(2, n * n) if name in ("x", "q", "q_exact") else (n * n,) for name in PROFILE_FIELDS]
+        return [(n,)] * len(fields)
+    return [(2, n * n) if name in ("x", "q", "q_exact") else (n * n,) for name in fields]
 
 
 def load(cache_dir, run_spec, digest, payload):
@@ -346,7 +405,7 @@ def load(cache_dir, run_spec, digest, payload):
         with np.load(path, allow_pickle=False) as data:
             stored_key = json.loads(str(data["key"]))
             record = json.loads(str(data["record"]))
-            profile = {k: np.array(data[k], dtype=float) for k in PROFILE_FIELDS}
+            profile = {k: np.array(data[k], dtype=float) for k in _system(run_spec).profile_fields}
             trajectory = np.array(data[TRAJECTORY], dtype=float)
             error_series = np.array(data[ERROR_SERIES], dtype=float)
     except Exception:  # a torn or foreign file: recompute (any exception: numpy, zipfile, json)
@@ -355,7 +414,7 @@ def load(cache_dir, run_spec, digest, payload):
         return None
     if any(a.shape != shape for a, shape in zip(profile.values(), _profile_shapes(run_spec))) \
             or trajectory.ndim != 2 or trajectory.shape[1] != 2 + _dim(run_spec) \
-            or error_series.ndim != 2 or error_series.shape[1] != 7:
+            or error_series.ndim != 2 or error_series.shape[1] != 1 + 3 * len(_system(run_spec).variables):
         return None
     profile[TRAJECTORY], profile[ERROR_SERIES] = trajectory, error_series
     record["label"] = run_spec.label  # the same physics under another label

@@ -40,7 +40,21 @@ GATE_FLAGS = {"baseline": "--baseline", "junit": "--junit"}
 PROGRESS_LINES = 10
 
 
+class _HelpFormatter(argparse.HelpFormatter):
+    """argparse's, but a line breaks between names, never at a name's hyphen (``sod-`` /
+    ``gravity`` is no case: the help lists kebab-case names)."""
+
+    def _split_lines(self, text, width):
+        import textwrap
+
+        return textwrap.wrap(self._whitespace_matcher.sub(" ", text).strip(), width, break_on_hyphens=False)
+
+
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", _HelpFormatter)
+        super().__init__(*args, **kwargs)
+
     def error(self, message):  # one line, not argparse's usage block
         raise InputError(f"{self.prog}: {message}")
 

@@ -68,6 +68,7 @@ from swbench import params, results
 from swbench.files import write_text
 from swbench.errors import SpecError
 from swbench.status import FAILED, INCOMPLETE, MISSING, REUSABLE, SKIPPED, STATUSES
+from swbench.systems import SHALLOW_WATER, get_system
 
 SELECTORS = ("solver", "family", "well_balanced", "case", "n", "variable", "norm")
 BOUNDS = ("max", "min", "max_ratio", "min_ratio", "min_order", "status", "max_growth")
@@ -547,7 +548,8 @@ def code_verdict(ds, check=True):
     if not check:
         return Verdict(CODE_RULE, False, "not checked (--any-code)", "", skipped=True)
     differ = []
-    recorded_harness, installed_harness = ds.attrs.get("harness_code"), cache.harness_fingerprint()
+    system = get_system(ds.attrs.get("system", SHALLOW_WATER.name))
+    recorded_harness, installed_harness = ds.attrs.get("harness_code"), cache.harness_fingerprint(system)
     if recorded_harness is None:
         differ.append("harness: not recorded (a file written before results recorded it)")
     elif recorded_harness != installed_harness:

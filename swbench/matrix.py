@@ -43,6 +43,7 @@ import numpy as np
 
 from swbench import cache, cases, metrics, params, registry, results, runner, stepping
 from swbench.errors import InputError, SpecError
+from swbench.systems import SHALLOW_WATER, system_of
 from swbench.workers import WorkerPool
 
 SHIPPED = ("paper", "quick", "peers", "peers-2d", "quick-peers", "particles", "2d", "quick-2d")
@@ -123,6 +124,10 @@ def parse_spec(text, source="<matrix>"):
         except InputError as exc:
             raise SpecError(f"{source}: {exc}") from None
         _require(case_names.count(name) == 1, source, f"case {name!r} appears twice in matrix.cases")
+    systems = sorted({system_of(cases.get_case(name)).name for name in case_names})
+    # the results' ``variable`` coordinate is the system's: one system a matrix
+    _require(len(systems) == 1, source, f"matrix.cases mixes the systems {' and '.join(systems)}: a matrix holds "
+             "the cases of one system (its results' variables are the system's)")
     resolutions = top.get("resolutions")
     _require(isinstance(resolutions, list) and resolutions
              and all(isinstance(n, int) and not isinstance(n, bool) and n > 0 for n in resolutions),
@@ -300,9 +305,9 @@ def facts(spec):
                                                                {**spec.run, **entry.run, **spec.overrides}, "run"))
                       for entry in spec.solvers},
         solver_code={entry.label: cache.solver_code(registry.get_solver_class(entry.name)) for entry in spec.solvers},
-        harness_code=cache.harness_fingerprint(),
+        harness_code=cache.harness_fingerprint(system_of(case_list[0])),
         case_parameters={name: case.parameters() for name, case in zip(spec.cases, case_list)},
-        source=spec.source, text=spec.text, overrides=spec.overrides)
+        source=spec.source, text=spec.text, overrides=spec.overrides, system=system_of(case_list[0]))
 
 
 def dataset(records, spec):
@@ -343,24 +348,25 @@ def lost_run(run_spec, status, message):
 def _outcome(run_spec, case, result):
     # the shoreline metrics of a run that ended with a state to judge (else NaN, which no rule passes)
     shorelines_judged = case.shorelines is not None and result.status in cache.REUSABLE
+    system = system_of(case)
     record = {
         "label": run_spec.label, "case": run_spec.case, "n": run_spec.n,
         "status": result.status, "message": result.message, "stop_reason": result.stop_reason,
         "steps": result.steps, "wall_time": result.wall_time, "setup_time": result.setup_time, "t_final": result.t,
-        "stages": result.stages, "pairs": result.pairs, "points": int(result.h.size),
+        "stages": result.stages, "pairs": result.pairs, "points": int(result.w.size),
         "steady_residual": result.steady_residual,
         "mass_drift": metrics.relative_mass_drift(result.mass_initial, result.mass_final)
         if case.closed else float("nan"),
-        "well_balance": metrics.well_balance_residual(result.q)
+        "well_balance": metrics.well_balance_residual(result.field(system.at_rest_variable))
         if case.at_rest else float("nan"),
         "shoreline_error": metrics.shoreline_error(result.x, result.w, result.h, case.shorelines(result.t),
                                                    case.wet_threshold) if shorelines_judged else float("nan"),
         "shoreline_trajectory_error": metrics.shoreline_trajectory_error(result.shoreline_history, case.shorelines)
         if shorelines_judged else float("nan"),
     }
-    finite = np.all(np.isfinite(result.h)) and np.all(np.isfinite(result.q))
+    finite = bool(np.all(np.isfinite(result.state)))
     film_mass, film_discharge = metrics.dry_films(result.h, result.q, result.w, case.wet_threshold) \
-        if finite and result.h.size else (float("nan"), float("nan"))
+        if finite and result.state.size and system is SHALLOW_WATER else (float("nan"), float("nan"))
     record["film_mass"], record["film_discharge"] = film_mass, film_discharge
     for var, norms in result.errors().items():
         for norm, value in norms.items():
@@ -372,10 +378,16 @@ def _outcome(run_spec, case, result):
                 record[f"error_spacetime_{var}_{norm}_{stat}"] = value if judged else float("nan")
     known = result.known
     measured = finite and known.any()  # a state to judge and points where the exact solution is known
-    record["error_unweighted_h"] = metrics.unweighted_l2((result.h - result.h_exact)[known]) if measured else float("nan")
-    record["error_unweighted_q"] = metrics.unweighted_l2(metrics.magnitude(result.q - result.q_exact)[known]) \
-        if measured else float("nan")
-    profile = {k: getattr(result, k) for k in (*cache.PROFILE_FIELDS, cache.TRAJECTORY, cache.ERROR_SERIES)}
+    if system is SHALLOW_WATER:
+        record["error_unweighted_h"] = metrics.unweighted_l2((result.h - result.h_exact)[known]) \
+            if measured else float("nan")
+        record["error_unweighted_q"] = metrics.unweighted_l2(metrics.magnitude(result.q - result.q_exact)[known]) \
+            if measured else float("nan")
+    else:
+        for a, var in enumerate(system.variables):
+            record[f"error_unweighted_{var}"] = metrics.unweighted_l2((result.state[a] - result.exact[a])[known]) \
+                if measured else float("nan")
+    profile = {k: result.field(k) for k in (*system.profile_fields, cache.TRAJECTORY, cache.ERROR_SERIES)}
     return record, profile
 
 

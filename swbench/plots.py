@@ -315,12 +315,13 @@ def _one_legend(fig, axes, footnote=None):
     _layout(fig, rect=(0, (footnote_height + box.height + gap) / height, 1, 1))
 
 
-def convergence(results, variable="h", norm="L1"):
-    """Error against n, log-log, one panel per case, first- and second-order slopes for
-    reference, one legend; each solver its own marker and line style."""
+def convergence(results, variable="h", norm="L1", cases=None):
+    """Error against n, log-log, one panel per case (``cases``: by default the shallow-water
+    ones of ``tables.CONVERGENCE_CASES``), first- and second-order slopes for reference, one
+    legend; each solver its own marker and line style."""
     from swbench.tables import CONVERGENCE_CASES
 
-    cases = [c for c in CONVERGENCE_CASES if c in results.case.values]
+    cases = [c for c in (CONVERGENCE_CASES if cases is None else cases) if c in results.case.values]
     if not cases or results.n.size < 2:
         return None
     fig, axes = _grid(len(cases))
@@ -368,12 +369,13 @@ def bump_discharge_error(results, profiles):
     return fig
 
 
-def work_precision(results, variable="h", norm="L1"):
+def work_precision(results, variable="h", norm="L1", cases=None):
     """The cost of accuracy: error against work (cell updates: time steps x operator evaluations
     a step x points, machine-independent, ``cell_steps x stages``) and against wall time (one
     sample per run, so noisy under a parallel matrix)."""
-    cases = [c for c in ("bump-sf", "bump-tf", "dam-break-wet", "thacker", "dam-break-wet-2d", "thacker-2d",
-                         "thacker-planar-2d") if c in results.case.values][:4]
+    cases = cases or ("bump-sf", "bump-tf", "dam-break-wet", "thacker", "dam-break-wet-2d", "thacker-2d",
+                      "thacker-planar-2d")
+    cases = [c for c in cases if c in results.case.values][:4]
     if not cases:
         return None
     fig, axes = plt.subplots(2, len(cases), figsize=(7.0, 4.2), squeeze=False)
@@ -782,6 +784,90 @@ def _single_run_2d(ds):
     return fig
 
 
+# --- the Euler equations with gravity -------------------------------------------------------
+#: the Euler cases judged by convergence (against the exact or the fine reference solution)
+EULER_CONVERGENCE_CASES = ("perturbation-isothermal-1e-4", "perturbation-isothermal-1e-2", "sod", "sod-gravity")
+EULER_EQUILIBRIA = ("atmosphere-isothermal", "atmosphere-polytropic", "atmosphere-polytropic-cosine")
+
+
+def _euler_profile(profiles, solver, case, n):
+    sel = profiles.sel(solver=solver, case=case, n=n)
+    keep = np.isfinite(sel.x.values)
+    return {k: sel[k].values[keep] for k in ("x", "rho", "m", "E", "rho_exact", "m_exact", "E_exact")}
+
+
+def _pressure(rho, m, energy, gamma):
+    return (gamma - 1.0) * (energy - 0.5 * m * m / rho)
+
+
+def euler_balance(results, profiles):
+    """The well-balance residual max|m| at the end of the equilibrium runs against n, log scale:
+    the well-balanced schemes at round-off, the others at their truncation error."""
+    cases = [c for c in EULER_EQUILIBRIA if c in results.case.values]
+    if not cases:
+        return None
+    fig, axes = _grid(len(cases), columns=len(cases), height=2.6)
+    n = results.n.values.astype(float)
+    for ax, case in zip(axes, cases):
+        for index, solver in enumerate(results.solver.values):
+            value = results.well_balance.sel(solver=solver, case=case).values
+            ax.loglog(n, np.maximum(value, 1e-18), label=str(solver), **_solver_style(index))
+        ax.set_title(f"{case}, t = {float(results.t_final.sel(case=case).max()):.3g}")
+        ax.set_xlabel("n")
+        ax.set_ylabel("max |m| at the end, floor 1e-18")
+        _n_axis(ax, n)
+    _one_legend(fig, axes, _footnote(fig, _not_well_balanced(results)))
+    return fig
+
+
+def euler_perturbation(results, profiles):
+    """The pressure perturbation ``p - p_eq`` at the end of the perturbation runs at n = 200,
+    every solver against the fine reference: at 1e-4 an unbalanced scheme's equilibrium error
+    is as large as the pulse."""
+    from swbench import cases as catalogue
+
+    names = [c for c in EULER_CONVERGENCE_CASES[:2] if c in profiles.case.values]
+    if not names:
+        return None
+    n = _n_for(profiles)
+    fig, axes = _grid(len(names), columns=len(names), height=2.8)
+    for ax, name in zip(axes, names):
+        case = catalogue.get_case(name)
+        for index, solver in enumerate(profiles.solver.values):
+            p = _euler_profile(profiles, solver, name, n)
+            equilibrium = case.equilibrium_state(p["x"])[1]
+            ax.plot(p["x"], _pressure(p["rho"], p["m"], p["E"], case.gamma) - equilibrium, label=_label(results, solver, name, n),
+                    **_line_style(results, solver, name, n, index, p["x"].size))
+        ax.plot(p["x"], _pressure(p["rho_exact"], p["m_exact"], p["E_exact"], case.gamma) - equilibrium, "k-", lw=1.4,
+                label="fine reference (n = 12800)", zorder=0)
+        ax.set_title(f"{name}, n = {n}, t = {case.duration:g}")
+        ax.set_xlabel("x")
+        ax.set_ylabel("p - p_eq")
+    _one_legend(fig, axes, _footnote(fig, _statuses(results, names, n), _not_well_balanced(results)))
+    return fig
+
+
+def euler_shock_tube(results, profiles):
+    """Density of the shock tubes at n = 200 against Toro's exact solution (no gravity) and the
+    fine reference (in the potential ``g x``)."""
+    names = [c for c in ("sod", "sod-gravity") if c in profiles.case.values]
+    if not names:
+        return None
+    n = _n_for(profiles)
+    fig, axes = _grid(len(names), columns=len(names), height=2.8)
+    for ax, name in zip(axes, names):
+        for index, solver in enumerate(profiles.solver.values):
+            p = _euler_profile(profiles, solver, name, n)
+            ax.plot(p["x"], p["rho"], label=_label(results, solver, name, n),
+                    **_line_style(results, solver, name, n, index, p["x"].size))
+        ax.plot(p["x"], p["rho_exact"], "k-", lw=1.4, label="exact / fine reference", zorder=0)
+        ax.set_title(f"{name}, n = {n}")
+        ax.set_xlabel("x")
+        ax.set_ylabel("density")
+    _one_legend(fig, axes, _footnote(fig, _statuses(results, names, n)))
+    return fig
+
+
 FIGURES = {
     "bump-profiles.png": lambda r, p: bump_profiles(r, p),
     "lake-at-rest-velocity.png": lambda r, p: lake_at_rest_velocity(r, p),
@@ -795,6 +881,11 @@ FIGURES = {
     "bump-discharge-error.png": lambda r, p: bump_discharge_error(r, p),
     "lake-at-rest-2d.png": lambda r, p: lake_at_rest_2d(r, p),
     "thacker-2d.png": lambda r, p: thacker_2d(r, p),
+    "euler-balance.png": lambda r, p: euler_balance(r, p),
+    "euler-perturbation.png": lambda r, p: euler_perturbation(r, p),
+    "euler-shock-tube.png": lambda r, p: euler_shock_tube(r, p),
+    "euler-convergence.png": lambda r, p: convergence(r, "rho", "L1", EULER_CONVERGENCE_CASES),
+    "euler-work-precision.png": lambda r, p: work_precision(r, "rho", "L1", EULER_CONVERGENCE_CASES),
 }
 
 

@@ -10,12 +10,13 @@ from pathlib import Path
 
 from swbench import files, results, tables
 from swbench.errors import InputError
+from swbench.systems import SHALLOW_WATER
 from swbench.workers import die_with_parent
 
 RESULTS, PROFILES = "results.nc", "profiles.nc"
 #: the files a matrix or a report may write in its folder (``swbench.outdir.probe`` checks them first)
 OUTPUT_FILES = (RESULTS, PROFILES, "summary.md", "convergence.md", "paper-table.md", "paper-table.tex", "particles.md",
-                "peers.md", "summary.csv")
+                "peers.md", "summary.csv", "euler.md")
 FIGURES_FOLDER = "figures"
 
 
@@ -26,6 +27,9 @@ def output_folders(figures=True):
 
 def write_tables(ds, out_dir):
     out_dir = Path(out_dir)
+    if tables.system_of_results(ds) is not SHALLOW_WATER:  # the Euler system: its own report
+        texts = {"summary.md": tables.summary_markdown(ds), "euler.md": tables.euler_markdown(ds)}
+        return [files.write_text(out_dir / name, text) for name, text in texts.items()]
     paper = tables.paper_frame(ds)
     texts = {
         "summary.md": tables.summary_markdown(ds),

@@ -24,8 +24,10 @@ from swbench import metrics
 from swbench.errors import InputError
 from swbench.files import write_atomic
 from swbench.status import FAILED, INCOMPLETE
+from swbench.systems import SHALLOW_WATER, System, system_of
 
-VARIABLES = ("h", "q")
+#: the shallow-water system's variables (a matrix's are its system's: ``MatrixFacts.system``)
+VARIABLES = SHALLOW_WATER.variables
 NORMS = ("L1", "L2", "Linf")
 #: how the space-time error reduces the errors sampled during a run
 STATISTICS = ("max", "mean")
@@ -111,11 +113,8 @@ MATRIX_ATTRS = {
     "stop_reason": (None, "why the run stopped: t_end, steady, stalled, max_steps, wall, non-finite, "
                           "negative-depth, implausible, exception"),
 }
-# units of the errors themselves depend on the variable: m for h, m^2/s for q (and times m for
-# the dx-weighted norms); the error variable records them per variable in its attributes.
-ERROR_UNITS = {"h": {"L1": "m2", "L2": "m1.5", "Linf": "m"}, "q": {"L1": "m3 s-1", "L2": "m2.5 s-1", "Linf": "m2 s-1"}}
-#: units of the unweighted norm sqrt(sum e_i^2): those of the variable
-UNWEIGHTED_UNITS = {"h": "m", "q": "m2 s-1"}
+# units of the errors themselves depend on the variable (m for h, m^2/s for q, and times m for
+# the dx-weighted norms): the system's (``System.error_units``), recorded in error_units.
 
 
 def _attr(value):
@@ -279,13 +278,21 @@ def run_dataset(result, case, solver, n):
     if result.dim == 2:
         data["qy"] = (dim, flat["qy"], {"units": "m2 s-1", "long_name": "discharge y"})
         data["qy_exact"] = (dim, flat["qy_exact"], {"units": "m2 s-1", "long_name": "exact discharge y"})
+    system = system_of(case)
+    if system is not SHALLOW_WATER:
+        data = {system.background: (dim, result.z, {"units": system.background_units,
+                                                    "long_name": system.background_long_name})}
+        for a, var in enumerate(system.variables):
+            data[var] = (dim, result.state[a], {"units": system.units[var], "long_name": system.long_names[var]})
+            data[f"{var}_exact"] = (dim, result.exact[a], {"units": system.units[var],
+                                                           "long_name": f"exact {system.long_names[var]}"})
     attrs = {
         "solver": solver.name, "case": case.name, "n": n, "status": result.status,
         "stop_reason": result.stop_reason, "message": result.message, "steps": result.steps,
         "t_final": result.t, "wall_time": result.wall_time, "setup_time": result.setup_time,
         "steady_residual": result.steady_residual,
     }
-    if np.all(np.isfinite(result.h)) and np.all(np.isfinite(result.q)) and result.h.size:
+    if system is SHALLOW_WATER and np.all(np.isfinite(result.state)) and result.state.size:
         attrs["film_mass"], attrs["film_discharge"] = metrics.dry_films(result.h, result.q, result.w, case.wet_threshold)
     attrs.update({f"solver_{k}": v for k, v in _params(solver).items()})
     attrs.update({f"case_{k}": v for k, v in case.parameters().items()})
@@ -343,6 +350,7 @@ class MatrixFacts:
     source: str
     text: str
     overrides: dict
+    system: System = SHALLOW_WATER  # the cases' system of equations: its variables are the results'
 
 
 def matrix_dataset(records, facts):
@@ -350,10 +358,12 @@ def matrix_dataset(records, facts):
     labels = list(facts.labels)
     case_names = list(facts.cases)
     resolutions = list(facts.resolutions)
+    system = facts.system
+    variables = system.variables
     shape = (len(labels), len(case_names), len(resolutions))
-    error = np.full(shape + (len(VARIABLES), len(NORMS)), np.nan)
-    spacetime = np.full(shape + (len(VARIABLES), len(NORMS), len(STATISTICS)), np.nan)
-    unweighted = np.full(shape + (len(VARIABLES),), np.nan)
+    error = np.full(shape + (len(variables), len(NORMS)), np.nan)
+    spacetime = np.full(shape + (len(variables), len(NORMS), len(STATISTICS)), np.nan)
+    unweighted = np.full(shape + (len(variables),), np.nan)
     scalars = {k: np.full(shape, np.nan)
                for k in ("steps", "wall_time", "setup_time", "t_final", "steady_residual", "mass_drift", "well_balance",
                          "film_mass", "film_discharge", "shoreline_error", "shoreline_trajectory_error")}
@@ -369,7 +379,7 @@ def matrix_dataset(records, facts):
         work["stages"][i, j, k] = r["stages"]
         work["cell_steps"][i, j, k] = r["steps"] * r["points"]
         work["pair_steps"][i, j, k] = r["steps"] * r["pairs"] if r["pairs"] > 0 else np.nan
-        for a, var in enumerate(VARIABLES):
+        for a, var in enumerate(variables):
             for b, norm in enumerate(NORMS):
                 error[i, j, k, a, b] = r[f"error_{var}_{norm}"]
                 for c, stat in enumerate(STATISTICS):
@@ -414,7 +424,7 @@ def matrix_dataset(records, facts):
             "moving_shoreline": ("case", np.array([int(flag) for flag in facts.moving_shoreline]),
                                  {"long_name": "the case has moving shorelines (1): shoreline_error applies"}),
             "n": ("n", np.array(resolutions), {"long_name": "number of cells or particles (per side in 2D)", "units": "1"}),
-            "variable": ("variable", list(VARIABLES), {"long_name": "h: depth (m), q: discharge (m2 s-1)"}),
+            "variable": ("variable", list(variables), {"long_name": system.variable_long_name}),
             "norm": ("norm", list(NORMS)),
             "statistic": ("statistic", list(STATISTICS),
                           {"long_name": "over the run's error samples: max, the largest; mean, their mean"}),
@@ -424,9 +434,10 @@ def matrix_dataset(records, facts):
         if name in ds:
             ds[name].attrs.update({"long_name": long_name, **({"units": units} if units is not None else {})})
     # data variables, not coordinates: CF allows a char label 1 dimension besides its length
-    ds["error_units"] = (("variable", "norm"), np.array([[ERROR_UNITS[v][m] for m in NORMS] for v in VARIABLES], dtype=object),
+    ds["error_units"] = (("variable", "norm"), np.array([[system.error_units[v][m] for m in NORMS] for v in variables],
+                                                        dtype=object),
                          {"long_name": "units of error, per variable and norm"})
-    ds["error_unweighted_l2_units"] = ("variable", np.array([UNWEIGHTED_UNITS[v] for v in VARIABLES], dtype=object),
+    ds["error_unweighted_l2_units"] = ("variable", np.array([system.unweighted_units(v) for v in variables], dtype=object),
                                        {"long_name": "units of error_unweighted_l2, per variable"})
     ds["error"].attrs["units_variable"] = "error_units"
     ds["error_spacetime"].attrs["units_variable"] = "error_units"
@@ -444,6 +455,7 @@ def matrix_dataset(records, facts):
         "harness_code": facts.harness_code,
         "case_parameters": json.dumps(facts.case_parameters, sort_keys=True),
         "norms": "L1 = sum dx|e|, L2 = sqrt(sum dx e^2), Linf = max|e| (SWASHES); error_unweighted_l2 = sqrt(sum e^2)",
+        "system": system.name,
     })
     return ds
 
@@ -460,8 +472,9 @@ def profiles_dataset(records, profiles):
     case_names = list(dict.fromkeys(r["case"] for r in records))
     resolutions = sorted({r["n"] for r in records})
     flat = [_flat_profile(p) for p in profiles]
-    width = max(p["h"].size for p in flat)
-    names = ("x", "h", "q", "z", "h_exact", "q_exact")
+    system = system_of(_case(records[0]["case"])) if records else SHALLOW_WATER
+    width = max(p["x"].size for p in flat)
+    names = system.profile_fields
     if any("y" in p for p in flat):  # a 2D run: its points' y and the discharge's second component
         names += ("y", "qy", "qy_exact")
     arrays = {k: np.full((len(labels), len(case_names), len(resolutions), width), np.nan) for k in names}
@@ -477,6 +490,12 @@ def profiles_dataset(records, profiles):
         "y": ("m", "particle or cell position y (2D runs)"), "qy": ("m2 s-1", "discharge y component (2D runs)"),
         "qy_exact": ("m2 s-1", "exact discharge y component (2D runs)"),
     }
+    if system is not SHALLOW_WATER:
+        attrs = {"x": ("m", "particle or cell position"),
+                 system.background: (system.background_units, system.background_long_name),
+                 **{v: (system.units[v], system.long_names[v]) for v in system.variables},
+                 **{f"{v}_exact": (system.units[v], f"exact {system.long_names[v]} (or its fine reference)")
+                    for v in system.variables}}
     dims = ("solver", "case", "n", "point")
     data = {k: (dims, v, {"units": attrs[k][0], "long_name": attrs[k][1]}) for k, v in arrays.items()}
     data.update(_trajectories(records, profiles, labels, case_names, resolutions))
@@ -495,7 +514,7 @@ def _flat_profile(profile):
     """A run's profile as 1-D arrays over its points: a 2D run's ``(x, y)`` and ``(qx, qy)`` rows
     become ``x``, ``y`` and ``q``, ``qy`` (and the exact discharge's likewise)."""
     flat = {k: np.asarray(v) for k, v in profile.items()}
-    if flat["x"].ndim == 2:
+    if flat["x"].ndim == 2 and "q" in flat:
         flat["x"], flat["y"] = flat["x"]
         flat["q"], flat["qy"] = flat["q"]
         flat["q_exact"], flat["qy_exact"] = flat["q_exact"]

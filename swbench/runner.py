@@ -52,6 +52,7 @@ from swbench import metrics, stepping
 from swbench.boundary import fill_ghosts, fill_wall_ghosts_2d
 from swbench.errors import InputError, SwbenchError
 from swbench.grid import lattice_points, uniform_points, with_ghosts, with_ghosts_2d
+from swbench.systems import SHALLOW_WATER, System, system_of
 
 from swbench.status import DIVERGED, ERROR, FAILED, INCOMPLETE, OK, STATUSES, TIMEOUT, UNCONVERGED  # noqa: F401
 _HISTORY_EVERY = stepping.HISTORY_EVERY
@@ -78,14 +79,18 @@ class RunSettings:
 
 @dataclass(repr=False)
 class RunResult:
-    # in 2D, ``x`` and ``q`` (and ``q_exact``) have two rows: ``(x, y)`` and ``(qx, qy)``
+    """One run's final state on its interior points, judged against the exact solution.
+
+    ``state`` and ``exact`` hold the system's variables as rows (``swbench.systems``): ``(h, q)``
+    in 1D and ``(h, qx, qy)`` in 2D for shallow water (``h``, ``q``, ``h_exact``, ``q_exact`` name
+    them: ``q`` has the two rows ``(qx, qy)`` in 2D), ``(rho, m, E)`` for the Euler equations;
+    ``x`` has the rows ``(x, y)`` in 2D; ``z`` is the system's background (the bed; the potential)."""
+
     x: np.ndarray
     w: np.ndarray
-    h: np.ndarray
-    q: np.ndarray
+    state: np.ndarray
+    exact: np.ndarray
     z: np.ndarray
-    h_exact: np.ndarray
-    q_exact: np.ndarray
     t: float
     steps: int
     status: str
@@ -108,17 +113,50 @@ class RunResult:
     # ``initial_state``: a peer's mesh or particles and the compilation of its equations), which
     # ``wall_time`` leaves out
     setup_time: float = 0.0
-    # (k, 7): time, then the L1, L2, Linf errors of h and of q, at the first step at or past each
-    # of the case's ``error_times`` (no rows for a case judged at its end only)
+    # (k, 1 + 3 v): time, then the L1, L2, Linf errors of each of the system's v variables, at the
+    # first step at or past each of the case's ``error_times`` (no rows for a case judged at its end only)
     error_history: np.ndarray = field(default_factory=lambda: np.empty((0, 7)))
     #: how many error samples the run was due (the case's times within its end time)
     error_samples_due: int = 0
+    system: System = SHALLOW_WATER
+    dim: int = 1
 
     def __repr__(self):
         # a notebook shows this, not every array in full
-        h_l1 = self.errors()["h"]["L1"] if self.h.size else float("nan")
-        return (f"<RunResult {self.status} ({self.stop_reason}) points={self.h.size} t={self.t:.6g} "
-                f"steps={self.steps} L1(h)={h_l1:.3e}>")
+        first = self.system.variables[0]
+        l1 = self.errors()[first]["L1"] if self.state.size else float("nan")
+        return (f"<RunResult {self.status} ({self.stop_reason}) points={self.w.size} t={self.t:.6g} "
+                f"steps={self.steps} L1({first})={l1:.3e}>")
+
+    # the shallow-water names of the state's rows
+    @property
+    def h(self):
+        return self.state[0]
+
+    @property
+    def q(self):
+        return self.state[1] if self.dim == 1 else self.state[1:]
+
+    @property
+    def h_exact(self):
+        return self.exact[0]
+
+    @property
+    def q_exact(self):
+        return self.exact[1] if self.dim == 1 else self.exact[1:]
+
+    def field(self, name):
+        """A profile field (``System.profile_fields``): a variable, its ``_exact``, ``x``, the background."""
+        system = self.system
+        if system is SHALLOW_WATER and name in ("h", "q", "h_exact", "q_exact"):
+            return getattr(self, name)
+        if name in system.variables:
+            return self.state[system.variables.index(name)]
+        if name.endswith("_exact") and name[:-6] in system.variables:
+            return self.exact[system.variables.index(name[:-6])]
+        if name == system.background:
+            return self.z
+        return getattr(self, name)
 
     @property
     def steady_residual(self):
@@ -127,20 +165,18 @@ class RunResult:
         return float(self.residual_history[-1, 2]) if len(self.residual_history) else float("nan")
 
     @property
-    def dim(self):
-        return self.q.shape[0] if self.q.ndim == 2 else 1
-
-    @property
     def known(self):
         """The points where the exact solution is known: a case's ``exact`` is NaN where it is not
-        (the rotated dam break near the walls that disturb it); all of them elsewhere."""
-        known = np.isfinite(self.h_exact) & np.isfinite(self.q_exact)
-        return known if known.ndim == 1 else np.all(known, axis=0)
+        (the rotated dam break near the walls that disturb it; a fine reference at other times
+        than its own); all of them elsewhere."""
+        return np.all(np.isfinite(self.exact), axis=0)
 
     def errors(self):
-        """Norms of the errors of ``h`` and ``q`` against the exact solution where it is known
+        """Norms of the errors of each variable against the exact solution where it is known
         (in 2D the error of ``q`` at a point is the length of the vector ``q - q_exact``)."""
-        return state_errors(self.h, self.q, self.h_exact, self.q_exact, self.w)
+        if self.system is SHALLOW_WATER:
+            return state_errors(self.h, self.q, self.h_exact, self.q_exact, self.w)
+        return variable_errors(self.system, self.state, self.exact, self.w)
 
     def spacetime_errors(self):
         """``{"h": {norm: {"max": ..., "mean": ...}}, "q": ...}``: the largest and the mean of the
@@ -150,12 +186,20 @@ class RunResult:
         complete = self.error_samples_due > 0 and len(history) == self.error_samples_due \
             and np.all(np.isfinite(history))
         out = {}
-        for a, var in enumerate(("h", "q")):
+        for a, var in enumerate(self.system.variables):
             out[var] = {}
             for b, norm in enumerate(metrics.NORMS):
                 column = history[:, 1 + 3 * a + b] if complete else np.array([np.nan])
                 out[var][norm] = {"max": float(np.max(column)), "mean": float(np.mean(column))}
         return out
+
+
+def variable_errors(system, state, exact, w):
+    """``{variable: {norm: value}}`` of a state of ``system`` (rows) where the exact one is known."""
+    known = np.all(np.isfinite(exact), axis=0)
+    if not known.any():
+        return {var: {norm: float("nan") for norm in metrics.NORMS} for var in system.variables}
+    return {var: metrics.error_norms((state[a] - exact[a])[known], w[known]) for a, var in enumerate(system.variables)}
 
 
 def state_errors(h, q, h_exact, q_exact, w):
@@ -177,7 +221,11 @@ def supported_dims(solver):
 
 
 def cannot_run(solver, case):
-    """Why ``solver`` cannot run ``case`` (its dimension, or the solver's own ``cannot_run``), or None."""
+    """Why ``solver`` cannot run ``case`` (its system of equations, its dimension, or the solver's
+    own ``cannot_run``), or None."""
+    if system_of(solver) is not system_of(case):
+        return (f"the solver is for the {system_of(solver).name} equations, the case for the "
+                f"{system_of(case).name} equations")
     if case.dim not in supported_dims(solver):
         return (f"the solver does not run {case.dim}D cases (it supports dim "
                 f"{', '.join(map(str, supported_dims(solver)))})")
@@ -218,10 +266,13 @@ class _Loop:
         self.integrator = integrator
         self.t_end = settings.t_end or case.duration
         self.check_steady = case.stop_when_steady and settings.steady_stop
-        self.q_scale = case.discharge_scale
-        # the case's bounds, computed once (a 2D case samples its data on a fine lattice for them)
-        self.implausible_depth, self.implausible_discharge = case.implausible_depth, case.implausible_discharge
-        self.implausible_speed, self.wet_depth = case.implausible_speed, case.wet_threshold
+        if system_of(case) is SHALLOW_WATER:
+            self.q_scale = case.discharge_scale
+            # the case's bounds, computed once (a 2D case samples its data on a fine lattice for them)
+            self.implausible_depth, self.implausible_discharge = case.implausible_depth, case.implausible_discharge
+            self.implausible_speed, self.wet_depth = case.implausible_speed, case.wet_threshold
+        else:  # the Euler system: the momentum's scale and the density's bound (``_run_system``)
+            self.q_scale, self.implausible_density = case.momentum_scale, case.implausible_density
         self.t, self.steps, self.status, self.reason, self.message = 0.0, 0, OK, "t_end", ""
         self.history = []
         window = settings.stall_window
@@ -255,7 +306,8 @@ class _Loop:
         if due == self.next_error:
             return
         passed, self.next_error = due - self.next_error, due
-        _, h_exact, q_exact = _exact_on(self.case, grid, self.t)
+        _, exact = _exact_on(self.case, grid, self.t)
+        h_exact, q_exact = exact[0], (exact[1] if grid.dim == 1 else exact[1:])
         norms = state_errors(h, q, h_exact, q_exact, grid.w[grid.interior])
         row = (self.t, *(norms[var][norm] for var in ("h", "q") for norm in metrics.NORMS))
         self.error_history.extend([row] * passed)
@@ -427,7 +479,8 @@ class _CheckedOperator:
                 raise TypeError(f"{where} returned {name} of {described}; the interior needs shape {shape}, float")
         return rates
 
-    def _bound(self, bound, where):
+    @staticmethod
+    def _bound(bound, where):
         number = isinstance(bound, (int, float, np.integer, np.floating)) and not isinstance(bound, (bool, np.bool_))
         if not (number or (isinstance(bound, np.ndarray) and bound.shape == () and bound.dtype.kind in "fi")):
             raise TypeError(f"{where} returned {bound!r}, not a real number")
@@ -739,28 +792,30 @@ def _state(values):
 
 
 def _exact_on(case, grid, t):
-    """(the interior points as the results hold them, exact h, exact q) at time ``t``."""
+    """(the interior points as the results hold them, the exact state's rows) at time ``t``."""
     points = tuple(c[grid.interior] for c in grid.coordinates)
-    h_exact, q_exact = _state(case.exact(*points, t))
-    return (points[0] if grid.dim == 1 else np.stack(points)), h_exact, q_exact
+    exact = np.vstack([np.asarray(a, dtype=float) for a in case.exact(*points, t)])
+    return (points[0] if grid.dim == 1 else np.stack(points)), exact
 
 
 def lost(case, solver, n, status, message):
     """The result of a run that left no state: its process died or was killed past its
     wall-clock limit (``swbench.workers``). NaN state, time and mass; the exact solution at t = 0."""
     grid = _discretise(case, solver, n)
-    z = np.asarray(case.topography(*grid.coordinates), dtype=float)[grid.interior]
-    x, h_exact, q_exact = _exact_on(case, grid, 0.0)
+    z = np.asarray(case.background(*grid.coordinates), dtype=float)[grid.interior]
+    x, exact = _exact_on(case, grid, 0.0)
     return RunResult(
-        x=x, w=grid.w[grid.interior], h=np.full_like(h_exact, np.nan),
-        q=np.full_like(q_exact, np.nan), z=z, h_exact=h_exact, q_exact=q_exact, t=float("nan"), steps=0,
-        status=status, stop_reason="wall" if status == TIMEOUT else "exception", message=message,
+        x=x, w=grid.w[grid.interior], state=np.full_like(exact, np.nan), exact=exact, z=z, t=float("nan"),
+        steps=0, status=status, stop_reason="wall" if status == TIMEOUT else "exception", message=message,
         wall_time=float("nan"), mass_initial=float("nan"), mass_final=float("nan"), residual_history=np.empty((0, 3)),
-        shoreline_history=np.empty((0, 2 + grid.dim)), setup_time=float("nan"))
+        shoreline_history=np.empty((0, 2 + grid.dim)), setup_time=float("nan"),
+        error_history=np.empty((0, 1 + 3 * len(system_of(case).variables))), system=system_of(case), dim=grid.dim)
 
 
 def run(case, solver, n, settings=RunSettings()):
     """Run ``solver`` on ``case`` with ``n`` points; never raises for a run that goes bad."""
+    if system_of(case) is not SHALLOW_WATER:
+        return _run_system(case, solver, n, settings)
     grid = _discretise(case, solver, n)
     inner, g = grid.interior, case.g
     z = np.asarray(case.topography(*grid.coordinates), dtype=float)
@@ -809,10 +864,9 @@ def run(case, solver, n, settings=RunSettings()):
     loop.verdict()
     wall = time.perf_counter() - stepping_started
     t = loop.t
-    x, h_exact, q_exact = _exact_on(case, grid, t if t > 0 else 0.0)
+    x, exact = _exact_on(case, grid, t if t > 0 else 0.0)
     return RunResult(
-        x=x, w=w, h=h[inner].copy(), q=q[..., inner].copy(),
-        z=z[inner].copy(), h_exact=h_exact, q_exact=q_exact,
+        x=x, w=w, state=np.vstack((h[inner], q[..., inner])), exact=exact, z=z[inner].copy(),
         t=float(t), steps=loop.steps, status=loop.status, stop_reason=loop.reason, message=loop.message,
         wall_time=wall, mass_initial=mass_initial, mass_final=_mass(op, h[inner], w),
         residual_history=np.array(loop.history, dtype=float).reshape(-1, 3),
@@ -820,7 +874,7 @@ def run(case, solver, n, settings=RunSettings()):
         stages=stages, pairs=int(getattr(op, "pairs", 0) or 0) if op is not None else 0,
         setup_time=stepping_started - started,
         error_history=np.array(loop.error_history, dtype=float).reshape(-1, 7),
-        error_samples_due=int(loop.error_times.size),
+        error_samples_due=int(loop.error_times.size), dim=grid.dim,
     )
 
 
@@ -832,3 +886,130 @@ def _mass(op, h, w):
     if own is None or not np.all(np.isfinite(h)):
         return metrics.mass(h, w)
     return float(own())
+
+
+class _CheckedStateOperator:
+    """An operator on a state of rows (the Euler system) whose rates the loop checks before
+    using them, as ``_CheckedOperator`` does: the state's shape, a real floating dtype, a real
+    scalar ``max_dt``."""
+
+    def __init__(self, op, shape):
+        self._op, self._shape = op, shape
+
+    def rhs(self, U):
+        rate = self._op.rhs(U)
+        if not isinstance(rate, np.ndarray) or rate.shape != self._shape or rate.dtype.kind != "f":
+            described = f"shape {rate.shape}, dtype {rate.dtype}" if isinstance(rate, np.ndarray) else type(rate).__name__
+            raise TypeError(f"rhs returned {described}; the state needs shape {self._shape}, float")
+        return rate
+
+    def max_dt(self, U):
+        return _CheckedOperator._bound(self._op.max_dt(U), "max_dt")
+
+
+def _state_defect(case, U):
+    """Why the Euler state ``U`` (rows rho, m, E) is no physical state, or None: a non-finite
+    value, a density or pressure at or below 0, a density above ``Case.implausible_density``."""
+    if not np.all(np.isfinite(U)):
+        return "non-finite", "non-finite state"
+    rho = U[0]
+    if np.min(rho) <= 0:
+        return "negative-density", f"density {np.min(rho):.3g}"
+    pressure = (case.gamma - 1.0) * (U[2] - 0.5 * U[1] * U[1] / rho)
+    if np.min(pressure) <= 0:
+        return "negative-pressure", f"pressure {np.min(pressure):.3g}"
+    if np.max(rho) > case.implausible_density:
+        return "implausible", (f"density {np.max(rho):.3g} above {case.implausible_density:.3g} "
+                               "(100 times the case's largest density)")
+    return None
+
+
+def _state_loop(loop, op, U):
+    """The runner's loop on a state of rows (the Euler system; its solvers close their walls
+    themselves, so the state is the interior's): forward Euler or SSP-RK2, the checks of
+    ``_state_defect`` after every step and stage, the steady residual ``max|dm/dt| / max(max|m|,
+    Case.momentum_scale)`` of the step's first stage."""
+    settings = loop.settings
+    while loop.t < loop.t_end and not loop.should_stop():
+        dt = settings.cfl * op.max_dt(U)
+        if not np.isfinite(dt) or dt <= 0:
+            loop.diverged("non-finite", f"time step {dt!r}")
+            break
+        dt = min(dt, loop.t_end - loop.t)
+        rate = op.rhs(U)
+        first = U + dt * rate
+        if loop.integrator == "euler":
+            new = first
+        else:
+            defect = _state_defect(loop.case, first)
+            if defect is not None:
+                U = first
+                loop.steps += 1
+                loop.t = loop.t + dt if loop.t_end - loop.t > dt else loop.t_end
+                loop.diverged(defect[0], f"{defect[1]} {_IN_STAGE}")
+                break
+            new = 0.5 * (U + (first + dt * op.rhs(first)))
+        loop.steps += 1
+        loop.t = loop.t + dt if loop.t_end - loop.t > dt else loop.t_end
+        U = new
+        defect = _state_defect(loop.case, U)
+        if defect is not None:
+            loop.diverged(*defect)
+            break
+        scale = max(float(np.max(np.abs(U[1]))), loop.q_scale)
+        largest = float(np.max(np.abs(rate[1])))
+        residual = largest / scale if scale > 0 else largest
+        if loop.steps % _HISTORY_EVERY == 0:
+            loop.history.append((loop.steps, loop.t, residual))
+        if loop.check_steady and residual < settings.steady_tol:
+            loop.reason = "steady"
+            if loop.steps % _HISTORY_EVERY:
+                loop.history.append((loop.steps, loop.t, residual))
+            break
+        if loop.stalled():
+            break
+    return U
+
+
+def _run_system(case, solver, n, settings):
+    """``run`` for a system other than shallow water (the Euler equations with gravity): the same
+    policy, statuses and result on a state of rows; ``solver.bind(grid, case.setting())``."""
+    system = system_of(case)
+    grid = _discretise(case, solver, n)
+    inner = grid.interior
+    x, w = grid.x[inner], grid.w[inner]
+    U = np.vstack([np.asarray(a, dtype=float) for a in case.initial(x)])
+    mass_initial = metrics.mass(U[0], w)
+    started = stepping_started = time.perf_counter()
+    integrator = settings.integrator if settings.integrator != "auto" else getattr(solver, "integrator", "euler")
+    loop = _Loop(case, settings, started, integrator)
+    op = None
+    try:
+        op = solver.bind(grid, case.setting())
+    except SwbenchError:
+        raise
+    except (Exception, SystemExit) as exc:  # noqa: BLE001 - a plugin's failure is a result, not a crash
+        loop.failed(exc)
+    if op is not None:
+        try:
+            with _wall_alarm(settings.max_wall):
+                stepping_started = time.perf_counter()
+                U = _state_loop(loop, _CheckedStateOperator(op, U.shape), U)
+        except _WallExceeded:
+            loop.status, loop.reason = TIMEOUT, "wall"
+            loop.message = (f"wall-clock limit {settings.max_wall:g} s passed inside the solver (ended from outside "
+                            f"{ALARM_GRACE:g} s later) at step {loop.steps}, t={loop.t:.6g}")
+        except (Exception, SystemExit) as exc:  # noqa: BLE001 - whatever the solver does in a run is the run's error
+            loop.failed(exc)
+    loop.verdict()
+    wall = time.perf_counter() - stepping_started
+    t = loop.t
+    _, exact = _exact_on(case, grid, t if t > 0 else 0.0)
+    return RunResult(
+        x=x, w=w, state=U.copy(), exact=exact, z=np.asarray(case.background(x), dtype=float), t=float(t),
+        steps=loop.steps, status=loop.status, stop_reason=loop.reason, message=loop.message, wall_time=wall,
+        mass_initial=mass_initial, mass_final=metrics.mass(U[0], w) if np.all(np.isfinite(U)) else float("nan"),
+        residual_history=np.array(loop.history, dtype=float).reshape(-1, 3),
+        shoreline_history=np.empty((0, 3)), stages=1 if integrator == "euler" else 2,
+        pairs=int(getattr(op, "pairs", 0) or 0) if op is not None else 0, setup_time=stepping_started - started,
+        error_history=np.empty((0, 1 + 3 * len(system.variables))), system=system, dim=1)

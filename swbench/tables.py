@@ -14,6 +14,7 @@ import numpy as np
 import pandas as pd
 
 from swbench import results
+from swbench.systems import SHALLOW_WATER, get_system
 
 PAPER_CASES = (("bump-tf", "TF"), ("bump-tfs", "TFS"), ("bump-sf", "SF"))
 PAPER_N = 200
@@ -115,8 +116,15 @@ def _cells(ds, name, dims=("solver", "case", "n"), fill=float("nan"), **labels):
     return array.transpose(*dims).values.reshape(-1)
 
 
+def system_of_results(ds):
+    """The system of equations of a results dataset (its ``system`` attribute; shallow water in a
+    file written before there were two)."""
+    return get_system(ds.attrs.get("system", SHALLOW_WATER.name))
+
+
 def summary_frame(ds):
     solvers, case_names, ns = ds.solver.values, ds.case.values, ds.n.values
+    system = system_of_results(ds)
     frame = pd.DataFrame({
         "solver": np.repeat([str(s) for s in solvers], len(case_names) * len(ns)),
         "case": np.tile(np.repeat([str(c) for c in case_names], len(ns)), len(solvers)),
@@ -128,11 +136,12 @@ def summary_frame(ds):
         "wall time (s)": _cells(ds, "wall_time"),
         "t final (s)": _cells(ds, "t_final"),
         "residual": _cells(ds, "steady_residual"),
-        "L1 h": _cells(ds, "error", variable="h", norm="L1"), "Linf h": _cells(ds, "error", variable="h", norm="Linf"),
-        "L1 q": _cells(ds, "error", variable="q", norm="L1"), "Linf q": _cells(ds, "error", variable="q", norm="Linf"),
-        "mass drift": _cells(ds, "mass_drift"), "max abs q at rest": _cells(ds, "well_balance"),
-        "shoreline error (m)": _cells(ds, "shoreline_error"),
-        "shoreline error over the run (m)": _cells(ds, "shoreline_trajectory_error"),
+        **{f"{norm} {var}": _cells(ds, "error", variable=var, norm=norm)
+           for var in system.variables for norm in ("L1", "Linf")},
+        "mass drift": _cells(ds, "mass_drift"), f"max abs {system.at_rest_variable} at rest": _cells(ds, "well_balance"),
+        **({"shoreline error (m)": _cells(ds, "shoreline_error"),
+            "shoreline error over the run (m)": _cells(ds, "shoreline_trajectory_error")}
+           if system is SHALLOW_WATER else {}),
     })
     frame["steps"] = frame["steps"].astype("Int64")
     # a pair the solver cannot run has no row (the matrix said why when it ran)
@@ -148,15 +157,24 @@ def summary_markdown(ds):
     counts = (f"{len(frame)} runs: {int((frame.status == 'ok').sum())} ok, {len(unconverged)} unconverged, "
               f"{f'{len(incomplete)} incomplete, ' if len(incomplete) else ''}"
               f"{len(failed)} failed (diverged, timeout, error or missing).")
+    about = (
+        "Errors against the exact solution at the final time: L1 = sum dx |e_i| (dx-weighted), "
+        "Linf = max |e_i|; h in m, q in m^2/s. Mass drift: relative change of sum dx h on closed "
+        "domains (walls), – on open ones. max abs q at rest: the well-balance residual on the lake cases. "
+        "stop: t_end, steady (residual max|dq/dt| / max(max|q|, sqrt(g H^3)) below steady_tol), stalled ")
+    if system_of_results(ds) is not SHALLOW_WATER:
+        about = (
+            "Errors against the exact solution (or the committed fine reference) at the final time: L1 = "
+            "sum dx |e_i| (dx-weighted), Linf = max |e_i|, of the density rho, the momentum m and the total "
+            "energy E (nondimensional). Mass drift: relative change of sum dx rho (walls at both ends). max "
+            "abs m at rest: the well-balance residual on the atmospheres. stop: t_end, steady (residual "
+            "max|dm/dt| / max(max|m|, max rho max(|u| + a)) below steady_tol), stalled ")
     lines = [
         "# Summary of every run",
         "",
         counts,
         "",
-        "Errors against the exact solution at the final time: L1 = sum dx |e_i| (dx-weighted), "
-        "Linf = max |e_i|; h in m, q in m^2/s. Mass drift: relative change of sum dx h on closed "
-        "domains (walls), – on open ones. max abs q at rest: the well-balance residual on the lake cases. "
-        "stop: t_end, steady (residual max|dq/dt| / max(max|q|, sqrt(g H^3)) below steady_tol), stalled "
+        about +
         "(the residual stopped falling, see the runner's stall_window); residual: the last one recorded. "
         "status unconverged: the exact solution is steady but the last residual is above steady_tol, so "
         "the errors are of a state that is not the steady state. status incomplete: the exact solution "
@@ -522,3 +540,72 @@ def headline_frame(ds, solvers=None, n=None):
             row[label] = _error_text(status, error, f" ({order:.2f})" if np.isfinite(order) else "")
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+#: the Euler cases of ``euler_markdown``'s sections
+EULER_EQUILIBRIA = ("atmosphere-isothermal", "atmosphere-polytropic", "atmosphere-polytropic-cosine")
+EULER_CONVERGENCE_CASES = ("perturbation-isothermal-1e-4", "perturbation-isothermal-1e-2", "sod", "sod-gravity")
+
+
+def euler_balance_frame(ds, case, cells=None):
+    """Per solver on the equilibrium ``case``: max|m| at the end at each n (its status where the
+    run failed; (u) unconverged: the residual stayed above steady_tol) and the mass drift at the finest."""
+    cells = cells or results.Cells(ds)
+    ns = [int(n) for n in ds.n.values]
+    rows = []
+    for label in (str(s) for s in ds.solver.values):
+        statuses = [str(s) for s in cells.cell("status", solver=label, case=case)]
+        if all(s == "skipped" for s in statuses):
+            continue
+        row = {"solver": label, "claims": "yes" if int(cells.cell("well_balanced", solver=label)) else "no"}
+        for n, status, value in zip(ns, statuses, cells.cell("well_balance", solver=label, case=case)):
+            row[f"max abs m, n = {n}"] = _error_text(status, float(value))
+        row["mass drift"] = float(cells.cell("mass_drift", solver=label, case=case, n=ns[-1]))
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def euler_convergence_frame(ds, case, variable="rho", cells=None):
+    """Per solver on ``case``: the L1 error of ``variable`` at each n and the order over the two
+    finest n (a failed run's status in place of its error)."""
+    cells = cells or results.Cells(ds)
+    ns = [int(n) for n in ds.n.values]
+    rows = []
+    for label in (str(s) for s in ds.solver.values):
+        statuses = [str(s) for s in cells.cell("status", solver=label, case=case)]
+        if all(s == "skipped" for s in statuses):
+            continue
+        row = {"solver": label}
+        errors = cells.cell("error", solver=label, case=case, variable=variable, norm="L1")
+        for n, status, error in zip(ns, statuses, errors):
+            row[f"L1 {variable}, n = {n}"] = _error_text(status, float(error))
+        row[f"order {variable}"] = float(cells.cell("order", solver=label, case=case, n=ns[-1], variable=variable,
+                                                    norm="L1"))
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def euler_markdown(ds):
+    """The Euler matrix's report: the well-balance residual on the equilibria, the errors and
+    orders on the perturbations and the shock tubes."""
+    cells = results.Cells(ds)
+    lines = [
+        "# The Euler equations with gravity",
+        "",
+        "Well balance: max |m| (momentum, nondimensional) at the end of each equilibrium run, which is 0 "
+        "for the exact solution; (u): unconverged, the steady residual max|dm/dt| / max(max|m|, max rho "
+        "max(|u| + a)) stayed above steady_tol. claims: whether the solver claims well-balance. Mass "
+        "drift: relative change of sum dx rho at the finest n.",
+    ]
+    for case in (c for c in EULER_EQUILIBRIA if c in ds.case.values):
+        lines += ["", f"## {case}", "", markdown(euler_balance_frame(ds, case, cells))]
+    lines += [
+        "",
+        "Convergence: the L1 error of the density, sum dx |rho - rho_ref|, at the final time against "
+        "Toro's exact solution (sod) or the committed fine reference (the well-balanced FV scheme on "
+        "12800 cells: the perturbations, sod-gravity); order = log(E_a / E_b) / log(n_b / n_a) over the "
+        "two finest n.",
+    ]
+    for case in (c for c in EULER_CONVERGENCE_CASES if c in ds.case.values):
+        lines += ["", f"## {case}", "", markdown(euler_convergence_frame(ds, case, "rho", cells))]
+    return "\n".join(lines) + "\n"

@@ -633,7 +633,8 @@ def test_an_implausible_state_is_caught_at_its_step_whatever_the_backend_or_chun
     assert outcomes[0][:2] == ("diverged", "implausible") and len(set(outcomes)) == 1, outcomes
 
 
-@pytest.mark.parametrize("name", sorted(matrix.cases.CATALOGUE))
+@pytest.mark.parametrize("name", sorted(name for name, case in matrix.cases.CATALOGUE.items()
+                                         if not isinstance(case, matrix.cases.EulerCase)))
 def test_every_exact_solution_moves_slower_than_the_derived_speed_bound(name):
     """``Case.implausible_speed`` is 10 times ``U0 + sqrt(g (H + dZ))``, and every physical speed is
     below ``U0 + sqrt(6) sqrt(g (H + dZ))`` (its derivation): the exact solutions, sampled over the

@@ -42,13 +42,16 @@ extrapolation (the exact flux of a reflected state at rest), no mass, no energy.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from swbench.errors import InputError
+from swbench.systems import EULER_GRAVITY
 
 EQUILIBRIA = ("isothermal", "polytropic")
+#: a solver's ``equilibrium`` parameter: the family it reconstructs, or the case's own
+EQUILIBRIUM_FIELD = {"choices": ("case", *EQUILIBRIA)}
 
 
 def primitive(U, gamma):
@@ -158,3 +161,49 @@ def step_ssp_rk2(operator, U, dt):
     """One step of Heun's SSP-RK2 (Shu & Osher 1988)."""
     first = U + dt * operator.rhs(U)
     return 0.5 * (U + first + dt * operator.rhs(first))
+
+
+def equilibrium_of(choice, setting):
+    """``(family, Gamma)`` a well-balanced scheme reconstructs: the case's (``"case"``) or the named
+    family with the case's exponent."""
+    return (setting.equilibrium if choice == "case" else choice), setting.gamma_poly
+
+
+@dataclass(frozen=True)
+class EulerFVParams:
+    equilibrium: str = field(default="case", metadata=EQUILIBRIUM_FIELD)
+
+
+class _EulerFV:
+    family = "fv"
+    system = EULER_GRAVITY
+    Params = EulerFVParams
+    # the walls are the operator's own faces (module docstring): no ghost points
+    ghost_layers = 0
+    integrator = "ssp-rk2"
+    balanced = True
+
+    def __init__(self, params=None):
+        self.params = params or self.Params()
+
+    def bind(self, grid, setting):
+        family, gamma_poly = equilibrium_of(self.params.equilibrium, setting)
+        if not np.allclose(np.diff(grid.x), grid.dx, rtol=1e-12, atol=0.0):
+            raise InputError(f"{self.name} runs on equal cells; these points are not")
+        return EulerGravityFV(setting.x0, setting.x1, grid.n, setting.phi, setting.gamma, self.balanced, family,
+                              gamma_poly)
+
+
+class EulerFVWellBalanced(_EulerFV):
+    """First-order HLLC finite volumes with Käppeli & Mishra's (2014) hydrostatic reconstruction."""
+
+    name = "euler-fv-wb"
+    well_balanced = True
+
+
+class EulerFV(_EulerFV):
+    """The same HLLC finite volumes with the pointwise source ``-rho phi'``: not well balanced."""
+
+    name = "euler-fv"
+    well_balanced = False
+    balanced = False

@@ -6,8 +6,7 @@ Voronoi volumes), mirrored across the walls at both ends into ghost particles. W
 left one the particle with the smaller ``x`` (Vila 1999; the flux difference of a uniform set
 with the cubic spline at ``h = dx`` is the FV one: ``2 w_j W'_ij = +-1 / dx``):
 
-- ``naive``: ``dU_i/dt = -sum_j 2 w_j F(U_i, U_j) W'_ij + (0, -rho_i, -m_i) phi'(x_i)``; ghosts the
-  mirror states ``(rho, -u, p)``;
+- ``naive``: ``dU_i/dt = -sum_j 2 w_j F(U_i, U_j) W'_ij + (0, -rho_i, -m_i) phi'(x_i)``;
 - ``renormalised``: ``-B_i^{-1} sum_j 2 w_j (F_ij - F_i) W'_ij`` with ``B_i = sum_j w_j (x_j - x_i)
   W'_ij``, the body force as above: exact for a uniform state on any particle set, not
   conservative where ``C_i = sum_j w_j W'_ij != 0``;
@@ -24,9 +23,13 @@ with the cubic spline at ``h = dx`` is the FV one: ``2 w_j W'_ij = +-1 / dx``):
   chosen family, ``U_{i->ij}`` and ``U_{j->ij}`` are that equilibrium at ``phi_ij``, equal to
   round-off, so ``F_ij = (0, p_ij, 0)`` and each pair's momentum terms ``-p_ij + p_{i->ij}`` cancel
   one by one: no condition on ``C_i`` (the seed's shallow-water scheme needs ``C_i = 0`` because its
-  balancing average is one number per particle; here the balance is pair by pair). Ghosts carry
-  the mirrored particle's equilibrium extrapolated to their own potential, so pairs across a wall
-  balance too. *Consistency*: ``p_{i->ij} = p_i - rho_i (phi_ij - phi_i) + O(dphi^2)``, so ``S^m_i
+  balancing average is one number per particle; here the balance is pair by pair).
+  *Walls*: in a pair of an interior particle ``i`` and a ghost, the ghost's side is the mirror
+  of ``i``'s own state at the pair's potential, ``(rho_{i->ij}, -u_i, p_{i->ij})``: the exact
+  reflection, whose HLLC flux is ``(0, p*, 0)`` (its mass and energy parts set to 0 exactly, not
+  to HLLC's rounding of 0). So no mass or energy crosses a wall on any particle set, and at rest
+  the pair is balanced as any other.
+  *Consistency*: ``p_{i->ij} = p_i - rho_i (phi_ij - phi_i) + O(dphi^2)``, so ``S^m_i
   = 2 p_i C_i - rho_i sum_j w_j (phi_j - phi_i) W'_ij + ...``: on uniform particles (``C_i = 0``)
   the body force to first order; on irregular ones the ``2 p_i C_i`` it adds is the zeroth-order
   error the conservative flux sum makes on a uniform pressure (``2 F_i C_i``), which it cancels.
@@ -44,8 +47,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from swbench.errors import InputError
-from swbench.solvers.euler_fv.operators import extrapolate, hllc, primitive
+from swbench.solvers.euler_fv.operators import EQUILIBRIUM_FIELD, equilibrium_of, extrapolate, hllc, primitive
+from swbench.solvers.layout import JITTER_FIELD, SEED_FIELD, jittered_layout
 from swbench.solvers.sph.kernels import SUPPORT, kernel
+from swbench.systems import EULER_GRAVITY
 
 VARIANTS = ("naive", "renormalised", "well-balanced")
 
@@ -67,17 +72,17 @@ class EulerSPH:
     h_over_dx: float = 1.0
     jitter: float = 0.0
     seed: int = 0
-    pairs: tuple = field(init=False, repr=False)
+    #: the particles' positions and volumes (the harness's points); by default those of
+    #: ``jittered_layout`` with ``jitter`` and ``seed``
+    points: tuple = None
 
     def __post_init__(self):
         if self.variant not in VARIANTS:
             raise InputError(f"variant={self.variant!r}: one of {', '.join(VARIANTS)}")
         dx = (self.x1 - self.x0) / self.n
-        x = self.x0 + (np.arange(self.n) + 0.5) * dx
-        if self.jitter:
-            x = x + self.jitter * dx * np.random.default_rng(self.seed).uniform(-0.5, 0.5, self.n)
-        edges = np.concatenate(([self.x0], 0.5 * (x[1:] + x[:-1]), [self.x1]))
-        w = np.diff(edges)
+        x, w = self.points if self.points is not None else jittered_layout(self.x0, self.x1, self.n, self.jitter,
+                                                                            self.seed)
+        x, w = np.asarray(x, dtype=float), np.asarray(w, dtype=float)
         h = self.h_over_dx * dx
         reach = SUPPORT * h
         left, right = np.flatnonzero(x - self.x0 < reach), np.flatnonzero(self.x1 - x < reach)
@@ -100,6 +105,7 @@ class EulerSPH:
         self.B = self._sum(self.x[b] - self.x[a], self.x[a] - self.x[b])
         self.rate = np.bincount(a, self.w[b] * np.abs(self.dw), self.x.size)[:self.n] + \
             np.bincount(b, self.w[a] * np.abs(self.dw), self.x.size)[:self.n]
+        self.pairs = a.size
 
     def _sum(self, value_ab, value_ba=None):
         """``sum_j w_j v_ij W'_ij`` at the interior particles from pair values: ``value_ab`` as
@@ -111,16 +117,10 @@ class EulerSPH:
         return total[:self.n]
 
     def _points(self, U):
-        """Primitive states of every point (interior and ghost)."""
+        """Primitive states at every point, a ghost holding its parent's (a pair across a wall
+        replaces it by the mirror of its interior particle: ``rhs``)."""
         rho, u, p = primitive(U, self.gamma)
-        rho, u, p = rho[self.parent], u[self.parent], p[self.parent]
-        ghost = np.arange(self.x.size) >= self.n
-        u = np.where(ghost, -u, u)
-        if self.variant == "well-balanced":
-            phi_parent = self.phi_point[self.parent]
-            rho_g, p_g = extrapolate(rho, p, phi_parent, self.phi_point, self.equilibrium, self.gamma_poly)
-            rho, p = np.where(ghost, rho_g, rho), np.where(ghost, p_g, p)
-        return rho, u, p
+        return rho[self.parent], u[self.parent], p[self.parent]
 
     def rhs(self, U):
         rho, u, p = self._points(U)
@@ -130,7 +130,18 @@ class EulerSPH:
             rho_b, p_b = extrapolate(rho[b], p[b], self.phi_point[b], self.phi_pair, self.equilibrium, self.gamma_poly)
         else:
             rho_a, p_a, rho_b, p_b = rho[a], p[a], rho[b], p[b]
-        flux = hllc((rho_a, u[a], p_a), (rho_b, u[b], p_b), self.gamma)
+        u_a, u_b = u[a], u[b]
+        # a pair across a wall sees the mirror of its interior particle: the wall's exact
+        # reflection, whose flux is (0, p*, 0), so no mass or energy crosses the wall on any
+        # particle set (a ghost's own state, its parent's, would let mass through where the
+        # particles are not symmetric about the wall: 1.8e-6 of it on sod-gravity at jitter 0.1)
+        ghost_a, ghost_b = a >= self.n, b >= self.n
+        rho_a, p_a, u_a = np.where(ghost_a, rho_b, rho_a), np.where(ghost_a, p_b, p_a), np.where(ghost_a, -u_b, u_a)
+        rho_b, p_b, u_b = np.where(ghost_b, rho_a, rho_b), np.where(ghost_b, p_a, p_b), np.where(ghost_b, -u_a, u_b)
+        flux = hllc((rho_a, u_a, p_a), (rho_b, u_b, p_b), self.gamma)
+        # and exactly so: HLLC's mass and energy fluxes of a reflection are 0 up to rounding
+        wall = ghost_a | ghost_b
+        flux[0, wall], flux[2, wall] = 0.0, 0.0
         dU = -2.0 * np.array([self._sum(f) for f in flux])
         interior = slice(0, self.n)
         if self.variant == "renormalised":
@@ -150,3 +161,62 @@ class EulerSPH:
         """``1 / (max (|u| + a) max_i sum_j w_j |W'_ij|)``: the FV bound ``dx / max(|u| + a)`` in the FV limit."""
         rho, u, p = primitive(U, self.gamma)
         return 1.0 / (np.max(np.abs(u) + np.sqrt(self.gamma * p / rho)) * np.max(self.rate))
+
+
+_KERNEL = {"choices": ("cubic-spline", "wendland")}
+
+
+@dataclass(frozen=True)
+class EulerSPHParams:
+    # the cubic spline at h = dx is the FV scheme on uniform particles (module docstring)
+    kernel: str = field(default="cubic-spline", metadata=_KERNEL)
+    h_over_dx: float = field(default=1.0, metadata={"exclusive_minimum": 0.5, "maximum": 4.0})
+    jitter: float = field(default=0.0, metadata=JITTER_FIELD)
+    seed: int = field(default=0, metadata=SEED_FIELD)
+    equilibrium: str = field(default="case", metadata=EQUILIBRIUM_FIELD)
+
+
+class _EulerSPHSolver:
+    family = "sph"
+    system = EULER_GRAVITY
+    Params = EulerSPHParams
+    # the walls are the operator's own mirrored particles (module docstring): no ghost points
+    ghost_layers = 0
+    integrator = "ssp-rk2"
+    variant = "naive"
+
+    def __init__(self, params=None):
+        self.params = params or self.Params()
+
+    def layout(self, x_min, x_max, n):
+        return jittered_layout(x_min, x_max, n, self.params.jitter, self.params.seed)
+
+    def bind(self, grid, setting):
+        family, gamma_poly = equilibrium_of(self.params.equilibrium, setting)
+        inner = grid.interior
+        return EulerSPH(setting.x0, setting.x1, grid.n, setting.phi, setting.dphi, setting.gamma, self.variant, family,
+                        gamma_poly, self.params.kernel, self.params.h_over_dx, points=(grid.x[inner], grid.w[inner]))
+
+
+class EulerSPHNaive(_EulerSPHSolver):
+    """Vila's hybrid SPH with the body force ``-rho phi'``: not well balanced."""
+
+    name = "euler-sph-naive"
+    well_balanced = False
+
+
+class EulerSPHRenormalised(_EulerSPHSolver):
+    """The renormalised (difference-form) hybrid SPH with the body force: not well balanced."""
+
+    name = "euler-sph-renormalised"
+    well_balanced = False
+    variant = "renormalised"
+
+
+class EulerSPHWellBalanced(_EulerSPHSolver):
+    """Hybrid SPH with the hydrostatic reconstruction in the pairs (ours): well balanced on any
+    particle set (module docstring)."""
+
+    name = "euler-sph-wb"
+    well_balanced = True
+    variant = "well-balanced"

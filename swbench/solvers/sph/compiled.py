@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from swbench.jit import BLOCK, compiled_variant, jit, jit_body, largest, literal_switch
+from swbench.jit import BLOCK, compiled_variant, jit, jit_body, literal_switch
 from swbench.solvers.fluxes import desingularised_velocities_into, scalar_flux, scalar_velocity
 
 
