@@ -196,6 +196,7 @@ def _parser(names=True):
 
 def _cmd_list(args, out):
     from swbench import cases, params, registry, runner
+    from swbench.systems import SHALLOW_WATER, system_of
 
     out.write("Solvers:\n")
     for name, cls in sorted(registry.solvers().items()):
@@ -204,17 +205,20 @@ def _cmd_list(args, out):
             dims = "/".join(f"{d}D" for d in runner.supported_dims(cls(cls.Params())))
         except Exception:  # a plugin that cannot be built with its defaults: the class's claim
             dims = "/".join(f"{d}D" for d in getattr(cls, "dims", (1,)) if isinstance(d, int)) or "?"
-        out.write(f"  {name:<22} {cls.family:<4} {wb:<18} {dims:<6} {params.describe(cls.Params)}\n")
+        system = system_of(cls).name
+        out.write(f"  {name:<22} {cls.family:<4} {wb:<18} {dims:<6} {system:<13} {params.describe(cls.Params)}\n")
     for name, reason in sorted(registry.unavailable.items()):
         out.write(f"  {name:<22} unavailable: {reason}\n")
-    out.write("Cases (runs: the simulated time a run covers; t_end=0.0: derived, here from the periods; "
-              f"n >=: the fewest points per side that put {cases.POINTS_ACROSS_FEATURE} across its feature):\n")
+    out.write("Cases (runs: the simulated time a run covers, nondimensional for the Euler system; t_end=0.0: "
+              "derived, here from the periods; n >=: the fewest points per side that put "
+              f"{cases.POINTS_ACROSS_FEATURE} across its feature):\n")
     for name, case in cases.CATALOGUE.items():
         settings = " ".join(f"{k}={v}" for k, v in case.parameters().items())
-        runs = f"runs {case.duration:.4g} s"
+        system = system_of(case)
+        runs = f"runs {case.duration:.4g}{' s' if system is SHALLOW_WATER else ''}"
         least = f"n >= {case.resolving_n()}"
-        out.write(f"  {name:<24} {case.dim}D {'steady' if case.steady else 'transient':<9} {runs:<14} {least:<8} "
-                  f"{settings}\n")
+        out.write(f"  {name:<28} {case.dim}D {system.name:<13} {'steady' if case.steady else 'transient':<9} "
+                  f"{runs:<14} {least:<8} {settings}\n")
     return EXIT_OK
 
 
@@ -239,7 +243,8 @@ def _cmd_run_one(args, out):
     out.write(
         f"{solver.name} on {case.name}, n={n}: status {result.status} ({result.stop_reason})"
         f"{': ' + result.message if result.message else ''}\n"
-        f"  steps {result.steps}, t = {result.t:.6g} s, wall time {result.wall_time:.3g} s\n"
+        f"  steps {result.steps}, t = {result.t:.6g}{' s' if result.system.name == 'shallow-water' else ''}, "
+        f"wall time {result.wall_time:.3g} s\n"
     )
     for var, norms in result.errors().items():
         out.write(f"  {var}: " + "  ".join(f"{k} {v:.4e}" for k, v in norms.items()) + "\n")

@@ -46,7 +46,8 @@ from swbench.errors import InputError, SpecError
 from swbench.systems import SHALLOW_WATER, system_of
 from swbench.workers import WorkerPool
 
-SHIPPED = ("paper", "quick", "peers", "peers-2d", "quick-peers", "particles", "2d", "quick-2d")
+SHIPPED = ("paper", "quick", "peers", "peers-2d", "quick-peers", "particles", "2d", "quick-2d", "euler-gravity",
+           "quick-euler")
 _LABEL = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._+-]*$")
 _SPEC_KEYS = {"cases", "resolutions", "solver", "run"}
 _SOLVER_KEYS = {"name", "label", "params", "run", "expected_failures"}

@@ -461,10 +461,43 @@ PEERS_2D_DEFECTS = {
 
 
 # each peers rules file: (the results it judges, the file, the defects that turn each rule red)
+EULER = ROOT / "reports" / "euler-gravity" / "results.nc"
+EULER_RULES = ROOT / "swbench" / "reference" / "gates-euler-gravity.toml"
+# each rule's defect, planted in a run no other rule reads
+EULER_DEFECTS = {
+    "euler-no-run-fails": lambda ds: _plant(ds, "status", "diverged", solver="euler-sph-renormalised-jitter-0.3",
+                                            case="perturbation-isothermal-1e-2", n=100),
+    "euler-well-balanced-schemes-reach-the-equilibria":
+        lambda ds: _plant(ds, "status", "unconverged", solver="euler-fv-wb", case="atmosphere-polytropic", n=400),
+    # a balance broken at the jittered particles' finest n (an imbalance of 1e-9: far above round-off)
+    "euler-well-balanced-schemes-keep-the-equilibria":
+        lambda ds: _plant(ds, "well_balance", 1e-9, solver="euler-sph-wb-jitter-0.3",
+                          case="atmosphere-polytropic-cosine", n=800),
+    # the pointwise source balanced by accident (or the scheme swapped for the balanced one)
+    "euler-unbalanced-schemes-move": lambda ds: _plant(ds, "well_balance", 1e-15, solver="euler-fv",
+                                                       case="atmosphere-isothermal", n=800),
+    "euler-conservative-schemes-conserve-mass": lambda ds: _plant(ds, "mass_drift", 1e-6, solver="euler-sph-wb",
+                                                                  case="sod", n=200),
+    "euler-renormalised-sph-on-irregular-particles-is-not-conservative":
+        lambda ds: _plant(ds, "mass_drift", 1e-15, solver="euler-sph-renormalised-jitter-0.3", case="sod", n=800),
+    # an error that stops falling at the finest n: the order over n = 100..800 drops to ~0.3
+    "euler-well-balanced-schemes-converge-on-the-perturbations":
+        lambda ds: _scale_error(ds, 4.0, solver="euler-fv-wb", case="perturbation-isothermal-1e-2", n=800),
+    # the balanced scheme ten times worse at one n: the unbalanced ones only ~50 times its error
+    "euler-unbalanced-schemes-drown-the-small-perturbation":
+        lambda ds: _scale_error(ds, 10.0, solver="euler-fv-wb", case="perturbation-isothermal-1e-4", n=400),
+    "euler-first-order-schemes-converge-on-the-shock-tubes":
+        lambda ds: _scale_error(ds, 3.0, solver="euler-sph-naive", case="sod", n=800),
+    "euler-sph-wb-is-the-fv-scheme-on-uniform-particles":
+        lambda ds: _scale_error(ds, 1.05, solver="euler-sph-wb", case="sod-gravity", n=200),
+}
+
+
 PEER_RULES = {
     "peers": (lambda: results.read_dataset(PEERS).load(), PEERS, PEERS_RULES, PEERS_DEFECTS),
     "quick-peers": (_quick_peers_dataset, PEERS, QUICK_PEERS_RULES, QUICK_PEERS_DEFECTS),
     "peers-2d": (lambda: results.read_dataset(PEERS_2D).load(), PEERS_2D, PEERS_2D_RULES, PEERS_2D_DEFECTS),
+    "euler-gravity": (lambda: results.read_dataset(EULER).load(), EULER, EULER_RULES, EULER_DEFECTS),
 }
 
 
@@ -514,7 +547,7 @@ def _peers_recorded_elsewhere(path):
     return None
 
 
-@pytest.mark.parametrize("path", [PEERS, PEERS_2D], ids=["peers", "peers-2d"])
+@pytest.mark.parametrize("path", [PEERS, PEERS_2D, EULER], ids=["peers", "peers-2d", "euler-gravity"])
 def test_the_committed_peers_results_are_the_installed_peers(path):
     why = _peers_recorded_elsewhere(path)
     if why:
