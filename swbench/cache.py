@@ -6,8 +6,8 @@ its parameters, ``n``, the full runner settings, and a fingerprint of the code t
 the run:
 
 - the source of swbench's own modules that take part in a run (``RUN_MODULES``) and of the
-  ``reference`` package (exact solutions enter every error), with the committed fine references
-  of the Euler cases and the FV scheme that computes them;
+  ``reference`` package's exact solutions of the run's system (they enter every error): for
+  the Euler system with the committed fine references and the FV scheme that computes them;
 - for the solver plugin: the distribution that provides its top-level package, with its version,
   and the hash of that package's source (every ``.py`` under it; under every folder of a
   namespace package's ``__path__``), so an editable or in-tree plugin changes its key on every
@@ -104,20 +104,24 @@ def _versions():
 _HERE = Path(__file__).parent
 
 
+#: the exact solutions of the Euler system (no shallow-water result depends on them)
+EULER_REFERENCES = ("euler.py", "euler_fine.py")
+
+
 def _harness_sources(system=SHALLOW_WATER):
-    sources = [_HERE / f"{name}.py" for name in RUN_MODULES] + _package_sources(_HERE / "reference")
-    if system is not SHALLOW_WATER:
-        # the Euler cases' fine references: the committed data and the FV scheme that computes
-        # them where they do not match (``swbench.reference.euler_fine``); no shallow-water
-        # result depends on either
-        sources += [_HERE / "solvers" / "euler_fv" / "operators.py"] \
-            + sorted((_HERE / "reference" / "euler_fine").glob("*.npz"))
-    return sources
+    references = _package_sources(_HERE / "reference")
+    if system is SHALLOW_WATER:
+        return [_HERE / f"{name}.py" for name in RUN_MODULES] + [p for p in references if p.name not in EULER_REFERENCES]
+    # the Euler cases' exact solutions and fine references: the committed data and the FV scheme
+    # that computes them where they do not match (``swbench.reference.euler_fine``)
+    return [_HERE / f"{name}.py" for name in RUN_MODULES] + references \
+        + [_HERE / "solvers" / "euler_fv" / "operators.py"] + sorted((_HERE / "reference" / "euler_fine").glob("*.npz"))
 
 
 def harness_fingerprint(system=SHALLOW_WATER):
-    """Hash of swbench's run modules and of the reference package (with, for the Euler system,
-    its fine references and the code that computes them)."""
+    """Hash of swbench's run modules and of the system's exact solutions in the reference package
+    (for the Euler system with its fine references and the code that computes them), so that
+    the work on one system leaves the other's results as they are."""
     return source_digest(_harness_sources(system))
 
 

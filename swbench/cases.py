@@ -11,6 +11,10 @@ The protocol, in ``dim`` dimensions (1 or 2):
   2D, ``exact(*coordinates, t)`` likewise, on arrays of point coordinates (``x``, or ``x, y``);
 - ``left``, ``right`` (1D boundary conditions; a 2D case is a basin with walls on every side);
 - ``t_end`` / ``duration``, ``steady``, ``at_rest``, ``stop_when_steady``, ``shorelines``.
+
+The cases of the Euler equations with gravity (``EulerCase``, ``system`` ``EULER_GRAVITY``) give
+``initial(x)`` and ``exact(x, t)`` as ``(rho, m, E)``, the potential ``phi`` (their background)
+and ``setting()``, what their solvers need beyond the points (``EulerSetting``).
 """
 
 from __future__ import annotations
@@ -637,9 +641,6 @@ class EulerCase(Case):
         return self.g * np.sin(2.0 * np.pi * x)
 
     def background(self, x):
-        return self.phi(x)
-
-    def topography(self, x):
         return self.phi(x)
 
     def setting(self):

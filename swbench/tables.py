@@ -524,19 +524,20 @@ def peers_markdown(ds):
 
 
 def headline_frame(ds, solvers=None, n=None):
-    """Cases x solvers: L1(h) at ``n`` (default the finest) with the order over the two finest n
+    """Cases x solvers: L1(h) (L1(rho) for the Euler system) at ``n`` (default the finest) with the order over the two finest n
     in brackets, or the run's status where it failed; (u), (i) as in ``peers_frame``. The README
     quotes such tables from the committed results, and a test keeps them equal."""
     cells = results.Cells(ds)
     n = int(ds.n.values[-1]) if n is None else int(n)
     solvers = [str(s) for s in ds.solver.values] if solvers is None else list(solvers)
+    variable = system_of_results(ds).variables[0]  # h; rho for the Euler system
     rows = []
     for case in (str(c) for c in ds.case.values):
         row = {"case": case}
         for label in solvers:
             status = str(cells.cell("status", solver=label, case=case, n=n))
-            error = float(cells.cell("error", solver=label, case=case, n=n, variable="h", norm="L1"))
-            order = float(cells.cell("order", solver=label, case=case, n=n, variable="h", norm="L1"))
+            error = float(cells.cell("error", solver=label, case=case, n=n, variable=variable, norm="L1"))
+            order = float(cells.cell("order", solver=label, case=case, n=n, variable=variable, norm="L1"))
             row[label] = _error_text(status, error, f" ({order:.2f})" if np.isfinite(order) else "")
         rows.append(row)
     return pd.DataFrame(rows)
