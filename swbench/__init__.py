@@ -20,11 +20,11 @@ schema sits below the executor that fills it::
     layer 10  api
     layer 11  cli __main__
 
-``swbench`` is this file, ``reference`` and ``solvers`` are the subpackages (each one unit). Two
-imports go up, each inside a function: this file's, ``swbench.run`` and ``swbench.run_matrix``
-looked up in ``swbench.api`` on first use (``__getattr__``), so that ``import swbench`` stays
-light; and the fine references of the Euler cases, which are by design the output of one of the
-solvers (``swbench.reference.euler_fine`` runs ``swbench.solvers.euler_fv`` on a fine grid).
+``swbench`` is this file, ``reference`` and ``solvers`` are the subpackages (each one unit). The
+one import that goes up is this file's: ``swbench.run`` and ``swbench.run_matrix`` are looked up
+in ``swbench.api`` on first use (``__getattr__``), so that ``import swbench`` stays light. (The
+Euler cases' fine references are the output of a solver: ``swbench.solvers.euler_fv.fine``
+writes them as data, which ``swbench.reference.euler_fine`` reads without importing it.)
 """
 
 from importlib.metadata import PackageNotFoundError, version

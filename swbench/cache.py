@@ -7,7 +7,7 @@ the run:
 
 - the source of swbench's own modules that take part in a run (``RUN_MODULES``) and of the
   ``reference`` package's exact solutions of the run's system (they enter every error): for
-  the Euler system with the committed fine references and the FV scheme that computes them;
+  the Euler system with the committed fine references (data);
 - for the solver plugin: the distribution that provides its top-level package, with its version,
   and the hash of that package's source (every ``.py`` under it; under every folder of a
   namespace package's ``__path__``), so an editable or in-tree plugin changes its key on every
@@ -112,10 +112,10 @@ def _harness_sources(system=SHALLOW_WATER):
     references = _package_sources(_HERE / "reference")
     if system is SHALLOW_WATER:
         return [_HERE / f"{name}.py" for name in RUN_MODULES] + [p for p in references if p.name not in EULER_REFERENCES]
-    # the Euler cases' exact solutions and fine references: the committed data and the FV scheme
-    # that computes them where they do not match (``swbench.reference.euler_fine``)
+    # the Euler cases' exact solutions and their committed fine references (data: the code that
+    # made them is in each one's key, ``swbench.reference.euler_fine``)
     return [_HERE / f"{name}.py" for name in RUN_MODULES] + references \
-        + [_HERE / "solvers" / "euler_fv" / "operators.py"] + sorted((_HERE / "reference" / "euler_fine").glob("*.npz"))
+        + sorted((_HERE / "reference" / "euler_fine").glob("*.npz"))
 
 
 def harness_fingerprint(system=SHALLOW_WATER):

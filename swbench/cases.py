@@ -673,6 +673,14 @@ class EulerCase(Case):
     def exact(self, x, t):
         return self.initial(x)
 
+    def check_resolution(self, n, what):
+        """As ``Case.check_resolution``, and an InputError when the case is judged against a fine
+        reference that is not committed for its parameters and the code installed now: a run
+        would end without an error to show (``swbench.reference.euler_fine``)."""
+        super().check_resolution(n, what)
+        if self.fine_reference:
+            euler_fine.reference(self.name, self.parameters())
+
 
 @dataclass(frozen=True, kw_only=True)
 class IsothermalAtmosphere(EulerCase):
@@ -812,7 +820,7 @@ def _fine_exact(case, x, t):
     if abs(t - case.duration) > 1e-12 * max(1.0, case.duration):
         nan = np.full(np.shape(x), np.nan)
         return nan, nan.copy(), nan.copy()
-    centres, U = euler_fine.reference(case.name, case.parameters(), case.setting(), case.initial, case.duration)
+    centres, U = euler_fine.reference(case.name, case.parameters())
     return euler_fine.sample(centres, U, x)
 
 

@@ -69,7 +69,8 @@ def dry_films(h, q, w, wet_threshold):
     """``(mass fraction, largest |q|)`` of the films: the points whose depth is at most the wet
     threshold, where no water to speak of stands. A scheme can leave round-off water there that
     moves at any ``q / h`` (2D sph-wb on the emerged lake leaves particles of round-off depth on
-    the dry crest carrying half the water's largest discharge: ``film_discharge`` in reports/2d):
+    the dry crest carrying a large part of the water's largest discharge: ``film_discharge`` in
+    reports/2d):
     the runner's speed bound does not see it (it holds where water is wet),
     and a lake's ``well_balance`` (max |q|) would be the film's. The fraction is of the run's
     water (NaN where it holds none); the largest ``|q|`` is 0 where no point is a film."""

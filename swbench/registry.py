@@ -36,7 +36,13 @@ A solver plugin is a class (named by an entry point of the group ``swbench.solve
   unknowns (particles of fixed mass read onto swbench's points), which the runner then
   takes for the run's mass instead of the sum over the points;
 - optionally a solver method ``cannot_run(case) -> reason or None``: a case it cannot run (a
-  boundary condition it lacks); the matrix skips the pair with the reason, ``run`` refuses it.
+  boundary condition it lacks); the matrix skips the pair with the reason, ``run`` refuses it;
+- optionally ``system``, the ``swbench.systems.System`` of its equations (shallow water when it
+  does not say); a case of another system is skipped as one of another dimension is. A solver
+  of the Euler system (``swbench.systems.EULER_GRAVITY``) has ``bind(grid, setting) ->
+  operator`` (``setting``: the case's ``cases.EulerSetting``, its potential, ``gamma`` and
+  equilibrium family), an operator with ``rhs(U) -> dU/dt`` and ``max_dt(U)`` on the state's
+  rows ``(rho, m, E)`` at the interior points, and closes its walls itself (``ghost_layers = 0``).
 
 Discovery follows xarray's backend plugins: entry points are read once and cached, merged with
 solvers registered in-process by ``register``; a duplicate name warns and the first one wins.

@@ -162,19 +162,28 @@ def test_sod_converges_to_toro_and_the_errors_are_the_systems_variables():
     assert np.all((orders > 0.5) & (orders < 1.05)), orders
 
 
-def test_the_committed_references_are_those_of_the_code_installed_now(monkeypatch):
-    def computing(*args):
-        raise AssertionError("a committed reference did not match its case and code")
-
-    monkeypatch.setattr(euler_fine, "_computed", computing)
+def test_the_committed_references_are_those_of_the_code_installed_now(tmp_path, monkeypatch):
     for case in cases.CATALOGUE.values():
         if getattr(case, "fine_reference", False):
-            centres, U = euler_fine.reference(case.name, case.parameters(), case.setting(), case.initial, case.duration)
+            centres, U = euler_fine.reference(case.name, case.parameters())
             assert centres.size == euler_fine.REFERENCE_CELLS and U.shape == (3, euler_fine.REFERENCE_CELLS)
-            # a case with other parameters is not served the committed reference
+            # a case with other parameters is refused up front, in one line naming the command
             other = cases.with_overrides(case, {"t_end": case.t_end * 2})
-            with pytest.raises(AssertionError, match="did not match"):
-                euler_fine.reference(other.name, other.parameters(), other.setting(), other.initial, other.duration)
+            with pytest.raises(InputError, match="it is of the parameters .*scripts/euler_references.py") as info:
+                other.check_resolution(100, "--n")
+            assert "\n" not in str(info.value)
+    # a reference of other code than is installed now is refused, never served
+    monkeypatch.setattr(euler_fine, "code_digest", lambda: "0" * 64)
+    with pytest.raises(InputError, match="the code that computes it changed since"):
+        euler_fine.reference("sod-gravity", cases.get_case("sod-gravity").parameters())
+    with pytest.raises(InputError, match="changed since"):
+        matrix.parse_spec("""
+[matrix]
+cases = ["sod-gravity"]
+resolutions = [50]
+[[matrix.solver]]
+name = "euler-fv-wb"
+""")
 
 
 def test_the_references_converge_and_are_finer_than_the_finest_run():
@@ -194,10 +203,12 @@ def test_the_references_converge_and_are_finer_than_the_finest_run():
 
 @pytest.mark.slow
 def test_a_committed_reference_is_what_the_code_computes():
+    from swbench.solvers.euler_fv import fine
+
     case = cases.get_case("perturbation-isothermal-1e-4")
     with np.load(euler_fine.DATA / f"{case.name}.npz") as data:
         committed = np.array(data["U"])
-    _, U = euler_fine.solve(case.setting(), case.initial, case.duration, euler_fine.REFERENCE_CELLS)
+    _, U = fine.solve(case.setting(), case.initial, case.duration, euler_fine.REFERENCE_CELLS)
     assert np.array_equal(U, committed)
 
 

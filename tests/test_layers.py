@@ -10,11 +10,8 @@ import pytest
 import swbench
 
 PACKAGE = Path(swbench.__file__).parent
-#: the upward imports, named in the package docstring: ``swbench.run`` looked up in the API, and
-#: the Euler cases' fine references computed by the FV scheme (a circle through either is still one)
+#: the one upward import, named in the package docstring: ``swbench.run`` looked up in the API
 LAZY_API = ("swbench", "swbench.api")
-FINE_REFERENCE = ("swbench.reference.euler_fine", "swbench.solvers.euler_fv.operators")
-UPWARD = (LAZY_API, FINE_REFERENCE)
 
 
 def _layers(doc):
@@ -64,7 +61,7 @@ def layer_violations(graph, layers):
     bad = []
     for module, targets in sorted(graph.items()):
         for target in sorted(targets):
-            if (module, target) in UPWARD:
+            if (module, target) == LAZY_API:
                 continue
             a, b = unit(module), unit(target)
             if a not in layers or b not in layers:

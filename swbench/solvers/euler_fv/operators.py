@@ -42,11 +42,13 @@ extrapolation (the exact flux of a reflected state at rest), no mass, no energy.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from swbench.errors import InputError
+from swbench.jit import BACKEND_FIELD, BACKENDS, DEFAULT_BACKEND
 from swbench.systems import EULER_GRAVITY
 
 EQUILIBRIA = ("isothermal", "polytropic")
@@ -85,17 +87,35 @@ def hllc(left, right, gamma):
     return np.where(s_l >= 0, F_l, np.where(s_star >= 0, F_star_l, np.where(s_r > 0, F_star_r, F_r)))
 
 
+_EXP = np.frompyfunc(math.exp, 1, 1)
+_POW = np.frompyfunc(math.pow, 2, 1)
+
+
+def libm_exp(x):
+    """``exp`` of every value of ``x`` by the C library, as the compiled kernels' ``math.exp``:
+    numpy's ``np.exp`` is vectorised (SIMD) and differs from it in the last bit for a few per
+    cent of arguments (46376 of 10^6 uniform in [-3, 3], measured here), so a numpy form through
+    it could not be bit-identical to its kernel. ~0.3 us a value: the numpy backend is the
+    reference, the kernels the default."""
+    return np.asarray(_EXP(x), dtype=float)
+
+
+def libm_power(x, y):
+    """``x ** y`` value by value by the C library's ``pow`` (as ``libm_exp``)."""
+    return np.asarray(_POW(x, y), dtype=float)
+
+
 def extrapolate(rho, p, phi_cell, phi_face, equilibrium, gamma_poly):
     """``(rho, p)`` at the potential ``phi_face`` of the local equilibrium through ``(rho, p)``
     at ``phi_cell`` (module docstring)."""
     if equilibrium == "isothermal":
         rt = p / rho
-        rho_f = rho * np.exp(-(phi_face - phi_cell) / rt)
+        rho_f = rho * libm_exp(-(phi_face - phi_cell) / rt)
         return rho_f, rt * rho_f
-    kappa = p / rho ** gamma_poly
-    base = 1.0 - (gamma_poly - 1.0) / (gamma_poly * kappa * rho ** (gamma_poly - 1.0)) * (phi_face - phi_cell)
-    rho_f = rho * np.maximum(base, 0.0) ** (1.0 / (gamma_poly - 1.0))
-    return rho_f, kappa * rho_f ** gamma_poly
+    kappa = p / libm_power(rho, gamma_poly)
+    base = 1.0 - (gamma_poly - 1.0) / (gamma_poly * kappa * libm_power(rho, gamma_poly - 1.0)) * (phi_face - phi_cell)
+    rho_f = rho * libm_power(np.maximum(base, 0.0), 1.0 / (gamma_poly - 1.0))
+    return rho_f, kappa * libm_power(rho_f, gamma_poly)
 
 
 @dataclass(frozen=True)
@@ -110,10 +130,17 @@ class EulerGravityFV:
     well_balanced: bool = True
     equilibrium: str = "isothermal"
     gamma_poly: float = 1.4
+    #: ``numba`` (the kernels of ``compiled``) or ``numpy`` (this module's form): the same numbers
+    backend: str = "numpy"
 
     def __post_init__(self):
         if self.equilibrium not in EQUILIBRIA:
             raise InputError(f"equilibrium={self.equilibrium!r}: one of {', '.join(EQUILIBRIA)}")
+        if self.backend not in BACKENDS:
+            raise InputError(f"backend={self.backend!r}: one of {', '.join(BACKENDS)}")
+        phi_c, phi_f = np.asarray(self.phi(self.centres), dtype=float), np.asarray(self.phi(self.faces), dtype=float)
+        object.__setattr__(self, "_phi", (phi_c, phi_f))
+        object.__setattr__(self, "_work", np.empty((7, self.n + 1)))
 
     @property
     def dx(self):
@@ -129,8 +156,16 @@ class EulerGravityFV:
 
     def rhs(self, U):
         """``dU/dt`` of the cells (``U``: shape (3, n))."""
+        if self.backend == "numba":
+            from swbench.solvers.euler_fv import compiled
+
+            U = np.ascontiguousarray(U, dtype=float)
+            dU = np.empty_like(U)
+            compiled.fv_rates(U[0], U[1], U[2], *self._phi, self.dx, self.gamma, self.well_balanced,
+                              self.equilibrium == "isothermal", self.gamma_poly, dU[0], dU[1], dU[2], self._work)
+            return dU
         rho, u, p = primitive(U, self.gamma)
-        phi_c, phi_f = self.phi(self.centres), self.phi(self.faces)
+        phi_c, phi_f = self._phi
         dx, g = self.dx, self.gamma
         if self.well_balanced:
             west = extrapolate(rho, p, phi_c, phi_f[:-1], self.equilibrium, self.gamma_poly)
@@ -153,6 +188,11 @@ class EulerGravityFV:
         return dU
 
     def max_dt(self, U):
+        if self.backend == "numba":
+            from swbench.solvers.euler_fv import compiled
+
+            U = np.ascontiguousarray(U, dtype=float)
+            return compiled.fv_max_dt(U[0], U[1], U[2], self.dx, self.gamma)
         rho, u, p = primitive(U, self.gamma)
         return self.dx / np.max(np.abs(u) + np.sqrt(self.gamma * p / rho))
 
@@ -172,6 +212,7 @@ def equilibrium_of(choice, setting):
 @dataclass(frozen=True)
 class EulerFVParams:
     equilibrium: str = field(default="case", metadata=EQUILIBRIUM_FIELD)
+    backend: str = field(default=DEFAULT_BACKEND, metadata=BACKEND_FIELD)
 
 
 class _EulerFV:
@@ -191,7 +232,7 @@ class _EulerFV:
         if not np.allclose(np.diff(grid.x), grid.dx, rtol=1e-12, atol=0.0):
             raise InputError(f"{self.name} runs on equal cells; these points are not")
         return EulerGravityFV(setting.x0, setting.x1, grid.n, setting.phi, setting.gamma, self.balanced, family,
-                              gamma_poly)
+                              gamma_poly, self.params.backend)
 
 
 class EulerFVWellBalanced(_EulerFV):

@@ -47,6 +47,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from swbench.errors import InputError
+from swbench.jit import BACKEND_FIELD, BACKENDS, DEFAULT_BACKEND
 from swbench.solvers.euler_fv.operators import EQUILIBRIUM_FIELD, equilibrium_of, extrapolate, hllc, primitive
 from swbench.solvers.layout import JITTER_FIELD, SEED_FIELD, jittered_layout
 from swbench.solvers.sph.kernels import SUPPORT, kernel
@@ -75,10 +76,14 @@ class EulerSPH:
     #: the particles' positions and volumes (the harness's points); by default those of
     #: ``jittered_layout`` with ``jitter`` and ``seed``
     points: tuple = None
+    #: ``numba`` (the kernels of ``compiled``) or ``numpy`` (this module's form): the same numbers
+    backend: str = "numpy"
 
     def __post_init__(self):
         if self.variant not in VARIANTS:
             raise InputError(f"variant={self.variant!r}: one of {', '.join(VARIANTS)}")
+        if self.backend not in BACKENDS:
+            raise InputError(f"backend={self.backend!r}: one of {', '.join(BACKENDS)}")
         dx = (self.x1 - self.x0) / self.n
         x, w = self.points if self.points is not None else jittered_layout(self.x0, self.x1, self.n, self.jitter,
                                                                             self.seed)
@@ -106,6 +111,8 @@ class EulerSPH:
         self.rate = np.bincount(a, self.w[b] * np.abs(self.dw), self.x.size)[:self.n] + \
             np.bincount(b, self.w[a] * np.abs(self.dw), self.x.size)[:self.n]
         self.pairs = a.size
+        self._slope = np.asarray(self.dphi(self.x[:self.n]), dtype=float)
+        self._points_work, self._sums = np.empty((3, self.x.size)), np.empty((10, self.x.size))
 
     def _sum(self, value_ab, value_ba=None):
         """``sum_j w_j v_ij W'_ij`` at the interior particles from pair values: ``value_ab`` as
@@ -123,6 +130,16 @@ class EulerSPH:
         return rho[self.parent], u[self.parent], p[self.parent]
 
     def rhs(self, U):
+        if self.backend == "numba":
+            from swbench.solvers.euler_sph import compiled
+
+            U = np.ascontiguousarray(U, dtype=float)
+            dU = np.empty_like(U)
+            compiled.sph_rates(U[0], U[1], U[2], self.parent, self.a, self.b, self.w, self.dw, self.phi_point,
+                               self.phi_pair, self._slope, self.C, self.B, self.gamma, VARIANTS.index(self.variant),
+                               self.equilibrium == "isothermal", self.gamma_poly, dU[0], dU[1], dU[2],
+                               self._points_work, self._sums)
+            return dU
         rho, u, p = self._points(U)
         a, b = self.a, self.b
         if self.variant == "well-balanced":
@@ -152,13 +169,18 @@ class EulerSPH:
             dU[2] -= 2.0 * self._sum(flux[0] * (self.phi_pair - self.phi_point[a]),
                                      flux[0] * (self.phi_pair - self.phi_point[b]))
         else:
-            slope = self.dphi(self.x[interior])
+            slope = self._slope
             dU[1] -= rho[interior] * slope
             dU[2] -= rho[interior] * u[interior] * slope
         return dU
 
     def max_dt(self, U):
         """``1 / (max (|u| + a) max_i sum_j w_j |W'_ij|)``: the FV bound ``dx / max(|u| + a)`` in the FV limit."""
+        if self.backend == "numba":
+            from swbench.solvers.euler_sph import compiled
+
+            U = np.ascontiguousarray(U, dtype=float)
+            return compiled.sph_max_dt(U[0], U[1], U[2], self.gamma, float(np.max(self.rate)))
         rho, u, p = primitive(U, self.gamma)
         return 1.0 / (np.max(np.abs(u) + np.sqrt(self.gamma * p / rho)) * np.max(self.rate))
 
@@ -174,6 +196,7 @@ class EulerSPHParams:
     jitter: float = field(default=0.0, metadata=JITTER_FIELD)
     seed: int = field(default=0, metadata=SEED_FIELD)
     equilibrium: str = field(default="case", metadata=EQUILIBRIUM_FIELD)
+    backend: str = field(default=DEFAULT_BACKEND, metadata=BACKEND_FIELD)
 
 
 class _EulerSPHSolver:
@@ -195,7 +218,8 @@ class _EulerSPHSolver:
         family, gamma_poly = equilibrium_of(self.params.equilibrium, setting)
         inner = grid.interior
         return EulerSPH(setting.x0, setting.x1, grid.n, setting.phi, setting.dphi, setting.gamma, self.variant, family,
-                        gamma_poly, self.params.kernel, self.params.h_over_dx, points=(grid.x[inner], grid.w[inner]))
+                        gamma_poly, self.params.kernel, self.params.h_over_dx, points=(grid.x[inner], grid.w[inner]),
+                        backend=self.params.backend)
 
 
 class EulerSPHNaive(_EulerSPHSolver):
