@@ -831,19 +831,30 @@ def euler_perturbation(results, profiles):
         return None
     n = _n_for(profiles)
     fig, axes = _grid(len(names), columns=len(names), height=2.8)
+    beyond = {}
     for ax, name in zip(axes, names):
         case = catalogue.get_case(name)
+        reference = None
         for index, solver in enumerate(profiles.solver.values):
             p = _euler_profile(profiles, solver, name, n)
             equilibrium = case.equilibrium_state(p["x"])[1]
-            ax.plot(p["x"], _pressure(p["rho"], p["m"], p["E"], case.gamma) - equilibrium, label=_label(results, solver, name, n),
+            if reference is None:
+                reference = _pressure(p["rho_exact"], p["m_exact"], p["E_exact"], case.gamma) - equilibrium
+                ax.plot(p["x"], reference, "k-", lw=1.4, label="fine reference (n = 12800)", zorder=0)
+                # the axes are the pulse's: a scheme whose error is larger than the pulse leaves them
+                top = 2.5 * float(np.nanmax(np.abs(reference)))
+            perturbation = _pressure(p["rho"], p["m"], p["E"], case.gamma) - equilibrium
+            ax.plot(p["x"], perturbation, label=_label(results, solver, name, n),
                     **_line_style(results, solver, name, n, index, p["x"].size))
-        ax.plot(p["x"], _pressure(p["rho_exact"], p["m_exact"], p["E_exact"], case.gamma) - equilibrium, "k-", lw=1.4,
-                label="fine reference (n = 12800)", zorder=0)
+            if np.nanmax(np.abs(perturbation)) > top:
+                beyond.setdefault(str(solver), []).append(f"{case.amplitude:g}")
+        ax.set_ylim(-top, top)
         ax.set_title(f"{name}, n = {n}, t = {case.duration:g}")
         ax.set_xlabel("x")
         ax.set_ylabel("p - p_eq")
-    _one_legend(fig, axes, _footnote(fig, _statuses(results, names, n), _not_well_balanced(results)))
+    off = "; ".join(f"{solver} ({', '.join(amplitudes)})" for solver, amplitudes in beyond.items())
+    _one_legend(fig, axes, _footnote(fig, _statuses(results, names, n), _not_well_balanced(results),
+                                     f"beyond the axes (2.5 times the pulse), at the amplitudes: {off}" if off else None))
     return fig
 
 

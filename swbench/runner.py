@@ -812,6 +812,34 @@ def lost(case, solver, n, status, message):
         error_history=np.empty((0, 1 + 3 * len(system_of(case).variables))), system=system_of(case), dim=grid.dim)
 
 
+def _bind(loop, solver, grid, physics):
+    """The solver's operator on ``grid`` (``physics``: ``g``, or an Euler case's setting), or
+    None when the plugin failed (the run's ``error``); a solver refusing its parameters for this
+    grid is bad input (``SwbenchError``, raised), not a run."""
+    try:
+        return solver.bind(grid, physics)
+    except SwbenchError:
+        raise
+    except (Exception, SystemExit) as exc:  # noqa: BLE001 - a plugin's failure is a result, not a crash
+        loop.failed(exc)
+        return None
+
+
+@contextlib.contextmanager
+def _solver_failures(loop, max_wall):
+    """The time loop's block, under the wall-clock alarm: the alarm ends it as ``timeout``, and
+    whatever the solver raises in it is the run's ``error`` (neither goes further)."""
+    try:
+        with _wall_alarm(max_wall):
+            yield
+    except _WallExceeded:
+        loop.status, loop.reason = TIMEOUT, "wall"
+        loop.message = (f"wall-clock limit {max_wall:g} s passed inside the solver (ended from outside "
+                        f"{ALARM_GRACE:g} s later) at step {loop.steps}, t={loop.t:.6g}")
+    except (Exception, SystemExit) as exc:  # noqa: BLE001 - whatever the solver does in a run is the run's error
+        loop.failed(exc)
+
+
 def run(case, solver, n, settings=RunSettings()):
     """Run ``solver`` on ``case`` with ``n`` points; never raises for a run that goes bad."""
     if system_of(case) is not SHALLOW_WATER:
@@ -828,39 +856,26 @@ def run(case, solver, n, settings=RunSettings()):
     if integrator == "auto":
         integrator = getattr(solver, "integrator", "euler")
     loop = _Loop(case, settings, started, integrator)
-    op, stages = None, 0
-    try:
-        # a solver refusing its parameters for this grid is bad input (InputError), not a run
-        op = solver.bind(grid, g)
-    except SwbenchError:
-        raise
-    except (Exception, SystemExit) as exc:  # noqa: BLE001 - a plugin's failure is a result, not a crash
-        loop.failed(exc)
+    stages = 0
+    op = _bind(loop, solver, grid, g)
     if op is not None:
-        try:
-            with _wall_alarm(settings.max_wall):
-                # the loops take any integrator but forward Euler as SSP-RK2: two evaluations a step
-                stages = int(getattr(op, "stages", 0) or 0) if hasattr(op, "advance") else \
-                    (1 if integrator == "euler" else 2)
-                fused = _compiled_kernel(op, case)
-                if hasattr(op, "initial_state"):
-                    # a code that discretises the initial data its own way (on its own mesh): its
-                    # initial state is the run's, and so is its initial mass
-                    op.initial_state(h, q, z, case.left, case.right)
-                    mass_initial = _mass(op, h[inner], w)
-                stepping_started = time.perf_counter()
-                if hasattr(op, "advance"):
-                    h, q = _own_integrator_loop(loop, op, h, q, z, grid)
-                elif fused is not None:
-                    h, q = _compiled_loop(loop, fused[0], fused[1], h, q, z, grid)
-                else:
-                    h, q = _numpy_loop(loop, _CheckedOperator(op, grid, case.dim), h, q, z, grid)
-        except _WallExceeded:
-            loop.status, loop.reason = TIMEOUT, "wall"
-            loop.message = (f"wall-clock limit {settings.max_wall:g} s passed inside the solver (ended from outside "
-                            f"{ALARM_GRACE:g} s later) at step {loop.steps}, t={loop.t:.6g}")
-        except (Exception, SystemExit) as exc:  # noqa: BLE001 - whatever the solver does in a run is the run's error
-            loop.failed(exc)
+        with _solver_failures(loop, settings.max_wall):
+            # the loops take any integrator but forward Euler as SSP-RK2: two evaluations a step
+            stages = int(getattr(op, "stages", 0) or 0) if hasattr(op, "advance") else \
+                (1 if integrator == "euler" else 2)
+            fused = _compiled_kernel(op, case)
+            if hasattr(op, "initial_state"):
+                # a code that discretises the initial data its own way (on its own mesh): its
+                # initial state is the run's, and so is its initial mass
+                op.initial_state(h, q, z, case.left, case.right)
+                mass_initial = _mass(op, h[inner], w)
+            stepping_started = time.perf_counter()
+            if hasattr(op, "advance"):
+                h, q = _own_integrator_loop(loop, op, h, q, z, grid)
+            elif fused is not None:
+                h, q = _compiled_loop(loop, fused[0], fused[1], h, q, z, grid)
+            else:
+                h, q = _numpy_loop(loop, _CheckedOperator(op, grid, case.dim), h, q, z, grid)
     loop.verdict()
     wall = time.perf_counter() - stepping_started
     t = loop.t
@@ -983,24 +998,11 @@ def _run_system(case, solver, n, settings):
     started = stepping_started = time.perf_counter()
     integrator = settings.integrator if settings.integrator != "auto" else getattr(solver, "integrator", "euler")
     loop = _Loop(case, settings, started, integrator)
-    op = None
-    try:
-        op = solver.bind(grid, case.setting())
-    except SwbenchError:
-        raise
-    except (Exception, SystemExit) as exc:  # noqa: BLE001 - a plugin's failure is a result, not a crash
-        loop.failed(exc)
+    op = _bind(loop, solver, grid, case.setting())
     if op is not None:
-        try:
-            with _wall_alarm(settings.max_wall):
-                stepping_started = time.perf_counter()
-                U = _state_loop(loop, _CheckedStateOperator(op, U.shape), U)
-        except _WallExceeded:
-            loop.status, loop.reason = TIMEOUT, "wall"
-            loop.message = (f"wall-clock limit {settings.max_wall:g} s passed inside the solver (ended from outside "
-                            f"{ALARM_GRACE:g} s later) at step {loop.steps}, t={loop.t:.6g}")
-        except (Exception, SystemExit) as exc:  # noqa: BLE001 - whatever the solver does in a run is the run's error
-            loop.failed(exc)
+        with _solver_failures(loop, settings.max_wall):
+            stepping_started = time.perf_counter()
+            U = _state_loop(loop, _CheckedStateOperator(op, U.shape), U)
     loop.verdict()
     wall = time.perf_counter() - stepping_started
     t = loop.t
