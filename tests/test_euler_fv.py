@@ -4,6 +4,7 @@ families to round-off over 10^4 steps, the unbalanced one does not; Sod's tube c
 import numpy as np
 import pytest
 
+from swbench.jit import DEFAULT_BACKEND
 from swbench.reference import euler
 from swbench.solvers.euler_fv.operators import EulerGravityFV, hllc, step_ssp_rk2
 
@@ -28,7 +29,8 @@ def _run(op, U, steps, cfl=0.5):
 @pytest.mark.parametrize("n", [32, 100])
 def test_the_well_balanced_scheme_keeps_the_atmosphere_at_rest_to_round_off(family, potential, n):
     phi = POTENTIALS[potential]
-    op = EulerGravityFV(0.0, 1.0, n, phi, GAMMA, True, family, 1.2)
+    # the compiled backend: the numpy form's numbers (tests/test_euler_backends.py), faster
+    op = EulerGravityFV(0.0, 1.0, n, phi, GAMMA, True, family, 1.2, DEFAULT_BACKEND)
     rho, p = _equilibrium(family, phi, op.centres)
     U0 = np.array([rho, np.zeros(n), p / (GAMMA - 1)])
     U = _run(op, U0, 10_000)

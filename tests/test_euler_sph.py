@@ -6,6 +6,7 @@ balance."""
 import numpy as np
 import pytest
 
+from swbench.jit import DEFAULT_BACKEND
 from swbench.reference import euler
 from swbench.solvers.euler_fv.operators import EulerGravityFV, step_ssp_rk2
 from swbench.solvers.euler_sph.operators import EulerSPH
@@ -33,9 +34,11 @@ def _run(op, U, steps):
 @pytest.mark.parametrize("n", [32, 100])
 def test_the_well_balanced_sph_keeps_the_atmosphere_at_rest_to_round_off(family, potential, jitter, kernel, n):
     """10^4 steps; on uniform and on jittered particles (C_i != 0), which the seed's
-    shallow-water scheme cannot balance: here each pair balances on its own."""
+    shallow-water scheme cannot balance: here each pair balances on its own. (The compiled
+    backend: the numpy form's numbers, tests/test_euler_backends.py, in a second where the
+    numpy form through the C library's exp takes twenty.)"""
     op = EulerSPH(0.0, 1.0, n, *potential, GAMMA, "well-balanced", family, 1.2, kernel, 1.0 if not jitter else 1.3,
-                  jitter, 7)
+                  jitter, 7, backend=DEFAULT_BACKEND)
     U0 = _at_rest(op, family)
     assert jitter == 0 or np.max(np.abs(op.C)) > 1e-2  # the irregular set really is irregular
     U = _run(op, U0, 10_000)
