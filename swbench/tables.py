@@ -466,10 +466,7 @@ def peers_frame(ds, case, cells=None):
     codes = peer_codes(ds)
     ns = [int(n) for n in ds.n.values]
     rows = []
-    for label in (str(s) for s in ds.solver.values):
-        statuses = [str(s) for s in cells.cell("status", solver=label, case=case)]
-        if all(s == "skipped" for s in statuses):
-            continue
+    for label, statuses in _runs_of(ds, case, cells):
         errors = cells.cell("error", solver=label, case=case, variable="h", norm="L1")
         row = {"solver": label, "code": codes.get(label, "swbench")}
         for n, status, error in zip(ns, statuses, errors):
@@ -548,16 +545,21 @@ EULER_EQUILIBRIA = ("atmosphere-isothermal", "atmosphere-polytropic", "atmospher
 EULER_CONVERGENCE_CASES = ("perturbation-isothermal-1e-4", "perturbation-isothermal-1e-2", "sod", "sod-gravity")
 
 
+def _runs_of(ds, case, cells):
+    """``(label, statuses at each n)`` of every solver that ran ``case`` (not skipped at every n)."""
+    for label in (str(s) for s in ds.solver.values):
+        statuses = [str(s) for s in cells.cell("status", solver=label, case=case)]
+        if not all(s == "skipped" for s in statuses):
+            yield label, statuses
+
+
 def euler_balance_frame(ds, case, cells=None):
     """Per solver on the equilibrium ``case``: max|m| at the end at each n (its status where the
     run failed; (u) unconverged: the residual stayed above steady_tol) and the mass drift at the finest."""
     cells = cells or results.Cells(ds)
     ns = [int(n) for n in ds.n.values]
     rows = []
-    for label in (str(s) for s in ds.solver.values):
-        statuses = [str(s) for s in cells.cell("status", solver=label, case=case)]
-        if all(s == "skipped" for s in statuses):
-            continue
+    for label, statuses in _runs_of(ds, case, cells):
         row = {"solver": label, "claims": "yes" if int(cells.cell("well_balanced", solver=label)) else "no"}
         for n, status, value in zip(ns, statuses, cells.cell("well_balance", solver=label, case=case)):
             row[f"max abs m, n = {n}"] = _error_text(status, float(value))
@@ -572,10 +574,7 @@ def euler_convergence_frame(ds, case, variable="rho", cells=None):
     cells = cells or results.Cells(ds)
     ns = [int(n) for n in ds.n.values]
     rows = []
-    for label in (str(s) for s in ds.solver.values):
-        statuses = [str(s) for s in cells.cell("status", solver=label, case=case)]
-        if all(s == "skipped" for s in statuses):
-            continue
+    for label, statuses in _runs_of(ds, case, cells):
         row = {"solver": label}
         errors = cells.cell("error", solver=label, case=case, variable=variable, norm="L1")
         for n, status, error in zip(ns, statuses, errors):

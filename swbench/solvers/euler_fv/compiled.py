@@ -99,11 +99,17 @@ def fv_rates(rho, m, energy, phi_c, phi_f, dx, gamma, well_balanced, isothermal,
 
 
 @jit
-def fv_max_dt(rho, m, energy, dx, gamma):
-    """``EulerGravityFV.max_dt``."""
+def largest_speed(rho, m, energy, gamma):
+    """``max(|u| + a)`` over the state: the signal speed both families' time steps are bound by."""
     fastest = -math.inf
     for i in range(rho.size):
         u, p = primitive(rho[i], m[i], energy[i], gamma)
         speed = abs(u) + math.sqrt(gamma * p / rho[i])
         fastest = speed if speed > fastest else fastest
-    return dx / fastest
+    return fastest
+
+
+@jit
+def fv_max_dt(rho, m, energy, dx, gamma):
+    """``EulerGravityFV.max_dt``."""
+    return dx / largest_speed(rho, m, energy, gamma)

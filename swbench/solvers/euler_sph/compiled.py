@@ -5,10 +5,8 @@ reconstruction are the FV kernels' (``swbench.solvers.euler_fv.compiled``)."""
 
 from __future__ import annotations
 
-import math
-
 from swbench.jit import jit
-from swbench.solvers.euler_fv.compiled import extrapolate, hllc, primitive
+from swbench.solvers.euler_fv.compiled import extrapolate, hllc, largest_speed, primitive
 
 NAIVE, RENORMALISED, WELL_BALANCED = 0, 1, 2
 
@@ -75,9 +73,4 @@ def sph_rates(rho, m, energy, parent, a, b, w, dw, phi_point, phi_pair, slope, C
 @jit
 def sph_max_dt(rho, m, energy, gamma, largest_rate):
     """``EulerSPH.max_dt``: ``1 / (max(|u| + a) max_i sum_j w_j |W'_ij|)``."""
-    fastest = -math.inf
-    for i in range(rho.size):
-        u, p = primitive(rho[i], m[i], energy[i], gamma)
-        speed = abs(u) + math.sqrt(gamma * p / rho[i])
-        fastest = speed if speed > fastest else fastest
-    return 1.0 / (fastest * largest_rate)
+    return 1.0 / (largest_speed(rho, m, energy, gamma) * largest_rate)
