@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from conftest import assert_listed_unavailable_and_skipped, run_case
 
-from swbench import boundary, cases, matrix, registry, runner
+from swbench import boundary, cases, registry, runner
 
 HAVE_ANUGA = importlib.util.find_spec("anuga") is not None
 needs_anuga = pytest.mark.skipif(not HAVE_ANUGA, reason="anuga is not installed (pip install 'swbench[anuga]')")

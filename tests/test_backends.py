@@ -23,7 +23,9 @@ SOLVERS = {
     "muscl-hydrostatic": [{}, {"limiter": "van-leer", "flux": "rusanov"}, {"jitter": 0.3}, {"jitter": 0.3, "limiter": "van-leer"}],
 }
 # the 1D cases (tests/test_2d.py checks the 2D backends)
-CASES = [name for name, case in cases.CATALOGUE.items() if case.dim == 1]
+# the shallow-water solvers' backends on the shallow-water cases (the Euler solvers':
+# tests/test_euler_backends.py)
+CASES = [name for name, case in cases.CATALOGUE.items() if case.dim == 1 and not isinstance(case, cases.EulerCase)]
 
 
 @pytest.mark.slow

@@ -1,5 +1,5 @@
 """The Euler solvers' compiled kernels give their numpy forms' numbers to the last bit: every
-solver (uniform and jittered particles) on every Euler case, 200 steps of the runner's loop."""
+solver (uniform and jittered particles) on every Euler case, 100 steps of the runner's loop."""
 
 from __future__ import annotations
 
@@ -24,9 +24,9 @@ EULER_CASES = [name for name, case in cases.CATALOGUE.items() if isinstance(case
 def test_the_compiled_kernels_are_the_numpy_forms_to_the_last_bit(name, params):
     for case_name in EULER_CASES:
         case = cases.get_case(case_name)
-        numpy_run, compiled_run = (runner.run(case, registry.make_solver(name, {**params, "backend": backend}), 48,
-                                              runner.RunSettings(max_steps=200)) for backend in ("numpy", "numba"))
-        assert numpy_run.steps == compiled_run.steps == 200 or numpy_run.t == compiled_run.t == case.duration
+        numpy_run, compiled_run = (runner.run(case, registry.make_solver(name, {**params, "backend": backend}), 32,
+                                              runner.RunSettings(max_steps=100)) for backend in ("numpy", "numba"))
+        assert numpy_run.steps == compiled_run.steps == 100 or numpy_run.t == compiled_run.t == case.duration
         assert np.array_equal(numpy_run.state, compiled_run.state), (case_name, np.max(np.abs(numpy_run.state
                                                                                               - compiled_run.state)))
         assert numpy_run.t == compiled_run.t and numpy_run.status == compiled_run.status

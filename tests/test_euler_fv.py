@@ -26,7 +26,7 @@ def _run(op, U, steps, cfl=0.5):
 
 @pytest.mark.parametrize("family", ["isothermal", "polytropic"])
 @pytest.mark.parametrize("potential", ["linear", "cosine"])
-@pytest.mark.parametrize("n", [32, 100])
+@pytest.mark.parametrize("n", [32, pytest.param(100, marks=pytest.mark.slow)])
 def test_the_well_balanced_scheme_keeps_the_atmosphere_at_rest_to_round_off(family, potential, n):
     phi = POTENTIALS[potential]
     # the compiled backend: the numpy form's numbers (tests/test_euler_backends.py), faster

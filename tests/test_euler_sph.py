@@ -31,7 +31,8 @@ def _run(op, U, steps):
 @pytest.mark.parametrize("family", ["isothermal", "polytropic"])
 @pytest.mark.parametrize("potential", [LINEAR, COSINE], ids=["linear", "cosine"])
 @pytest.mark.parametrize("jitter, kernel", [(0.0, "cubic-spline"), (0.0, "wendland"), (0.3, "wendland")])
-@pytest.mark.parametrize("n", [32, 100])
+# n = 100 with the slow tests: the README's command keeps n = 32 of each family, potential and set
+@pytest.mark.parametrize("n", [32, pytest.param(100, marks=pytest.mark.slow)])
 def test_the_well_balanced_sph_keeps_the_atmosphere_at_rest_to_round_off(family, potential, jitter, kernel, n):
     """10^4 steps; on uniform and on jittered particles (C_i != 0), which the seed's
     shallow-water scheme cannot balance: here each pair balances on its own. (The compiled

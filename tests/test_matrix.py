@@ -57,7 +57,8 @@ def test_quick_matrix_writes_every_output(quick):
     for name in ("results.nc", "profiles.nc", "summary.md", "convergence.md", "paper-table.md", "paper-table.tex"):
         assert (quick / name).is_file(), name
     for name in matrix_figures():
-        if name in ("particle-dam-break.png", "lake-at-rest-2d.png", "thacker-2d.png", "dam-break-2d.png"):
+        if name in ("particle-dam-break.png", "lake-at-rest-2d.png", "thacker-2d.png", "dam-break-2d.png") \
+                or name.startswith("euler-"):  # the Euler matrix's (tests/test_euler_harness.py)
             # drawn for a particle study only, and for matrices with 2D cases (the quick one has none)
             assert not (quick / "figures" / name).exists()
             continue

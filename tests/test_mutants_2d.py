@@ -9,7 +9,7 @@ import pytest
 from mutants import MUTANTS_2D
 from test_mutants import _mutant_records
 
-from swbench import gates, matrix, results
+from swbench import gates, matrix
 
 # every test here runs a matrix (or installs a package): `pytest -m slow`, run by .ci/run
 pytestmark = pytest.mark.slow

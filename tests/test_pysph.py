@@ -10,7 +10,7 @@ import pytest
 from conftest import assert_listed_unavailable_and_skipped
 
 import swbench
-from swbench import matrix, results
+from swbench import matrix
 from swbench.errors import InputError
 
 HAVE_PYSPH = importlib.util.find_spec("pysph") is not None

@@ -134,7 +134,7 @@ def test_a_gate_on_results_of_other_code_than_the_installed_fails_naming_it(tmp_
     from swbench import cache
 
     real = cache.harness_fingerprint()
-    monkeypatch.setattr(cache, "harness_fingerprint", lambda: "f" * 64)
+    monkeypatch.setattr(cache, "harness_fingerprint", lambda system=None: "f" * 64)
     moved = gates.code_verdict(ds)
     assert moved.failed and f"harness: source {real[:12]} recorded, ffffffffffff installed" in moved.where
     monkeypatch.undo()
