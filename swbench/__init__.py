@@ -10,7 +10,7 @@ schema sits below the executor that fills it::
     layer  0  swbench errors status systems metrics netcdf_form boundary
     layer  1  files params grid
     layer  2  reference outdir
-    layer  3  cases registry
+    layer  3  case euler_cases cases registry
     layer  4  cache
     layer  5  compiled_cache jit
     layer  6  solvers stepping stepping2d

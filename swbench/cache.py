@@ -55,8 +55,10 @@ TRAJECTORY = "shoreline_history"
 #: and the errors sampled during the run: (k, 7) rows of (t, L1, L2, Linf of h, of q)
 ERROR_SERIES = "error_history"
 #: swbench modules whose code changes a run's numbers (reporting, gating and the CLI do not)
-RUN_MODULES = ("__init__", "boundary", "cache", "cases", "errors", "grid", "jit", "matrix", "metrics", "params",
-               "registry", "runner", "status", "stepping", "stepping2d", "systems")
+RUN_MODULES = ("__init__", "boundary", "cache", "case", "cases", "errors", "grid", "jit", "matrix", "metrics",
+               "params", "registry", "runner", "status", "stepping", "stepping2d", "systems")
+#: and those of the Euler system alone (its cases): an edit of them leaves the shallow-water keys as they are
+EULER_MODULES = ("euler_cases",)
 _FORMAT = 6  # bump when the entry layout changes
 
 
@@ -114,13 +116,13 @@ def _harness_sources(system=SHALLOW_WATER):
         return [_HERE / f"{name}.py" for name in RUN_MODULES] + [p for p in references if p.name not in EULER_REFERENCES]
     # the Euler cases' exact solutions and their committed fine references (data: the code that
     # made them is in each one's key, ``swbench.reference.euler_fine``)
-    return [_HERE / f"{name}.py" for name in RUN_MODULES] + references \
+    return [_HERE / f"{name}.py" for name in RUN_MODULES + EULER_MODULES] + references \
         + sorted((_HERE / "reference" / "euler_fine").glob("*.npz"))
 
 
 def harness_fingerprint(system=SHALLOW_WATER):
     """Hash of swbench's run modules and of the system's exact solutions in the reference package
-    (for the Euler system with its fine references and the code that computes them), so that
+    (for the Euler system with its cases, its fine references and the code that computes them), so that
     the work on one system leaves the other's results as they are."""
     return source_digest(_harness_sources(system))
 

@@ -195,7 +195,7 @@ def _parser(names=True):
 
 
 def _cmd_list(args, out):
-    from swbench import cases, params, registry, runner
+    from swbench import case as case_protocol, cases, params, registry, runner
     from swbench.systems import SHALLOW_WATER, system_of
 
     out.write("Solvers:\n")
@@ -211,7 +211,7 @@ def _cmd_list(args, out):
         out.write(f"  {name:<22} unavailable: {reason}\n")
     out.write("Cases (runs: the simulated time a run covers, nondimensional for the Euler system; t_end=0.0: "
               "derived, here from the periods; n >=: the fewest points per side that put "
-              f"{cases.POINTS_ACROSS_FEATURE} across its feature):\n")
+              f"{case_protocol.POINTS_ACROSS_FEATURE} across its feature):\n")
     for name, case in cases.CATALOGUE.items():
         settings = " ".join(f"{k}={v}" for k, v in case.parameters().items())
         system = system_of(case)

@@ -40,7 +40,7 @@ A solver plugin is a class (named by an entry point of the group ``swbench.solve
 - optionally ``system``, the ``swbench.systems.System`` of its equations (shallow water when it
   does not say); a case of another system is skipped as one of another dimension is. A solver
   of the Euler system (``swbench.systems.EULER_GRAVITY``) has ``bind(grid, setting) ->
-  operator`` (``setting``: the case's ``cases.EulerSetting``, its potential, ``gamma`` and
+  operator`` (``setting``: the case's ``euler_cases.EulerSetting``, its potential, ``gamma`` and
   equilibrium family), an operator with ``rhs(U) -> dU/dt`` and ``max_dt(U)`` on the state's
   rows ``(rho, m, E)`` at the interior points, and closes its walls itself (``ghost_layers = 0``).
 

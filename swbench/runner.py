@@ -337,6 +337,30 @@ class _Loop:
         error = times[self.next_error] if self.next_error < times.size else np.inf
         return min(shoreline, error)
 
+    def advanced(self, dt):
+        """One step of ``dt`` taken: the step count and the time (``t_end`` exactly at the last step)."""
+        self.steps += 1
+        self.t = self.t + dt if self.t_end - self.t > dt else self.t_end
+
+    def residual(self, largest_rate, largest_component):
+        """The steady residual ``largest_rate / max(largest_component, q_scale)`` (module docstring):
+        the largest rate of the discharge (the momentum) against the state's largest, or the case's
+        scale where that is ~0 (a lake, an atmosphere at rest)."""
+        scale = max(largest_component, self.q_scale)
+        return float(largest_rate / scale) if scale > 0 else float(largest_rate)
+
+    def after_step(self, residual, every=_HISTORY_EVERY):
+        """After a step of steady residual ``residual``: its row in the history every ``every``
+        steps (and at the last); True when the loop stops here, steady or stalled."""
+        if self.steps % every == 0:
+            self.history.append((self.steps, self.t, residual))
+        if self.check_steady and residual < self.settings.steady_tol:
+            self.reason = "steady"
+            if self.steps % every:
+                self.history.append((self.steps, self.t, residual))
+            return True
+        return self.stalled()
+
     def stalled(self):
         """The stall test (module docstring), due once ``t`` passes ``next_stall_check``."""
         if self.t < self.next_stall_check:
@@ -642,15 +666,13 @@ def _numpy_loop(loop, op, h, q, z, grid):
             h1, q1, dq = advance(h, q, dt, rates)
             if ops.smallest_depth(h1) < 0:
                 h, q = h1, q1
-                loop.steps += 1
-                loop.t = loop.t + dt if loop.t_end - loop.t > dt else loop.t_end
+                loop.advanced(dt)
                 loop.diverged("negative-depth", f"negative depth {ops.smallest_depth(h1):.3g} {_IN_STAGE}")
                 break
             fill(h1, q1, z)
             h2, q2, _ = advance(h1, q1, dt)
             h_new, q_new = ops.average(h, q, h2, q2)
-        loop.steps += 1
-        loop.t = loop.t + dt if loop.t_end - loop.t > dt else loop.t_end
+        loop.advanced(dt)
         finite, low, depth, component, discharge = ops.summary(h_new, q_new)
         if not finite:
             loop.diverged("non-finite", "non-finite state")
@@ -663,17 +685,7 @@ def _numpy_loop(loop, op, h, q, z, grid):
             break
         if sampling:
             loop.record(grid, h[inner], q[..., inner])
-        scale = max(component, loop.q_scale)
-        largest = ops.largest_rate(dq)
-        residual = float(largest / scale) if scale > 0 else float(largest)
-        if loop.steps % _HISTORY_EVERY == 0:
-            loop.history.append((loop.steps, loop.t, residual))
-        if loop.check_steady and residual < settings.steady_tol:
-            loop.reason = "steady"
-            if loop.steps % _HISTORY_EVERY:
-                loop.history.append((loop.steps, loop.t, residual))
-            break
-        if loop.stalled():
+        if loop.after_step(loop.residual(ops.largest_rate(dq), component)):
             break
     return h, q
 
@@ -761,17 +773,11 @@ def _own_integrator_loop(loop, op, h, q, z, grid):
             break
         loop.record(grid, h[inner], q[..., inner])
         elapsed = loop.t - t_before
-        scale = max(np.max(np.abs(q[..., inner])), loop.q_scale)
         change = np.max(np.abs(q[..., inner] - q_before)) / elapsed if elapsed > 0 else np.inf
-        residual = float(change / scale) if scale > 0 else float(change)
         if done == 0:
             loop.diverged("non-finite", "the solver took no step")
             break
-        loop.history.append((loop.steps, loop.t, residual))
-        if loop.check_steady and residual < settings.steady_tol:
-            loop.reason = "steady"
-            break
-        if loop.stalled():
+        if loop.after_step(loop.residual(change, np.max(np.abs(q[..., inner]))), every=1):
             break
     return h, q
 
@@ -959,29 +965,17 @@ def _state_loop(loop, op, U):
             defect = _state_defect(loop.case, first)
             if defect is not None:
                 U = first
-                loop.steps += 1
-                loop.t = loop.t + dt if loop.t_end - loop.t > dt else loop.t_end
+                loop.advanced(dt)
                 loop.diverged(defect[0], f"{defect[1]} {_IN_STAGE}")
                 break
             new = 0.5 * (U + (first + dt * op.rhs(first)))
-        loop.steps += 1
-        loop.t = loop.t + dt if loop.t_end - loop.t > dt else loop.t_end
+        loop.advanced(dt)
         U = new
         defect = _state_defect(loop.case, U)
         if defect is not None:
             loop.diverged(*defect)
             break
-        scale = max(float(np.max(np.abs(U[1]))), loop.q_scale)
-        largest = float(np.max(np.abs(rate[1])))
-        residual = largest / scale if scale > 0 else largest
-        if loop.steps % _HISTORY_EVERY == 0:
-            loop.history.append((loop.steps, loop.t, residual))
-        if loop.check_steady and residual < settings.steady_tol:
-            loop.reason = "steady"
-            if loop.steps % _HISTORY_EVERY:
-                loop.history.append((loop.steps, loop.t, residual))
-            break
-        if loop.stalled():
+        if loop.after_step(loop.residual(float(np.max(np.abs(rate[1]))), float(np.max(np.abs(U[1]))))):
             break
     return U
 

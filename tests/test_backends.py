@@ -9,6 +9,7 @@ import pytest
 from conftest import run_case
 
 from swbench import cases, jit, registry, runner
+from swbench.euler_cases import EulerCase
 
 pytestmark = pytest.mark.skipif(not jit.AVAILABLE, reason="numba is not installed")
 
@@ -25,7 +26,7 @@ SOLVERS = {
 # the 1D cases (tests/test_2d.py checks the 2D backends)
 # the shallow-water solvers' backends on the shallow-water cases (the Euler solvers':
 # tests/test_euler_backends.py)
-CASES = [name for name, case in cases.CATALOGUE.items() if case.dim == 1 and not isinstance(case, cases.EulerCase)]
+CASES = [name for name, case in cases.CATALOGUE.items() if case.dim == 1 and not isinstance(case, EulerCase)]
 
 
 @pytest.mark.slow

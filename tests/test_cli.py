@@ -98,7 +98,7 @@ def test_bad_input_exits_2_with_one_line_naming_the_value(args, named):
 ])
 def test_a_resolution_below_the_cases_feature_is_refused_before_any_run(args, named, capsys, tmp_path):
     """The newcomer's ``--n 3`` on the lake gave sph-naive (not well balanced) "ok, L1(h) 9.3e-16":
-    no point fell on the bump. Below ``cases.POINTS_ACROSS_FEATURE`` points across the feature
+    no point fell on the bump. Below ``POINTS_ACROSS_FEATURE`` points across the feature
     the run is refused with exit 2 and one line naming the value; one n more is run."""
     code = cli.main(["run", *args, "--out", str(tmp_path / "r.nc")])
     err = capsys.readouterr().err.strip().splitlines()
@@ -110,13 +110,14 @@ def test_the_resolving_n_puts_the_points_it_names_on_each_feature():
     the 1D bump (8 < x < 12), one n fewer puts fewer on average (n l / L), and the issue's n = 3
     puts none: the lake at rest over a flat bed, which any scheme keeps."""
     from swbench import cases
+    from swbench.case import POINTS_ACROSS_FEATURE
 
     for name in ("lake-at-rest", "bump-sf", "bump-tf", "bump-tfs", "lake-at-rest-emerged"):
         case = cases.get_case(name)
         n = case.resolving_n()
         centres = lambda n: (np.arange(n) + 0.5) * 25.0 / n
-        assert np.count_nonzero((centres(n) > 8) & (centres(n) < 12)) >= cases.POINTS_ACROSS_FEATURE
-        assert (n - 1) * case.feature[1] / 25.0 < cases.POINTS_ACROSS_FEATURE
+        assert np.count_nonzero((centres(n) > 8) & (centres(n) < 12)) >= POINTS_ACROSS_FEATURE
+        assert (n - 1) * case.feature[1] / 25.0 < POINTS_ACROSS_FEATURE
         assert np.count_nonzero((centres(3) > 8) & (centres(3) < 12)) == 0
     for name in ("dam-break-wet", "dam-break-dry", "dam-break-wet-2d"):
         assert cases.get_case(name).feature is None and cases.get_case(name).resolving_n() == 1

@@ -20,6 +20,7 @@ from swbench.solvers.hydrostatic_upwind import compiled2d as upwind_compiled2d
 from swbench.solvers.muscl_hydrostatic import compiled as muscl_compiled
 from swbench.solvers.sph import compiled as sph_compiled
 from swbench.solvers.sph import compiled2d as sph_compiled2d
+from swbench.systems import EULER_GRAVITY, SHALLOW_WATER
 
 numba = pytest.importorskip("numba")
 
@@ -112,10 +113,15 @@ def test_the_fingerprint_covers_every_swbench_module_the_run_code_imports():
     """A module the run modules, solvers or references import is fingerprinted, or on the short
     list of modules that change no number (the API's writers, the results schema, file writing, where
     compiled code is cached, the worker processes that carry a run's record back): a new helper module outside the fingerprint would turn stale."""
-    fingerprinted = {Path(p).stem for p in cache._harness_sources()} | {"solvers", "reference"}
-    files = cache._harness_sources() + cache._package_sources(PACKAGE / "solvers")
+    every_system = [p for p in cache._harness_sources(EULER_GRAVITY) if p.suffix == ".py"]  # not the npz data
+    fingerprinted = {Path(p).stem for p in every_system} | {"solvers", "reference"}
+    files = every_system + cache._package_sources(PACKAGE / "solvers")
     imported = set().union(*(_swbench_imports(Path(f)) for f in files))
     assert imported - fingerprinted <= {"api", "results", "files", "compiled_cache", "workers", "GRAVITY"}
+    # the shallow-water keys leave out the Euler system's modules alone (its cases and exact solutions)
+    shallow_water = {Path(p).name for p in cache._harness_sources(SHALLOW_WATER)}
+    left_out = {Path(p).name for p in every_system} - shallow_water
+    assert left_out == {f"{name}.py" for name in cache.EULER_MODULES} | set(cache.EULER_REFERENCES)
 
 
 def test_old_fingerprint_folders_are_pruned_beyond_keep(tmp_path):

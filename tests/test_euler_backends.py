@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from swbench import cases, registry, runner
+from swbench import cases, euler_cases, registry, runner
 from swbench.jit import AVAILABLE
 from swbench.solvers.euler_fv.operators import libm_exp, libm_power
 
@@ -17,7 +17,7 @@ pytestmark = pytest.mark.skipif(not AVAILABLE, reason="numba is not installed")
 SOLVERS = [("euler-fv-wb", {}), ("euler-fv", {}), ("euler-fv-wb", {"equilibrium": "isothermal"})] + [
     (name, params) for name in ("euler-sph-naive", "euler-sph-renormalised", "euler-sph-wb")
     for params in ({}, {"kernel": "wendland", "h_over_dx": 1.3, "jitter": 0.3, "seed": 1})]
-EULER_CASES = [name for name, case in cases.CATALOGUE.items() if isinstance(case, cases.EulerCase)]
+EULER_CASES = [name for name, case in cases.CATALOGUE.items() if isinstance(case, euler_cases.EulerCase)]
 
 
 @pytest.mark.parametrize("name, params", SOLVERS, ids=lambda v: v if isinstance(v, str) else ",".join(map(str, v.values())))

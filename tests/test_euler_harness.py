@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from swbench import cache, cases, matrix, registry, results, runner, tables
+from swbench import cache, cases, euler_cases, matrix, registry, results, runner, tables
 from swbench.errors import InputError, SpecError
 from swbench.reference import euler_fine
 from swbench.systems import EULER_GRAVITY, SHALLOW_WATER, system_of
@@ -25,7 +25,7 @@ def test_the_shallow_water_system_keeps_its_fields():
 
 def test_cases_and_solvers_name_their_system():
     for name, case in cases.CATALOGUE.items():
-        assert system_of(case) is (EULER_GRAVITY if isinstance(case, cases.EulerCase) else SHALLOW_WATER), name
+        assert system_of(case) is (EULER_GRAVITY if isinstance(case, euler_cases.EulerCase) else SHALLOW_WATER), name
     for name in EULER_SOLVERS:
         assert system_of(registry.make_solver(name)) is EULER_GRAVITY
     assert system_of(registry.make_solver("sph-wb")) is SHALLOW_WATER

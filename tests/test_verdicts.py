@@ -18,6 +18,7 @@ import xarray as xr
 from conftest import process_alive, wait_for
 
 from swbench import cli, matrix, results, runner
+from swbench.euler_cases import EulerCase
 
 ROOT = Path(__file__).resolve().parents[1]
 COMMITTED = ROOT / "reports" / "results.nc"
@@ -634,7 +635,7 @@ def test_an_implausible_state_is_caught_at_its_step_whatever_the_backend_or_chun
 
 
 @pytest.mark.parametrize("name", sorted(name for name, case in matrix.cases.CATALOGUE.items()
-                                         if not isinstance(case, matrix.cases.EulerCase)))
+                                         if not isinstance(case, EulerCase)))
 def test_every_exact_solution_moves_slower_than_the_derived_speed_bound(name):
     """``Case.implausible_speed`` is 10 times ``U0 + sqrt(g (H + dZ))``, and every physical speed is
     below ``U0 + sqrt(6) sqrt(g (H + dZ))`` (its derivation): the exact solutions, sampled over the
