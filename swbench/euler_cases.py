@@ -115,22 +115,16 @@ class EulerCase(Case):
 
 
 @dataclass(frozen=True, kw_only=True)
-class IsothermalAtmosphere(EulerCase):
-    """The isothermal equilibrium ``rho = rho0 exp(-phi / (R T))``, ``p = R T rho``, ``u = 0``
-    (``euler.isothermal``; Käppeli & Mishra 2014, §5.1), run long against the sound crossing time
-    (``t_end`` 5: about six crossings at ``a ~ 1.2``); nothing may move. ``amplitude > 0`` adds the
-    pressure pulse ``amplitude exp(-100 (x - 1/2)^2)`` (their §5.1.2), run to ``t_end``
-    (0.25 there) against the fine reference."""
+class _Atmosphere(EulerCase):
+    """A hydrostatic equilibrium at rest (``equilibrium_state``), run long against the sound
+    crossing time (``t_end`` 5: about six crossings at ``a ~ 1.2``); nothing may move.
+    ``amplitude > 0`` adds the pressure pulse ``amplitude exp(-100 (x - 1/2)^2)`` (Käppeli &
+    Mishra 2014, §5.1.2), run to ``t_end`` (0.25 there) against the fine reference."""
 
-    rho0: float = field(default=1.0, metadata=_POSITIVE)
-    p0: float = field(default=1.0, metadata=_POSITIVE)
     amplitude: float = field(default=0.0, metadata={"minimum": 0.0})
     t_end: float = field(default=5.0, metadata=_POSITIVE)
 
     def __post_init__(self):
-        self._check_perturbation()
-
-    def _check_perturbation(self):
         if self.fine_reference != (self.amplitude > 0):
             what = "a perturbation" if self.fine_reference else "an equilibrium"
             raise InputError(f"amplitude={self.amplitude!r}: {self.name} is {what} case "
@@ -144,10 +138,6 @@ class IsothermalAtmosphere(EulerCase):
     def at_rest(self):
         return self.amplitude == 0
 
-    def equilibrium_state(self, x):
-        phi0 = self.phi(self.domain[0])
-        return euler.isothermal(self.phi(x), self.rho0, self.p0, float(phi0))
-
     def initial(self, x):
         x = np.asarray(x, dtype=float)
         rho, p = self.equilibrium_state(x)
@@ -158,6 +148,20 @@ class IsothermalAtmosphere(EulerCase):
         if not self.fine_reference or t <= 0:
             return self.initial(x)
         return _fine_exact(self, x, t)
+
+
+@dataclass(frozen=True, kw_only=True)
+class IsothermalAtmosphere(_Atmosphere):
+    """The isothermal equilibrium ``rho = rho0 exp(-(phi - phi(0)) / (R T))``, ``p = R T rho``,
+    ``u = 0`` (``euler.isothermal``; Käppeli & Mishra 2014, §5.1), ``rho0`` and ``p0`` at
+    ``x = 0``."""
+
+    rho0: float = field(default=1.0, metadata=_POSITIVE)
+    p0: float = field(default=1.0, metadata=_POSITIVE)
+
+    def equilibrium_state(self, x):
+        phi0 = self.phi(self.domain[0])
+        return euler.isothermal(self.phi(x), self.rho0, self.p0, float(phi0))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -173,24 +177,30 @@ class IsothermalPerturbation(IsothermalAtmosphere):
 
 
 @dataclass(frozen=True, kw_only=True)
-class PolytropicAtmosphere(EulerCase):
+class PolytropicAtmosphere(_Atmosphere):
     """The polytropic equilibrium ``p = K rho^Gamma``, ``u = 0`` (``euler.polytropic``; Käppeli &
-    Mishra 2014, §5.2), ``rho0`` at ``x = 0``, run to ``t_end`` 5 as the isothermal one; ``Gamma =
-    1.2 < gamma``: a stably stratified gas."""
+    Mishra 2014, §5.2), ``rho0`` at ``x = 0``; ``Gamma = 1.2 < gamma``: a stably stratified gas."""
 
     rho0: float = field(default=1.0, metadata=_POSITIVE)
     kappa: float = field(default=1.0, metadata=_POSITIVE)
-    t_end: float = field(default=5.0, metadata=_POSITIVE)
 
-    steady = True
-    at_rest = True
     equilibrium = "polytropic"
     gamma_poly = 1.2
 
-    def initial(self, x):
-        x = np.asarray(x, dtype=float)
-        rho, p = euler.polytropic(self.phi(x), self.gamma_poly, self.kappa, self.rho0, float(self.phi(self.domain[0])))
-        return euler.conserved(rho, np.zeros_like(x), p, self.gamma)
+    def equilibrium_state(self, x):
+        return euler.polytropic(self.phi(x), self.gamma_poly, self.kappa, self.rho0, float(self.phi(self.domain[0])))
+
+
+@dataclass(frozen=True, kw_only=True)
+class PolytropicPerturbation(PolytropicAtmosphere):
+    """The isothermal case's pulse on the polytrope, ``p = p_eq + amplitude exp(-100 (x -
+    1/2)^2)`` at rest, to ``t = 0.25``, against the fine reference (computed with the polytropic
+    reconstruction)."""
+
+    amplitude: float = field(default=1e-4, metadata=_POSITIVE)
+    t_end: float = field(default=0.25, metadata=_POSITIVE)
+
+    fine_reference = True
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -259,10 +269,19 @@ def _fine_exact(case, x, t):
 #: the catalogue's Euler cases (``swbench.cases.CATALOGUE``)
 EULER_CASES = (
     IsothermalAtmosphere(name="atmosphere-isothermal"),
+    IsothermalAtmosphere(name="atmosphere-isothermal-cosine", potential="cosine"),
     PolytropicAtmosphere(name="atmosphere-polytropic"),
     PolytropicAtmosphere(name="atmosphere-polytropic-cosine", potential="cosine"),
     IsothermalPerturbation(name="perturbation-isothermal-1e-4", amplitude=1e-4),
     IsothermalPerturbation(name="perturbation-isothermal-1e-2", amplitude=1e-2),
+    PolytropicPerturbation(name="perturbation-polytropic-1e-4", amplitude=1e-4),
+    PolytropicPerturbation(name="perturbation-polytropic-1e-2", amplitude=1e-2),
     ShockTube(name="sod"),
     GravityShockTube(name="sod-gravity"),
 )
+#: the equilibria at rest, judged by their balance (the reports' balance tables and figure)
+EQUILIBRIA = tuple(case.name for case in EULER_CASES if case.at_rest)
+#: the cases judged by convergence, against the exact or the fine reference solution
+CONVERGENCE_CASES = tuple(case.name for case in EULER_CASES if not case.at_rest)
+#: the pulses on the equilibria (the perturbation figure)
+PULSES = tuple(case.name for case in EULER_CASES if getattr(case, "amplitude", 0) > 0)

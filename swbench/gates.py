@@ -18,7 +18,8 @@ A rule is a ``[[rule]]`` table with selectors, exactly one bound and a one-line 
   same case, n, variable and norm, at every matched n (a peer's failed run gives NaN, which fails);
   ``min_order``: the observed order between the coarsest and finest resolution present,
   ``log(E_first / E_last) / log(n_last / n_first)``, is at least this (``E`` the rule's error
-  quantity: the end state's, or a space-time one);
+  quantity: the end state's, or a space-time one); ``max_order``: it is at most this (for a
+  scheme known not to converge: a rule that says so turns red when it starts to);
   ``status``: every matched run has this status (or one of a list of statuses);
   any rule may leave runs out with ``except``, a list of tables of ``solver`` and ``case``
   patterns (a run matching every selector of one table is left out, and the verdict counts them:
@@ -71,7 +72,7 @@ from swbench.status import FAILED, INCOMPLETE, MISSING, REUSABLE, SKIPPED, STATU
 from swbench.systems import SHALLOW_WATER, get_system
 
 SELECTORS = ("solver", "family", "well_balanced", "case", "n", "variable", "norm")
-BOUNDS = ("max", "min", "max_ratio", "min_ratio", "min_order", "status", "max_growth")
+BOUNDS = ("max", "min", "max_ratio", "min_ratio", "min_order", "max_order", "status", "max_growth")
 OTHER = ("name", "why", "quantity", "atol", "except", "relative_to")
 #: the selectors of an ``except`` table of a status rule
 EXCEPT_SELECTORS = ("solver", "case")
@@ -154,7 +155,7 @@ def _check_types(entry, k, source):
         values = value if isinstance(value, list) else [value]
         if not values or not all(isinstance(v, str) and v in KNOWN_STATUSES for v in values):
             bad("status", f"a status or a list of statuses of {', '.join(KNOWN_STATUSES)}")
-    for key in ("max", "min", "max_ratio", "min_ratio", "min_order", "max_growth"):
+    for key in ("max", "min", "max_ratio", "min_ratio", "min_order", "max_order", "max_growth"):
         if key in entry and not _is_number(entry[key]):
             bad(key, "a finite number")
     for key in ("max_ratio", "min_ratio", "max_growth"):
@@ -475,8 +476,10 @@ def _check_order(ds, rule, picked):
                     pairs.append((order, f"{s}/{c}/n={first}..{last}/{v}/{m}{note_first or note_last}"))
     if not pairs:
         _nothing(rule)
-    value, where = _worst(pairs, larger_is_worse=False)
-    return Verdict(rule, not math.isnan(value) and value >= rule.bound, _fmt(value), where)
+    upper = rule.kind == "max_order"
+    value, where = _worst(pairs, larger_is_worse=upper)
+    ok = not math.isnan(value) and (value <= rule.bound if upper else value >= rule.bound)
+    return Verdict(rule, ok, _fmt(value), where)
 
 
 def _check_growth(ds, rule, picked, baseline):
@@ -589,7 +592,7 @@ def check_rules_select(ds, rules):
 
 
 #: rule kinds whose selectors must pick at least one solver, case and resolution
-_SELECTING = ("max", "min", "status", "min_order", "max_growth")
+_SELECTING = ("max", "min", "status", "min_order", "max_order", "max_growth")
 
 
 def gate_dataset(ds, rules, baseline=None, strict=True, check_code=True):
@@ -620,7 +623,7 @@ def _verdict(ds, rule, baseline):
         verdict = _check_bound(ds, rule, picked)
     elif rule.kind in ("max_ratio", "min_ratio"):
         verdict = _check_ratio(ds, rule, picked)
-    elif rule.kind == "min_order":
+    elif rule.kind in ("min_order", "max_order"):
         verdict = _check_order(ds, rule, picked)
     else:
         verdict = _check_growth(ds, rule, picked, baseline)
@@ -646,6 +649,7 @@ def gate_file(results_path, rules_path=None, baseline_path=None, check_code=True
 
 def _bound_text(rule):
     symbol = {"max": "<=", "min": ">=", "max_ratio": "ratio <=", "min_ratio": "ratio >=", "min_order": "order >=",
+              "max_order": "order <=",
               "status": "status ==", "max_growth": "growth <=", "code": "code =="}[rule.kind]
     bound = " or ".join(rule.bound) if rule.kind == "status" else rule.bound
     return f"{symbol} {bound}"

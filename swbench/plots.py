@@ -20,6 +20,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from swbench import euler_cases  # noqa: E402
+
 BUMPS = (("bump-tf", "TF: transcritical"), ("bump-tfs", "TFS: transcritical with shock"), ("bump-sf", "SF: subcritical"))
 
 
@@ -785,9 +787,6 @@ def _single_run_2d(ds):
 
 
 # --- the Euler equations with gravity -------------------------------------------------------
-#: the Euler cases judged by convergence (against the exact or the fine reference solution)
-EULER_CONVERGENCE_CASES = ("perturbation-isothermal-1e-4", "perturbation-isothermal-1e-2", "sod", "sod-gravity")
-EULER_EQUILIBRIA = ("atmosphere-isothermal", "atmosphere-polytropic", "atmosphere-polytropic-cosine")
 
 
 def _euler_profile(profiles, solver, case, n):
@@ -803,10 +802,10 @@ def _pressure(rho, m, energy, gamma):
 def euler_balance(results, profiles):
     """The well-balance residual max|m| at the end of the equilibrium runs against n, log scale:
     the well-balanced schemes at round-off, the others at their truncation error."""
-    cases = [c for c in EULER_EQUILIBRIA if c in results.case.values]
+    cases = [c for c in euler_cases.EQUILIBRIA if c in results.case.values]
     if not cases:
         return None
-    fig, axes = _grid(len(cases), columns=len(cases), height=2.6)
+    fig, axes = _grid(len(cases), columns=min(len(cases), 2), height=2.6)
     n = results.n.values.astype(float)
     for ax, case in zip(axes, cases):
         for index, solver in enumerate(results.solver.values):
@@ -826,11 +825,11 @@ def euler_perturbation(results, profiles):
     is as large as the pulse."""
     from swbench import cases as catalogue
 
-    names = [c for c in EULER_CONVERGENCE_CASES[:2] if c in profiles.case.values]
+    names = [c for c in euler_cases.PULSES if c in profiles.case.values]
     if not names:
         return None
     n = _n_for(profiles)
-    fig, axes = _grid(len(names), columns=len(names), height=2.8)
+    fig, axes = _grid(len(names), columns=min(len(names), 2), height=2.8)
     beyond = {}
     for ax, name in zip(axes, names):
         case = catalogue.get_case(name)
@@ -847,14 +846,14 @@ def euler_perturbation(results, profiles):
             ax.plot(p["x"], perturbation, label=_label(results, solver, name, n),
                     **_line_style(results, solver, name, n, index, p["x"].size))
             if np.nanmax(np.abs(perturbation)) > top:
-                beyond.setdefault(str(solver), []).append(f"{case.amplitude:g}")
+                beyond.setdefault(str(solver), []).append(name.removeprefix("perturbation-"))
         ax.set_ylim(-top, top)
         ax.set_title(f"{name}, n = {n}, t = {case.duration:g}")
         ax.set_xlabel("x")
         ax.set_ylabel("p - p_eq")
     off = "; ".join(f"{solver} ({', '.join(amplitudes)})" for solver, amplitudes in beyond.items())
     _one_legend(fig, axes, _footnote(fig, _statuses(results, names, n), _not_well_balanced(results),
-                                     f"beyond the axes (2.5 times the pulse), at the amplitudes: {off}" if off else None))
+                                     f"beyond the axes (2.5 times the pulse), on: {off}" if off else None))
     return fig
 
 
@@ -895,8 +894,8 @@ FIGURES = {
     "euler-balance.png": lambda r, p: euler_balance(r, p),
     "euler-perturbation.png": lambda r, p: euler_perturbation(r, p),
     "euler-shock-tube.png": lambda r, p: euler_shock_tube(r, p),
-    "euler-convergence.png": lambda r, p: convergence(r, "rho", "L1", EULER_CONVERGENCE_CASES),
-    "euler-work-precision.png": lambda r, p: work_precision(r, "rho", "L1", EULER_CONVERGENCE_CASES),
+    "euler-convergence.png": lambda r, p: convergence(r, "rho", "L1", euler_cases.CONVERGENCE_CASES),
+    "euler-work-precision.png": lambda r, p: work_precision(r, "rho", "L1", euler_cases.CONVERGENCE_CASES),
 }
 
 

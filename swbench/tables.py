@@ -13,7 +13,7 @@ from importlib.resources import files
 import numpy as np
 import pandas as pd
 
-from swbench import results
+from swbench import euler_cases, results
 from swbench.systems import SHALLOW_WATER, get_system
 
 PAPER_CASES = (("bump-tf", "TF"), ("bump-tfs", "TFS"), ("bump-sf", "SF"))
@@ -540,11 +540,6 @@ def headline_frame(ds, solvers=None, n=None):
     return pd.DataFrame(rows)
 
 
-#: the Euler cases of ``euler_markdown``'s sections
-EULER_EQUILIBRIA = ("atmosphere-isothermal", "atmosphere-polytropic", "atmosphere-polytropic-cosine")
-EULER_CONVERGENCE_CASES = ("perturbation-isothermal-1e-4", "perturbation-isothermal-1e-2", "sod", "sod-gravity")
-
-
 def _runs_of(ds, case, cells):
     """``(label, statuses at each n)`` of every solver that ran ``case`` (not skipped at every n)."""
     for label in (str(s) for s in ds.solver.values):
@@ -597,7 +592,7 @@ def euler_markdown(ds):
         "max(|u| + a)) stayed above steady_tol. claims: whether the solver claims well-balance. Mass "
         "drift: relative change of sum dx rho at the finest n.",
     ]
-    for case in (c for c in EULER_EQUILIBRIA if c in ds.case.values):
+    for case in (c for c in euler_cases.EQUILIBRIA if c in ds.case.values):
         lines += ["", f"## {case}", "", markdown(euler_balance_frame(ds, case, cells))]
     lines += [
         "",
@@ -606,6 +601,6 @@ def euler_markdown(ds):
         "12800 cells: the perturbations, sod-gravity); order = log(E_a / E_b) / log(n_b / n_a) over the "
         "two finest n.",
     ]
-    for case in (c for c in EULER_CONVERGENCE_CASES if c in ds.case.values):
+    for case in (c for c in euler_cases.CONVERGENCE_CASES if c in ds.case.values):
         lines += ["", f"## {case}", "", markdown(euler_convergence_frame(ds, case, "rho", cells))]
     return "\n".join(lines) + "\n"

@@ -13,7 +13,8 @@ from swbench.reference import euler_fine
 from swbench.systems import EULER_GRAVITY, SHALLOW_WATER, system_of
 
 EULER_SOLVERS = ("euler-fv-wb", "euler-fv", "euler-sph-naive", "euler-sph-renormalised", "euler-sph-wb")
-EQUILIBRIA = ("atmosphere-isothermal", "atmosphere-polytropic", "atmosphere-polytropic-cosine")
+EQUILIBRIA = ("atmosphere-isothermal", "atmosphere-isothermal-cosine", "atmosphere-polytropic",
+              "atmosphere-polytropic-cosine")
 
 
 def test_the_shallow_water_system_keeps_its_fields():
@@ -192,6 +193,7 @@ def test_the_references_converge_and_are_finer_than_the_finest_run():
     (p = 1), less on the shock tube (a contact converges at p = 1/2: ratio 2.41). Its own error,
     d(n/2, n) / (2^p - 1), is below a fifth of the finest matrix run's error."""
     for name, low in (("perturbation-isothermal-1e-4", 2.85), ("perturbation-isothermal-1e-2", 2.85),
+                      ("perturbation-polytropic-1e-4", 2.85), ("perturbation-polytropic-1e-2", 2.85),
                       ("sod-gravity", 2.41)):
         far, near = euler_fine.stored_distances(name)
         assert low < far / near < 3.15, (name, far / near)
@@ -202,10 +204,11 @@ def test_the_references_converge_and_are_finer_than_the_finest_run():
 
 
 @pytest.mark.slow
-def test_a_committed_reference_is_what_the_code_computes():
+@pytest.mark.parametrize("name", ["perturbation-isothermal-1e-4", "perturbation-polytropic-1e-4"])
+def test_a_committed_reference_is_what_the_code_computes(name):
     from swbench.solvers.euler_fv import fine
 
-    case = cases.get_case("perturbation-isothermal-1e-4")
+    case = cases.get_case(name)
     with np.load(euler_fine.DATA / f"{case.name}.npz") as data:
         committed = np.array(data["U"])
     _, U = fine.solve(case.setting(), case.initial, case.duration, euler_fine.REFERENCE_CELLS)

@@ -490,6 +490,9 @@ EULER_DEFECTS = {
         lambda ds: _scale_error(ds, 3.0, solver="euler-sph-naive", case="sod", n=800),
     "euler-sph-wb-is-the-fv-scheme-on-uniform-particles":
         lambda ds: _scale_error(ds, 1.05, solver="euler-sph-wb", case="sod-gravity", n=200),
+    # the jittered balanced SPH ten times more accurate at n = 800: order ~1.1 over n = 100..800
+    "euler-sph-wb-on-irregular-particles-does-not-converge":
+        lambda ds: _scale_error(ds, 0.1, solver="euler-sph-wb-jitter-0.1", case="sod", n=800),
 }
 
 
