@@ -276,6 +276,10 @@ EULER_CASES = (
     IsothermalPerturbation(name="perturbation-isothermal-1e-2", amplitude=1e-2),
     PolytropicPerturbation(name="perturbation-polytropic-1e-4", amplitude=1e-4),
     PolytropicPerturbation(name="perturbation-polytropic-1e-2", amplitude=1e-2),
+    IsothermalPerturbation(name="perturbation-isothermal-cosine-1e-4", amplitude=1e-4, potential="cosine"),
+    IsothermalPerturbation(name="perturbation-isothermal-cosine-1e-2", amplitude=1e-2, potential="cosine"),
+    PolytropicPerturbation(name="perturbation-polytropic-cosine-1e-4", amplitude=1e-4, potential="cosine"),
+    PolytropicPerturbation(name="perturbation-polytropic-cosine-1e-2", amplitude=1e-2, potential="cosine"),
     ShockTube(name="sod"),
     GravityShockTube(name="sod-gravity"),
 )

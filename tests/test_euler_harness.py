@@ -192,8 +192,7 @@ def test_the_references_converge_and_are_finer_than_the_finest_run():
     cells from it are in the ratio (4^p - 1) / (2^p - 1) of an order p: 3 for the smooth pulses
     (p = 1), less on the shock tube (a contact converges at p = 1/2: ratio 2.41). Its own error,
     d(n/2, n) / (2^p - 1), is below a fifth of the finest matrix run's error."""
-    for name, low in (("perturbation-isothermal-1e-4", 2.85), ("perturbation-isothermal-1e-2", 2.85),
-                      ("perturbation-polytropic-1e-4", 2.85), ("perturbation-polytropic-1e-2", 2.85),
+    for name, low in (*((pulse, 2.85) for pulse in euler_cases.PULSES),
                       ("sod-gravity", 2.41)):
         far, near = euler_fine.stored_distances(name)
         assert low < far / near < 3.15, (name, far / near)
